@@ -44,12 +44,12 @@ import pinocchio as pin
 
 import pinadapt
 from pinadapt import Robot, lesson
-from pinadapt.controller import SlotineLi
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.control.trajectory import SumOfSines
 from pinadapt.exceptions import DivergenceError
-from pinadapt.parameterization import BaseParameterization
-from pinadapt.plant import PinocchioPlant
-from pinadapt.simulation import simulate
-from pinadapt.trajectory import SumOfSines
+from pinadapt.simulation.loop import simulate
+from pinadapt.simulation.plant import PinocchioPlant
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH_DIR = ROOT / "benchmarks"
@@ -297,14 +297,14 @@ def _from_experiment(name: str, experiment: Any) -> Setup:
 
 def lesson_setup() -> Setup:
     """The lesson's experiment in θ-space (``pinadapt replay``'s setup)."""
-    from pinadapt.experiment import lesson_experiment
+    from pinadapt.lesson.experiment import lesson_experiment
 
     return _from_experiment("lesson θ-space", lesson_experiment())
 
 
 def pin2r_setup() -> Setup:
     """The lesson's task on the planar 2R through Pinocchio (``pinadapt replay --physical``)."""
-    from pinadapt.experiment import physical_lesson_experiment
+    from pinadapt.lesson.experiment import physical_lesson_experiment
 
     return _from_experiment(
         "2R through Pinocchio (replay --physical)", physical_lesson_experiment()

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from pinadapt import lesson_experiment
-from pinadapt.output import plot_parameters, plot_tracking, prepare_directory
+from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from pinadapt import BaseParameters, Robot, arm_experiment
-from pinadapt.output import plot_parameters, plot_tracking, prepare_directory, write_result_csv
+from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory, write_result_csv
 
 ARM = """<?xml version="1.0"?>
 <robot name="three_joint_arm">

@@ -15,11 +15,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-import pinadapt.experiment
-import pinadapt.robot
+import pinadapt.lesson.experiment
+import pinadapt.model.robot
+import pinadapt.simulation.experiment
 from pinadapt import EXAMPLES, UnknownRobotError, lesson
-from pinadapt.cli import LOG_RATE, main
-from pinadapt.output import read_result_csv
+from pinadapt.cli.main import LOG_RATE, main
+from pinadapt.cli.output import read_result_csv
 
 REFERENCE = Path(__file__).parent / "data" / "lesson_reference.csv"
 LESSON_COLUMNS = [
@@ -56,7 +57,7 @@ def _logged_rows(steps: int, dt: float) -> int:
 
 def _interrupt_at(monkeypatch: pytest.MonkeyPatch, step: int) -> None:
     """Make the next simulation raise KeyboardInterrupt (as Ctrl-C) once it reaches ``step``."""
-    real = pinadapt.experiment.simulate
+    real = pinadapt.simulation.experiment.simulate
 
     def interrupted(*args: Any, **kwargs: Any) -> Any:
         def progress(done: int, steps: int) -> None:
@@ -66,7 +67,7 @@ def _interrupt_at(monkeypatch: pytest.MonkeyPatch, step: int) -> None:
         kwargs["progress"] = progress
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(pinadapt.experiment, "simulate", interrupted)
+    monkeypatch.setattr(pinadapt.simulation.experiment, "simulate", interrupted)
 
 
 def _assert_one_line_error(stderr: str, *fragments: str) -> None:
@@ -95,7 +96,7 @@ def no_simulation(monkeypatch: pytest.MonkeyPatch) -> list[object]:
         calls.append(args)
         raise AssertionError("simulated although it should have stopped before")
 
-    monkeypatch.setattr(pinadapt.experiment, "simulate", refuse)
+    monkeypatch.setattr(pinadapt.simulation.experiment, "simulate", refuse)
     return calls
 
 
@@ -174,7 +175,7 @@ def test_replay_physical(tmp_path: Path) -> None:
         summary["delta_theta_lesson"],
         atol=1e-12,
     )
-    T = pinadapt.experiment.physical_lesson_experiment().lesson_map
+    T = pinadapt.lesson.experiment.physical_lesson_experiment().lesson_map
     np.testing.assert_allclose(
         summary["theta_hat_final_lesson"], T @ np.array(summary["theta_hat_final"]), atol=1e-12
     )
@@ -553,7 +554,7 @@ def test_config_sets_quiet(tmp_path: Path) -> None:
 
 def test_warnings_are_one_line(tmp_path: Path) -> None:
     """A URDF warning reaches stderr as one 'pinadapt: warning:' line, without source lines."""
-    text = (Path(pinadapt.robot.robots_dir()) / "planar_2r.urdf").read_text(encoding="utf-8")
+    text = (Path(pinadapt.model.robot.robots_dir()) / "planar_2r.urdf").read_text(encoding="utf-8")
     text = text.replace('ixx="0.001"', 'ixx="5.0"', 1)
     path = tmp_path / "odd.urdf"
     path.write_text(text, encoding="utf-8")
@@ -581,7 +582,7 @@ def test_html_target_that_is_a_directory(tmp_path: Path, no_simulation: list[obj
 
 def test_view_needs_no_working_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A run of a URDF given by a relative path records its absolute path for `view`."""
-    source = Path(pinadapt.robot.robots_dir()) / "planar_2r.urdf"
+    source = Path(pinadapt.model.robot.robots_dir()) / "planar_2r.urdf"
     (tmp_path / "arm.urdf").write_text(source.read_text(encoding="utf-8"), encoding="utf-8")
     monkeypatch.chdir(tmp_path)
     code, _, _ = _call(["run", "arm.urdf", "--t-final", "0.1", "--out", "out", "--quiet"])

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from pinadapt import DimensionError, InvalidValueError, Robot, lesson
-from pinadapt.controller import ControlOutput, SlotineLi
-from pinadapt.parameterization import BaseParameterization, LessonParameterization
-from pinadapt.trajectory import TrajectoryPoint
+from pinadapt.control.controller import ControlOutput, SlotineLi
+from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.control.trajectory import TrajectoryPoint
+from pinadapt.lesson.parameterization import LessonParameterization
 
 
 def _lesson_controller(**overrides: object) -> SlotineLi:

@@ -8,17 +8,15 @@ import numpy as np
 import pytest
 
 from pinadapt import InvalidValueError, Robot, UnknownLinkError, lesson
-from pinadapt.experiment import (
+from pinadapt.lesson.experiment import (
     PHYSICAL_LOWER,
     PHYSICAL_UPPER,
-    Experiment,
-    arm_experiment,
     lesson_experiment,
     physical_lesson_experiment,
-    safe_posture,
 )
-from pinadapt.parameterization import LessonParameterization
-from pinadapt.simulation import SimulationResult
+from pinadapt.lesson.parameterization import LessonParameterization
+from pinadapt.simulation.experiment import Experiment, arm_experiment, safe_posture
+from pinadapt.simulation.loop import SimulationResult
 
 REFERENCE = Path(__file__).parent / "data" / "lesson_reference.csv"
 

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from pinadapt import InvalidValueError, Robot
-from pinadapt.controller import SlotineLi
-from pinadapt.experiment import exciting_amplitude, safe_posture
-from pinadapt.gains import Gains, suggest_gains
-from pinadapt.parameterization import BaseParameterization
-from pinadapt.plant import PinocchioPlant
-from pinadapt.simulation import simulate
-from pinadapt.trajectory import SumOfSines
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.gains import Gains, suggest_gains
+from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.control.trajectory import SumOfSines
+from pinadapt.simulation.experiment import exciting_amplitude, safe_posture
+from pinadapt.simulation.loop import simulate
+from pinadapt.simulation.plant import PinocchioPlant
 
 
 def _setup(robot: Robot) -> tuple[BaseParameterization, SumOfSines]:

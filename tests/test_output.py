@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pinadapt import OutputError
-from pinadapt import output as out
-from pinadapt.experiment import lesson_experiment
-from pinadapt.simulation import SimulationResult
+from pinadapt import OutputError, _files
+from pinadapt.cli import output as out
+from pinadapt.lesson.experiment import lesson_experiment
+from pinadapt.simulation.loop import SimulationResult
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,7 @@ def test_failure_while_writing_keeps_the_old_file(
     def full_disk(fd: int) -> None:
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(out.os, "fsync", full_disk)
+    monkeypatch.setattr(_files.os, "fsync", full_disk)
     with pytest.raises(OutputError) as info:
         out.write_csv(target, ["t", "x"], np.ones((10, 2)))
     assert info.value.path == target

@@ -7,12 +7,12 @@ import pytest
 
 from _chains import random_state, reference_dynamics
 from pinadapt import PinadaptError, Robot, lesson, point_mass
-from pinadapt.parameterization import (
+from pinadapt.control.parameterization import (
     BaseParameterization,
-    LessonParameterization,
     Parameterization,
     StandardParameterization,
 )
+from pinadapt.lesson.parameterization import LessonParameterization
 
 
 def _torque_scale(*torques: np.ndarray) -> float:

@@ -9,8 +9,10 @@ import pytest
 
 from _chains import random_state, reference_dynamics
 from pinadapt import DimensionError, InvalidValueError, PayloadEvent, Robot, lesson, point_mass
-from pinadapt.parameterization import BaseParameterization, LessonParameterization
-from pinadapt.plant import LessonPlant, PinocchioPlant, Plant
+from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.lesson.parameterization import LessonParameterization
+from pinadapt.lesson.plant import LessonPlant
+from pinadapt.simulation.plant import PinocchioPlant, Plant
 
 Torque = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 

@@ -32,7 +32,7 @@ from pinadapt import (
     lesson,
     point_mass,
 )
-from pinadapt.robot import PARAMETER_SUFFIXES, example_robot_data_share, robots_dir
+from pinadapt.model.robot import PARAMETER_SUFFIXES, example_robot_data_share, robots_dir
 
 #: The lesson θ change of a 0.5 kg point mass at planar_2r's tip (robots/README.md).
 TIP_MASS_DELTA_THETA = np.array([2.35682, 1.17720, 1.12500, 7.69889, 7.35750])

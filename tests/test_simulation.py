@@ -14,16 +14,19 @@ from pinadapt import (
     DivergenceError,
     InvalidValueError,
     Robot,
-    _lesson_kernel,
     lesson,
 )
-from pinadapt.controller import SlotineLi
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.exceptions import SimulationInterrupted
-from pinadapt.experiment import Experiment, lesson_experiment
-from pinadapt.parameterization import BaseParameterization, LessonParameterization
-from pinadapt.plant import LessonPlant, PinocchioPlant
-from pinadapt.simulation import SimulationResult, simulate
-from pinadapt.trajectory import LessonTrajectory
+from pinadapt.lesson import _kernel as _lesson_kernel
+from pinadapt.lesson.experiment import lesson_experiment
+from pinadapt.lesson.parameterization import LessonParameterization
+from pinadapt.lesson.plant import LessonPlant
+from pinadapt.lesson.trajectory import LessonTrajectory
+from pinadapt.simulation.experiment import Experiment
+from pinadapt.simulation.loop import SimulationResult, simulate
+from pinadapt.simulation.plant import PinocchioPlant
 
 LESSON_COLUMNS = [
     "t", "q1", "q2", "qd1", "qd2", "e1", "e2", "qdot1", "qdot2",
@@ -293,7 +296,7 @@ def test_full_gains_take_the_generic_path() -> None:
 
 def test_one_hour_run_keeps_the_log_bounded() -> None:
     """A 1-hour simulated run completes with a decimated log whose size does not grow per step."""
-    from pinadapt.experiment import lesson_experiment
+    from pinadapt.lesson.experiment import lesson_experiment
 
     result = lesson_experiment(t_final=3600.0, dt=0.02).run(log_every=500, lyapunov=False)
     assert result.summary.partial is False

@@ -6,13 +6,8 @@ import numpy as np
 import pytest
 
 from pinadapt import DimensionError, InvalidValueError, lesson
-from pinadapt.trajectory import (
-    ConstantPosture,
-    LessonTrajectory,
-    SumOfSines,
-    Trajectory,
-    TrajectoryPoint,
-)
+from pinadapt.control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
+from pinadapt.lesson.trajectory import LessonTrajectory
 
 TIMES = np.linspace(0.0, 12.0, 37)
 H = 1e-5

@@ -22,7 +22,7 @@ from pinadapt import (
     URDFError,
     point_mass,
 )
-from pinadapt.urdf import (
+from pinadapt.model.urdf import (
     LinkInertial,
     attach_payload_link,
     check_inertial,
@@ -155,9 +155,9 @@ def test_not_utf8(tmp_path):
 
 def test_too_large(tmp_path, monkeypatch):
     """A file larger than MAX_URDF_BYTES raises URDFError before being read."""
-    import pinadapt.urdf
+    import pinadapt.model.urdf
 
-    monkeypatch.setattr(pinadapt.urdf, "MAX_URDF_BYTES", 100)
+    monkeypatch.setattr(pinadapt.model.urdf, "MAX_URDF_BYTES", 100)
     with pytest.raises(URDFError, match="larger than 100"):
         read_urdf_text(write(tmp_path, one_joint_urdf()))
 
@@ -403,7 +403,7 @@ def test_broken_structure_is_explained(tmp_path, body, message):
 def test_write_urdf_with_payload_round_trips(planar_2r, tmp_path):
     """A URDF written with a payload link loads and equals Robot.with_payload's dynamics."""
     from pinadapt import point_mass
-    from pinadapt.urdf import write_urdf_with_payload
+    from pinadapt.model.urdf import write_urdf_with_payload
 
     payload = point_mass(0.5, "link2", (1.5, 0.0, 0.0))
     path = write_urdf_with_payload(planar_2r.source, payload, tmp_path / "with_payload.urdf")

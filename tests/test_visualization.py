@@ -39,7 +39,7 @@ from pinadapt import (
     lesson,
 )
 from pinadapt import visualization as viz
-from pinadapt.payload import PayloadEvent, point_mass
+from pinadapt.model.payload import PayloadEvent, point_mass
 
 CHROMIUM = shutil.which("chromium")
 needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
@@ -190,11 +190,11 @@ def meshcat() -> Any:
 @pytest.fixture(scope="module")
 def run_2r(planar_2r: Robot) -> tuple[Any, PayloadEvent]:
     """One simulated second of the lesson's setup on planar_2r, a 1 kg payload from 0.5 s."""
-    from pinadapt.controller import SlotineLi
-    from pinadapt.parameterization import BaseParameterization
-    from pinadapt.plant import PinocchioPlant
-    from pinadapt.simulation import simulate
-    from pinadapt.trajectory import LessonTrajectory
+    from pinadapt.control.controller import SlotineLi
+    from pinadapt.control.parameterization import BaseParameterization
+    from pinadapt.lesson.trajectory import LessonTrajectory
+    from pinadapt.simulation.loop import simulate
+    from pinadapt.simulation.plant import PinocchioPlant
 
     event = PayloadEvent(0.5, point_mass(1.0, "tip"))
     parameterization = BaseParameterization(planar_2r)

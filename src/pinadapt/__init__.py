@@ -15,58 +15,58 @@ __version__ = "0.1.0"
 
 #: Where each public name lives.
 _EXPORTS: dict[str, str] = {
-    "EXAMPLES": "robot",
-    "BaseParameterization": "parameterization",
-    "BaseParameters": "base_parameters",
+    "EXAMPLES": "model.robot",
+    "BaseParameterization": "control.parameterization",
+    "BaseParameters": "model.base_parameters",
     "ConfigError": "exceptions",
-    "ConstantPosture": "trajectory",
-    "ControlOutput": "controller",
+    "ConstantPosture": "control.trajectory",
+    "ControlOutput": "control.controller",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
-    "Experiment": "experiment",
+    "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
-    "Gains": "gains",
+    "Gains": "control.gains",
     "InertiaError": "exceptions",
-    "InertiaWarning": "urdf",
+    "InertiaWarning": "model.urdf",
     "InvalidValueError": "exceptions",
-    "JointInfo": "robot",
-    "LessonParameterization": "parameterization",
-    "LessonPlant": "plant",
-    "LessonTrajectory": "trajectory",
+    "JointInfo": "model.robot",
+    "LessonParameterization": "lesson.parameterization",
+    "LessonPlant": "lesson.plant",
+    "LessonTrajectory": "lesson.trajectory",
     "MissingDependencyError": "exceptions",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
-    "Parameterization": "parameterization",
-    "Payload": "payload",
-    "PayloadEvent": "payload",
-    "PayloadWarning": "payload",
+    "Parameterization": "control.parameterization",
+    "Payload": "model.payload",
+    "PayloadEvent": "model.payload",
+    "PayloadWarning": "model.payload",
     "PinadaptError": "exceptions",
-    "PinocchioPlant": "plant",
-    "Plant": "plant",
-    "Robot": "robot",
+    "PinocchioPlant": "simulation.plant",
+    "Plant": "simulation.plant",
+    "Robot": "model.robot",
     "SimulationInterrupted": "exceptions",
-    "SimulationResult": "simulation",
-    "SlotineLi": "controller",
-    "SlotineLiRegressor": "regressor",
-    "StandardParameterization": "parameterization",
-    "StandardParameters": "robot",
-    "SumOfSines": "trajectory",
-    "Summary": "simulation",
-    "Trajectory": "trajectory",
-    "TrajectoryPoint": "trajectory",
+    "SimulationResult": "simulation.loop",
+    "SlotineLi": "control.controller",
+    "SlotineLiRegressor": "model.regressor",
+    "StandardParameterization": "control.parameterization",
+    "StandardParameters": "model.robot",
+    "SumOfSines": "control.trajectory",
+    "Summary": "simulation.loop",
+    "Trajectory": "control.trajectory",
+    "TrajectoryPoint": "control.trajectory",
     "URDFError": "exceptions",
     "UnknownLinkError": "exceptions",
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
     "ViewerError": "exceptions",
-    "arm_experiment": "experiment",
+    "arm_experiment": "simulation.experiment",
     "lesson": "",
-    "lesson_experiment": "experiment",
-    "physical_lesson_experiment": "experiment",
-    "point_mass": "payload",
-    "simulate": "simulation",
-    "suggest_gains": "gains",
+    "lesson_experiment": "lesson.experiment",
+    "physical_lesson_experiment": "lesson.experiment",
+    "point_mass": "model.payload",
+    "simulate": "simulation.loop",
+    "suggest_gains": "control.gains",
 }
 
 __all__ = [
@@ -144,13 +144,14 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from . import lesson
-    from .base_parameters import (
-        BaseParameters,
+    from .control.controller import ControlOutput, SlotineLi
+    from .control.gains import Gains, suggest_gains
+    from .control.parameterization import (
+        BaseParameterization,
+        Parameterization,
+        StandardParameterization,
     )
-    from .controller import (
-        ControlOutput,
-        SlotineLi,
-    )
+    from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         ConfigError,
         DimensionError,
@@ -170,54 +171,15 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         URDFError,
         ViewerError,
     )
-    from .experiment import (
-        Experiment,
-        arm_experiment,
-        lesson_experiment,
-        physical_lesson_experiment,
-    )
-    from .gains import (
-        Gains,
-        suggest_gains,
-    )
-    from .parameterization import (
-        BaseParameterization,
-        LessonParameterization,
-        Parameterization,
-        StandardParameterization,
-    )
-    from .payload import (
-        Payload,
-        PayloadEvent,
-        PayloadWarning,
-        point_mass,
-    )
-    from .plant import (
-        LessonPlant,
-        PinocchioPlant,
-        Plant,
-    )
-    from .regressor import (
-        SlotineLiRegressor,
-    )
-    from .robot import (
-        EXAMPLES,
-        JointInfo,
-        Robot,
-        StandardParameters,
-    )
-    from .simulation import (
-        SimulationResult,
-        Summary,
-        simulate,
-    )
-    from .trajectory import (
-        ConstantPosture,
-        LessonTrajectory,
-        SumOfSines,
-        Trajectory,
-        TrajectoryPoint,
-    )
-    from .urdf import (
-        InertiaWarning,
-    )
+    from .lesson.experiment import lesson_experiment, physical_lesson_experiment
+    from .lesson.parameterization import LessonParameterization
+    from .lesson.plant import LessonPlant
+    from .lesson.trajectory import LessonTrajectory
+    from .model.base_parameters import BaseParameters
+    from .model.payload import Payload, PayloadEvent, PayloadWarning, point_mass
+    from .model.regressor import SlotineLiRegressor
+    from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
+    from .model.urdf import InertiaWarning
+    from .simulation.experiment import Experiment, arm_experiment
+    from .simulation.loop import SimulationResult, Summary, simulate
+    from .simulation.plant import PinocchioPlant, Plant

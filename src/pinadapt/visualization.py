@@ -46,6 +46,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ._files import atomic_open
 from ._validation import FloatArray, as_positive_float, as_vector
 from .exceptions import (
     DimensionError,
@@ -55,12 +56,11 @@ from .exceptions import (
     URDFError,
     ViewerError,
 )
-from .output import atomic_open
-from .payload import Payload, PayloadEvent
-from .robot import Robot
+from .model.payload import Payload, PayloadEvent
+from .model.robot import Robot
 
 if TYPE_CHECKING:
-    from .simulation import SimulationResult
+    from .simulation.loop import SimulationResult
 
 #: A payload for :func:`animate`: an event, a ``(payload, attach time [s])`` pair, or a bare
 #: payload (attached at ``result.event_times[0]``, or from the start without events).

@@ -6,24 +6,23 @@ target, so an interrupted or failed run never leaves a truncated file that looks
 
 from __future__ import annotations
 
-import contextlib
 import io
 import json
 import math
 import multiprocessing
-import os
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._validation import FloatArray
-from .exceptions import OutputError
+from .._files import atomic_open
+from .._validation import FloatArray
+from ..exceptions import OutputError
 
 if TYPE_CHECKING:  # not at run time: output must import without Pinocchio (see PlotWorker)
-    from .simulation import SimulationResult
+    from ..simulation.loop import SimulationResult
 
 #: Most points per curve in the plots: more than a PNG can show.
 PLOT_POINTS = 2000
@@ -45,35 +44,6 @@ def prepare_directory(path: str | Path) -> Path:
     except OSError as error:
         raise OutputError(folder, error.strerror or str(error)) from None
     return folder
-
-
-@contextlib.contextmanager
-def atomic_open(path: str | Path, mode: str = "w") -> Iterator[IO[Any]]:
-    """Open a temporary sibling of ``path`` for writing; rename it over ``path`` on success."""
-    target = Path(path)
-    try:
-        fd, temporary = tempfile.mkstemp(
-            dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
-        )
-    except OSError as error:
-        raise OutputError(target, error.strerror or str(error)) from None
-    try:
-        if "b" in mode:
-            opened = os.fdopen(fd, mode)
-        else:
-            opened = os.fdopen(fd, mode, encoding="utf-8", newline="")
-        with opened as file:
-            yield file
-            file.flush()
-            os.fsync(file.fileno())
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        os.replace(temporary, target)
-    except BaseException as error:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        if isinstance(error, OSError):
-            raise OutputError(target, error.strerror or str(error)) from None
-        raise
 
 
 def write_csv(path: str | Path, names: Sequence[str], rows: FloatArray) -> Path:
@@ -231,13 +201,6 @@ def _worker_start() -> None:
 def _plot_run(directory: Path, result: SimulationResult, name: str) -> None:
     plot_tracking(directory / "tracking.png", result, title=f"Joint tracking ({name})")
     plot_parameters(directory / "parameters.png", result, title=f"Parameter estimates ({name})")
-
-
-# --------------------------------------------------------------------------- helpers
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _figure() -> Any:

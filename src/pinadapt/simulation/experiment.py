@@ -33,28 +33,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import lesson
-from ._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
-from .controller import SlotineLi
-from .exceptions import InvalidValueError
-from .gains import suggest_gains
-from .parameterization import BaseParameterization, LessonParameterization
-from .payload import Payload, PayloadEvent, PayloadWarning, point_mass
-from .plant import LessonPlant, PinocchioPlant, Plant
-from .robot import Robot
-from .simulation import SimulationResult, simulate
-from .trajectory import LessonTrajectory, SumOfSines, Trajectory
-
-#: Box of the planar 2R's base parameters for the physical replay, chosen by hand from the
-#: lesson's box (with the lesson's g = 9.81): ``link1.mx + l1·link2.m`` = θ4/g, ``link1.my``
-#: ±1 kg·m, ``link1.Izz + l1²·link2.m`` = θ1 − θ3 in [0.15, 7.95] kg·m² (the lesson's θ1 range
-#: less a margin for θ3), ``link2.mx`` = θ5/g, ``link2.my`` ±1 kg·m, ``link2.Izz`` = θ3. The true
-#: values before and after the 0.5 kg payload lie inside.
-PHYSICAL_LOWER = np.array([1.0 / 9.81, -1.0, 0.15, 0.2 / 9.81, -1.0, 0.05])
-PHYSICAL_UPPER = np.array([40.0 / 9.81, 1.0, 7.95, 15.0 / 9.81, 1.0, 3.0])
-
-#: The physical payload of the replay: mass [kg] at the tip frame of link 2.
-PHYSICAL_PAYLOAD_MASS = 0.5
+from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
+from ..control.controller import SlotineLi
+from ..control.gains import suggest_gains
+from ..control.parameterization import BaseParameterization
+from ..control.trajectory import SumOfSines, Trajectory
+from ..exceptions import InvalidValueError
+from ..model.payload import Payload, PayloadEvent, PayloadWarning
+from ..model.robot import Robot
+from .loop import SimulationResult, simulate
+from .plant import PinocchioPlant, Plant
 
 
 @dataclass(frozen=True)
@@ -112,71 +100,6 @@ class Experiment:
     def steps(self) -> int:
         """Number of RK4 steps."""
         return round(self.t_final / self.dt)
-
-
-def lesson_experiment(
-    *, payload: bool = True, t_final: float = lesson.T_FINAL, dt: float = lesson.DT
-) -> Experiment:
-    """The lesson's experiment exactly, in :math:`\\theta`-space."""
-    steps = ((lesson.PAYLOAD_TIME, lesson.THETA_STEP),) if payload else ()
-    controller = SlotineLi(
-        LessonParameterization(),
-        Lambda=lesson.LAMBDA,
-        K_D=lesson.K_D,
-        Gamma=lesson.GAMMA,
-        lower=lesson.THETA_MIN,
-        upper=lesson.THETA_MAX,
-    )
-    return Experiment(
-        name="lesson",
-        plant=LessonPlant(lesson.THETA_NOMINAL, steps),
-        controller=controller,
-        trajectory=LessonTrajectory(),
-        theta_hat0=lesson.THETA_HAT_0.copy(),
-        t_final=_duration(t_final),
-        dt=as_positive_float("dt", dt),
-        q0=lesson.Q0.copy(),
-        lesson_map=np.eye(5),
-    )
-
-
-def physical_lesson_experiment(
-    *,
-    payload: bool = True,
-    t_final: float = lesson.T_FINAL,
-    dt: float = lesson.DT,
-    payload_mass: float = PHYSICAL_PAYLOAD_MASS,
-) -> Experiment:
-    """The lesson's experiment on ``robots/planar_2r.urdf`` with a physical payload."""
-    robot = Robot.from_example("planar_2r")
-    parameterization = BaseParameterization(robot)
-    T = parameterization.base.express(lesson.parameter_map(robot))
-    T_pinv = np.linalg.pinv(T)
-    Gamma = T_pinv @ lesson.GAMMA @ T_pinv.T + 0.05 * (np.eye(T.shape[1]) - T_pinv @ T)
-    controller = SlotineLi(
-        parameterization,
-        Lambda=lesson.LAMBDA,
-        K_D=lesson.K_D,
-        Gamma=0.5 * (Gamma + Gamma.T),
-        lower=PHYSICAL_LOWER,
-        upper=PHYSICAL_UPPER,
-    )
-    event = None
-    if payload:
-        event = PayloadEvent(lesson.PAYLOAD_TIME, point_mass(payload_mass, "tip"))
-    return Experiment(
-        name="physical",
-        plant=PinocchioPlant(robot, [event] if event else []),
-        controller=controller,
-        trajectory=LessonTrajectory(),
-        theta_hat0=T_pinv @ lesson.THETA_HAT_0,
-        t_final=_duration(t_final),
-        dt=as_positive_float("dt", dt),
-        q0=lesson.Q0.copy(),
-        robot=robot,
-        payload=event,
-        lesson_map=T,
-    )
 
 
 def safe_posture(robot: Robot) -> FloatArray:

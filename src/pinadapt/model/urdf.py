@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from lxml import etree
 
-from ._validation import FloatArray
-from .exceptions import InertiaError, URDFError
+from .._validation import FloatArray
+from ..exceptions import InertiaError, URDFError
 
 if TYPE_CHECKING:  # yourdfpy pulls in trimesh: about a second, so it is imported on use
     import yourdfpy
@@ -253,7 +253,7 @@ def attach_payload_link(
     """
     import yourdfpy
 
-    from .exceptions import UnknownLinkError
+    from ..exceptions import UnknownLinkError
 
     urdf = parse_urdf(text)
     links = [link.name for link in urdf.robot.links]
@@ -295,7 +295,7 @@ def write_urdf_with_payload(
         UnknownLinkError: ``payload.link`` is not one of its links.
         OutputError: ``destination`` cannot be written.
     """
-    from .output import atomic_open
+    from .._files import atomic_open
 
     text = attach_payload_link(
         read_urdf_text(source), payload.link, payload.mass, payload.com, payload.inertia, name=name

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .controller import SlotineLi
+from ..control.controller import SlotineLi
 from .parameterization import LessonParameterization
 from .plant import LessonPlant
 from .trajectory import LessonTrajectory

@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _lesson_kernel
-from ._validation import FloatArray, as_finite_float, as_positive_float, as_vector
-from .controller import SlotineLi
-from .exceptions import DimensionError, DivergenceError, InvalidValueError, SimulationInterrupted
+from .._validation import FloatArray, as_finite_float, as_positive_float, as_vector
+from ..control.controller import SlotineLi
+from ..control.trajectory import Trajectory
+from ..exceptions import DimensionError, DivergenceError, InvalidValueError, SimulationInterrupted
+from ..lesson import _kernel as _lesson_kernel
 from .plant import Plant
-from .trajectory import Trajectory
 
 #: |τ| [N·m] or |q̇| [rad/s] beyond which a run counts as diverged.
 DIVERGENCE_LIMIT = 1e8

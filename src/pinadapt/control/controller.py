@@ -23,8 +23,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, as_spd_matrix
-from .exceptions import DimensionError, InvalidValueError
+from .._validation import FloatArray, as_spd_matrix
+from ..exceptions import DimensionError, InvalidValueError
 from .parameterization import Parameterization
 from .trajectory import TrajectoryPoint
 

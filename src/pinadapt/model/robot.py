@@ -12,8 +12,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, as_vector
-from .exceptions import (
+from .._validation import FloatArray, as_vector
+from ..exceptions import (
     DimensionError,
     FloatingBaseError,
     InertiaError,
@@ -96,7 +96,7 @@ def robots_dir() -> Path:
     if packaged.is_dir():
         return packaged
     # Editable or source checkout: the repository's top-level robots/.
-    return Path(__file__).resolve().parents[2] / "robots"
+    return Path(__file__).resolve().parents[3] / "robots"
 
 
 @dataclass(frozen=True)

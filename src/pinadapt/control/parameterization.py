@@ -19,11 +19,10 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from . import lesson
-from ._validation import FloatArray
-from .base_parameters import BaseParameters
-from .regressor import SlotineLiRegressor
-from .robot import Robot
+from .._validation import FloatArray
+from ..model.base_parameters import BaseParameters
+from ..model.regressor import SlotineLiRegressor
+from ..model.robot import Robot
 
 
 @runtime_checkable
@@ -107,19 +106,3 @@ class BaseParameterization:
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta_b = K \\pi` of ``robot``."""
         return self.base.from_standard(robot.standard_parameters().values)
-
-
-class LessonParameterization:
-    """The lesson's closed-form 2R regressor in :math:`\\theta = [\\theta_1 \\dots \\theta_5]`."""
-
-    names = lesson.PARAMETER_NAMES
-    nq = 2
-    nv = 2
-
-    def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
-        """The lesson's 2 x 5 :math:`Y`."""
-        return lesson.regressor(q, qdot, v, a)
-
-    def true_parameters(self, robot: Robot) -> FloatArray:
-        """:math:`\\theta = L \\pi` of a planar 2R ``robot`` (see :func:`lesson.parameter_map`)."""
-        return lesson.parameter_map(robot) @ robot.standard_parameters().values

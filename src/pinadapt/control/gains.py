@@ -22,10 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import FloatArray, as_positive_float
-from .exceptions import InvalidValueError
+from .._validation import FloatArray, as_positive_float
+from ..exceptions import InvalidValueError
+from ..model.robot import Robot
 from .parameterization import Parameterization
-from .robot import Robot
 from .trajectory import Trajectory
 
 

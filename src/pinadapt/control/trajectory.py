@@ -12,9 +12,8 @@ from typing import NamedTuple, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import lesson
-from ._validation import FloatArray, as_positive_float, as_vector
-from .exceptions import DimensionError, InvalidValueError
+from .._validation import FloatArray, as_positive_float, as_vector
+from ..exceptions import DimensionError, InvalidValueError
 
 
 class TrajectoryPoint(NamedTuple):
@@ -43,16 +42,6 @@ class Trajectory(Protocol):
     def __call__(self, t: float) -> TrajectoryPoint:
         """Desired position, velocity and acceleration at ``t``."""
         ...
-
-
-class LessonTrajectory:
-    """The lesson's :math:`q_d = [0.6 \\sin 0.7t,\\ 0.5 \\cos 0.5t]` [rad]."""
-
-    nv = 2
-
-    def __call__(self, t: float) -> TrajectoryPoint:
-        """Desired position, velocity and acceleration at ``t``."""
-        return TrajectoryPoint(*lesson.desired_trajectory(t))
 
 
 class ConstantPosture:

@@ -24,9 +24,9 @@ import math
 
 import numpy as np
 
-from ._validation import FloatArray
-from .exceptions import PinadaptError
-from .robot import Robot
+from .._validation import FloatArray
+from ..exceptions import PinadaptError
+from ..model.robot import Robot
 
 #: Gravity the lesson's θ4, θ5 are scaled with [m/s²].
 GRAVITY = 9.81

@@ -26,8 +26,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray
-from .exceptions import DimensionError
+from .._validation import FloatArray
+from ..exceptions import DimensionError
 
 
 class SlotineLiRegressor:

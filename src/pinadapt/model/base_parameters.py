@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, as_vector
-from .exceptions import DimensionError, InvalidValueError, NotIdentifiableError
+from .._validation import FloatArray, as_vector
+from ..exceptions import DimensionError, InvalidValueError, NotIdentifiableError
 from .robot import Robot
 
 #: Relative tolerance on |R_ii| / |R_00| below which a pivot counts as zero.

@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import FloatArray, as_nonnegative_float, as_vector
-from .exceptions import DimensionError, InvalidValueError
+from .._validation import FloatArray, as_nonnegative_float, as_vector
+from ..exceptions import DimensionError, InvalidValueError
 
 
 class PayloadWarning(UserWarning):
@@ -63,7 +63,7 @@ class PayloadEvent:
     payload: Payload
 
     def __post_init__(self) -> None:
-        from ._validation import as_finite_float
+        from .._validation import as_finite_float
 
         object.__setattr__(self, "time", as_finite_float("payload time", self.time))
 

@@ -1,0 +1,38 @@
+"""``pinadapt info``: a robot's joints, links and base parameters."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .common import load_robot
+
+
+def _info(args: argparse.Namespace) -> int:
+    from ..model.base_parameters import BaseParameters
+    from ..model.robot import EXAMPLES
+
+    if args.list or args.robot is None:
+        print("Example robots:")
+        for name in sorted(EXAMPLES):
+            print(f"  {name:10s} {EXAMPLES[name].description}")
+        return 0
+    robot = load_robot(args.robot)
+    print(f"{robot.name}: nq = {robot.nq}, nv = {robot.nv}, bodies = {robot.n_bodies}")
+    print(f"gravity: {robot.gravity.tolist()} m/s²")
+    print("joints:")
+    for joint in robot.joints:
+        limits = (
+            f"[{joint.lower:.4g}, {joint.upper:.4g}]" if math.isfinite(joint.lower) else "unlimited"
+        )
+        print(f"  {joint.name:24s} {joint.kind:10s} {limits}")
+    print("links (moving bodies, with their mass):")
+    for body, inertia in zip(robot.body_names, list(robot.model.inertias)[1:], strict=True):
+        print(f"  {body:24s} {inertia.mass:.6g} kg")
+    print(f"total moving mass: {robot.total_mass():.6g} kg")
+    print(f"all links and frames: {', '.join(robot.frame_names)}")
+    base = BaseParameters.from_robot(robot)
+    print(f"base parameters: {base.rank} of {base.n_standard} standard")
+    for i, name in enumerate(base.names, start=1):
+        print(f"  {i:3d}. {name}")
+    return 0

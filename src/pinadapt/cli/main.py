@@ -1,0 +1,163 @@
+"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run.
+
+Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import PinadaptError, SimulationInterrupted
+from .common import LOG_RATE
+from .info import _info
+from .replay import _replay
+from .run import _run
+from .view import _view
+
+__all__ = ["LOG_RATE", "build_parser", "main"]
+
+
+class _UsageError(Exception):
+    """A command-line usage problem (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> Any:  # argparse would exit itself
+        raise _UsageError(f"{self.prog}: error: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pinadapt``."""
+    parser = _Parser(
+        prog="pinadapt",
+        description="Slotine–Li adaptive control of robot manipulators on Pinocchio.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    replay = commands.add_parser(
+        "replay",
+        help="replay the lesson's 2R payload experiment",
+        description="Replay the lesson's two-link payload experiment exactly (θ-space closed "
+        "form), or with --physical on robots/planar_2r.urdf through Pinocchio with a physical "
+        "0.5 kg payload at the tip.",
+    )
+    replay.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/replay)")
+    replay.add_argument(
+        "--physical", action="store_true", help="run on the URDF arm with a physical payload"
+    )
+    replay.add_argument("--no-payload", action="store_true", help="never change the true arm")
+    replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
+    replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
+    _add_common(replay)
+
+    run = commands.add_parser(
+        "run",
+        help="adaptive tracking on any arm (URDF path or example name)",
+        description="Adaptive tracking of an exciting trajectory on any arm, learning a "
+        "payload when --payload-mass is given.",
+    )
+    run.add_argument("robot", help="URDF path or example name (see 'pinadapt info --list')")
+    run.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/<robot>)")
+    run.add_argument("--t-final", type=float, help="duration [s] (default 10)")
+    run.add_argument("--dt", type=float, help="RK4 step [s] (default 0.001)")
+    run.add_argument("--payload-mass", type=float, help="payload mass [kg] (default none)")
+    run.add_argument("--payload-link", help="link or frame carrying it (default the last link)")
+    run.add_argument(
+        "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
+    )
+    run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
+    run.add_argument("--config", type=Path, help="TOML file with any of these settings")
+    _add_common(run)
+
+    info = commands.add_parser("info", help="describe a robot: joints, links, base parameters")
+    info.add_argument("robot", nargs="?", help="URDF path or example name")
+    info.add_argument("--list", action="store_true", help="list the example robots")
+
+    view = commands.add_parser("view", help="replay a finished run in meshcat")
+    view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
+    view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
+    for sub_parser in (replay, run, info, view):
+        # Also accepted after the command; main() reads it from argv either way.
+        sub_parser.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+        )
+    return parser
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    print(f"pinadapt: warning: {message}", file=sys.stderr)
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--html", type=Path, help="also write an offline meshcat HTML animation")
+    parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    parser = build_parser()
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return 2
+        handler: Callable[[argparse.Namespace], int] = {
+            "replay": _replay,
+            "run": _run,
+            "info": _info,
+            "view": _view,
+        }[args.command]
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning  # one line, no source excerpt
+            return handler(args)
+    except _UsageError as error:
+        print(str(error), file=sys.stderr)
+        return 2
+    except SimulationInterrupted as error:
+        print(f"pinadapt: {error}; partial results were written", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("pinadapt: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. piped into `head`: nothing left to tell
+        sys.stderr.close()
+        return 1
+    except PinadaptError as error:
+        if debug:
+            raise
+        print(f"pinadapt: error: {error}", file=sys.stderr)
+        return 1
+    except Exception as error:  # a bug: still one line unless --debug
+        if debug:
+            raise
+        print(
+            f"pinadapt: internal error: {type(error).__name__}: {error} (rerun with --debug)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

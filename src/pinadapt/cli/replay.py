@@ -1,0 +1,96 @@
+"""``pinadapt replay``: the lesson's experiment, exactly or on the physical 2R."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from .common import (
+    DEFAULT_OUT,
+    _check_html_target,
+    _finish,
+    _print_files,
+    _print_summary,
+    _simulate,
+    _summary_dict,
+    _visualize,
+)
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from .output import PlotWorker
+
+    with PlotWorker() as plotter:
+        return _replay_with(args, plotter)
+
+
+def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
+    from ..lesson import experiment as ex
+    from .output import prepare_directory
+
+    payload = not args.no_payload
+    if args.physical:
+        setup = ex.physical_lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
+    else:
+        setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
+    name = "replay-physical" if args.physical else "replay"
+    out = prepare_directory(args.out or DEFAULT_OUT / name)
+    _check_html_target(args.html)
+
+    def summarize(result: Any) -> dict[str, Any]:
+        summary = _summary_dict(setup, result, robot="planar_2r")
+        if args.physical and result.t.size:
+            # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
+            T = setup.lesson_map
+            first, last = result.theta_true[0], result.theta_true[-1]
+            summary["theta_true_initial_lesson"] = T @ first
+            summary["theta_true_final_lesson"] = T @ last
+            summary["theta_hat_final_lesson"] = T @ result.theta_hat[-1]
+            summary["delta_theta_lesson"] = T @ (last - first)
+        return summary
+
+    result = _simulate(setup, out, quiet=args.quiet, lesson_columns=True, summarize=summarize)
+    summary = summarize(result)
+    _finish(out, setup, result, summary, lesson_columns=True, plotter=plotter)
+    _print_summary(result, quiet=args.quiet)
+    if args.physical and not args.quiet:
+        exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
+            lyapunov=False
+        )
+        _print_side_by_side(exact, result, summary, payload=setup.payload is not None)
+    _print_files(out, args.quiet)
+    _visualize(args, setup, result, "planar_2r")
+    return 0
+
+
+def _print_side_by_side(
+    exact: Any, physical: Any, summary: dict[str, Any], *, payload: bool
+) -> None:
+    e, p = exact.summary, physical.summary
+    rows = [
+        ("RMS error before payload", e.rms_before, p.rms_before),
+        ("RMS error after payload", e.rms_after, p.rms_after),
+        ("final error norm", [e.final_error_norm], [p.final_error_norm]),
+        ("true θ after (lesson coords)", e.theta_true_final, summary["theta_true_final_lesson"]),
+        ("final θ̂ (lesson coords)", e.theta_hat_final, summary["theta_hat_final_lesson"]),
+    ]
+    print()
+    right_title = "physical (URDF + 0.5 kg at tip)" if payload else "physical (URDF, no payload)"
+    print(f"{'':30s} {'lesson (exact, θ-space)':44s} {right_title}")
+    for label, a, b in rows:
+        left = "n/a" if a is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(a))
+        right = "n/a" if b is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(b))
+        print(f"{label:30s} {left:44s} {right}")
+    if payload:
+        print(
+            "They differ because the lesson's payload step Δθ = [0.8, 0.2, 0.3, 0, 2] fits no "
+            "physical body on one arm, while the physical run adds a real 0.5 kg mass at the "
+            "tip (Δθ = [2.35682, 1.17720, 1.12500, 7.69889, 7.35750])."
+        )
+    else:
+        print(
+            "Without payload both runs model the same arm; they differ only because the "
+            "physical run adapts the 6 base parameters from its own initial estimate and gains."
+        )

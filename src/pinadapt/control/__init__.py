@@ -1,0 +1,1 @@
+"""Control: the controller, parameterisations, gains and desired trajectories."""

@@ -1,0 +1,113 @@
+r"""The lesson's experiment, exactly and on the physical planar 2R.
+
+- :func:`lesson_experiment`: the lesson exactly (:math:`\theta`-space closed-form plant and
+  regressor, its gains, bounds, :math:`\hat\theta(0)` and non-physical payload step).
+- :func:`physical_lesson_experiment`: the same on ``robots/planar_2r.urdf`` through Pinocchio,
+  adapting the 6 base parameters, with a physical payload (0.5 kg point mass at the tip of
+  link 2 at 3 s). Its choices, derived from the lesson's values through
+  :math:`\theta_L = T \theta_b`:
+
+  * :math:`\Lambda, K_D`: the lesson's.
+  * :math:`\hat\theta_b(0) = T^+ \hat\theta_L(0)` (least squares; the lesson's
+    :math:`\hat\theta_2/\hat\theta_5` is not :math:`l_1/g`, so no arm matches it exactly).
+  * :math:`\Gamma_b = T^+ \Gamma_L T^{+T} + 0.05 (I - T^+ T)`: the lesson's adaptation in
+    the directions :math:`\theta_L` sees, a small gain on the two it does not
+    (``link1.my``, ``link2.my``).
+  * Bounds: the lesson's box mapped to the base parameters it determines
+    (:data:`PHYSICAL_LOWER`, :data:`PHYSICAL_UPPER`), ±1 kg·m on the ``my`` terms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import lesson
+from .._validation import as_positive_float
+from ..control.controller import SlotineLi
+from ..control.parameterization import BaseParameterization
+from ..model.payload import PayloadEvent, point_mass
+from ..model.robot import Robot
+from ..simulation.experiment import Experiment, _duration
+from ..simulation.plant import PinocchioPlant
+from .parameterization import LessonParameterization
+from .plant import LessonPlant
+from .trajectory import LessonTrajectory
+
+#: Box of the planar 2R's base parameters for the physical replay, chosen by hand from the
+#: lesson's box (with the lesson's g = 9.81): ``link1.mx + l1·link2.m`` = θ4/g, ``link1.my``
+#: ±1 kg·m, ``link1.Izz + l1²·link2.m`` = θ1 − θ3 in [0.15, 7.95] kg·m² (the lesson's θ1 range
+#: less a margin for θ3), ``link2.mx`` = θ5/g, ``link2.my`` ±1 kg·m, ``link2.Izz`` = θ3. The true
+#: values before and after the 0.5 kg payload lie inside.
+PHYSICAL_LOWER = np.array([1.0 / 9.81, -1.0, 0.15, 0.2 / 9.81, -1.0, 0.05])
+
+
+PHYSICAL_UPPER = np.array([40.0 / 9.81, 1.0, 7.95, 15.0 / 9.81, 1.0, 3.0])
+
+
+#: The physical payload of the replay: mass [kg] at the tip frame of link 2.
+PHYSICAL_PAYLOAD_MASS = 0.5
+
+
+def lesson_experiment(
+    *, payload: bool = True, t_final: float = lesson.T_FINAL, dt: float = lesson.DT
+) -> Experiment:
+    """The lesson's experiment exactly, in :math:`\\theta`-space."""
+    steps = ((lesson.PAYLOAD_TIME, lesson.THETA_STEP),) if payload else ()
+    controller = SlotineLi(
+        LessonParameterization(),
+        Lambda=lesson.LAMBDA,
+        K_D=lesson.K_D,
+        Gamma=lesson.GAMMA,
+        lower=lesson.THETA_MIN,
+        upper=lesson.THETA_MAX,
+    )
+    return Experiment(
+        name="lesson",
+        plant=LessonPlant(lesson.THETA_NOMINAL, steps),
+        controller=controller,
+        trajectory=LessonTrajectory(),
+        theta_hat0=lesson.THETA_HAT_0.copy(),
+        t_final=_duration(t_final),
+        dt=as_positive_float("dt", dt),
+        q0=lesson.Q0.copy(),
+        lesson_map=np.eye(5),
+    )
+
+
+def physical_lesson_experiment(
+    *,
+    payload: bool = True,
+    t_final: float = lesson.T_FINAL,
+    dt: float = lesson.DT,
+    payload_mass: float = PHYSICAL_PAYLOAD_MASS,
+) -> Experiment:
+    """The lesson's experiment on ``robots/planar_2r.urdf`` with a physical payload."""
+    robot = Robot.from_example("planar_2r")
+    parameterization = BaseParameterization(robot)
+    T = parameterization.base.express(lesson.parameter_map(robot))
+    T_pinv = np.linalg.pinv(T)
+    Gamma = T_pinv @ lesson.GAMMA @ T_pinv.T + 0.05 * (np.eye(T.shape[1]) - T_pinv @ T)
+    controller = SlotineLi(
+        parameterization,
+        Lambda=lesson.LAMBDA,
+        K_D=lesson.K_D,
+        Gamma=0.5 * (Gamma + Gamma.T),
+        lower=PHYSICAL_LOWER,
+        upper=PHYSICAL_UPPER,
+    )
+    event = None
+    if payload:
+        event = PayloadEvent(lesson.PAYLOAD_TIME, point_mass(payload_mass, "tip"))
+    return Experiment(
+        name="physical",
+        plant=PinocchioPlant(robot, [event] if event else []),
+        controller=controller,
+        trajectory=LessonTrajectory(),
+        theta_hat0=T_pinv @ lesson.THETA_HAT_0,
+        t_final=_duration(t_final),
+        dt=as_positive_float("dt", dt),
+        q0=lesson.Q0.copy(),
+        robot=robot,
+        payload=event,
+        lesson_map=T,
+    )

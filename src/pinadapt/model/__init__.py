@@ -1,0 +1,1 @@
+"""The arm: robots from URDF, the Slotine–Li regressor, base parameters, payloads."""
