@@ -7,13 +7,15 @@ With :math:`e = q \ominus q_d` and :math:`\dot e = \dot q - \dot q_d`,
    s = \dot q - \dot q_r = \dot e + \Lambda e,
 
    \tau = Y(q, \dot q, \dot q_r, \ddot q_r)\,\hat\theta - K_D s,\qquad
-   \dot{\hat\theta} = \mathrm{Proj}\left(-\Gamma Y^T s\right).
+   \dot{\hat\theta} = \mathrm{Proj}\left(f(Y, s, \hat\theta, z, \dots)\right),
 
-The projection zeroes each update component that points out of the box
-:math:`[\theta_{min}, \theta_{max}]` at its bound (the lesson's operator); the simulation also
-clips :math:`\hat\theta` to the box after each step. With constant true parameters in the box,
+with :math:`f` the adaptation law (:mod:`pinadapt.control.adaptation`; by default the gradient
+law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection zeroes each update component
+that points out of the box :math:`[\theta_{min}, \theta_{max}]` at its bound (the lesson's
+operator); the simulation also clips :math:`\hat\theta` to the box after each step. With the
+gradient law and constant true parameters in the box,
 :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T \Gamma^{-1} \tilde\theta` then satisfies
-:math:`\dot V \le -s^T K_D s`.
+:math:`\dot V \le -s^T K_D s`; every law gives its own parameter term of :math:`V`.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_spd_matrix
 from ..exceptions import DimensionError, InvalidValueError
-from .parameterization import Parameterization
+from .adaptation import AdaptationLaw, Gradient, LawInput
+from .adaptation.base import NO_STATE
+from .parameterization import Parameterization, check_parameterization
 from .trajectory import TrajectoryPoint
 
 
@@ -40,6 +44,7 @@ class ControlOutput(NamedTuple):
         s: Filtered error :math:`\\dot e + \\Lambda e`.
         qdot_r: Reference velocity.
         qddot_r: Reference acceleration.
+        law_state_dot: Rate of the adaptation law's internal state (empty when it has none).
     """
 
     tau: FloatArray
@@ -49,22 +54,26 @@ class ControlOutput(NamedTuple):
     s: FloatArray
     qdot_r: FloatArray
     qddot_r: FloatArray
+    law_state_dot: FloatArray = NO_STATE
 
 
 class SlotineLi:
-    """Slotine–Li adaptive tracking controller.
+    """Slotine–Li adaptive tracking controller, with a pluggable adaptation law.
 
     Args:
         parameterization: The regressor the estimate lives in (e.g. ``BaseParameterization``).
         Lambda: :math:`\\Lambda` [1/s], symmetric positive definite: scalar, diagonal or matrix.
         K_D: :math:`K_D` [N·m·s/rad], symmetric positive definite.
-        Gamma: :math:`\\Gamma`, adaptation gain, symmetric positive definite (p x p).
+        Gamma: :math:`\\Gamma` of the gradient law (p x p, symmetric positive definite); the
+            shorthand for ``law=Gradient(Gamma)``.
+        law: The adaptation law (:mod:`pinadapt.control.adaptation`); give it or ``Gamma``.
         lower: Lower bounds of :math:`\\hat\\theta` (default: none).
         upper: Upper bounds of :math:`\\hat\\theta` (default: none).
 
     Raises:
-        InvalidValueError: A gain is not symmetric positive definite or not finite, or a
-            lower bound exceeds its upper bound.
+        InvalidValueError: A gain is not symmetric positive definite or not finite, a lower
+            bound exceeds its upper bound, neither or both of ``Gamma`` and ``law`` are given,
+            or ``parameterization`` lacks what a parameterisation needs.
         DimensionError: A gain or bound has the wrong size.
     """
 
@@ -74,33 +83,55 @@ class SlotineLi:
         *,
         Lambda: ArrayLike,
         K_D: ArrayLike,
-        Gamma: ArrayLike,
+        Gamma: ArrayLike | None = None,
+        law: AdaptationLaw | None = None,
         lower: ArrayLike | None = None,
         upper: ArrayLike | None = None,
     ) -> None:
+        check_parameterization(parameterization)
         n, p = parameterization.nv, len(parameterization.names)
         self.parameterization = parameterization
         self.n_params = p
         self.Lambda = as_spd_matrix("Lambda", Lambda, n)
         self.K_D = as_spd_matrix("K_D", K_D, n)
-        self.Gamma = as_spd_matrix("Gamma", Gamma, p)
+        if (Gamma is None) == (law is None):
+            raise InvalidValueError(
+                "Gamma/law", "give exactly one: Gamma (the gradient law) or law=<AdaptationLaw>"
+            )
+        if law is None:
+            law = Gradient(as_spd_matrix("Gamma", Gamma, p))  # type: ignore[arg-type]
+        elif not isinstance(law, AdaptationLaw):
+            raise InvalidValueError(
+                "law", f"must be an AdaptationLaw (see pinadapt.LAWS), got {type(law).__name__}"
+            )
+        law.bind(parameterization)
+        self.law = law
         self.lower = np.full(p, -np.inf) if lower is None else _bound("lower", lower, p)
         self.upper = np.full(p, np.inf) if upper is None else _bound("upper", upper, p)
         if np.any(self.lower > self.upper):
             bad = np.flatnonzero(self.lower > self.upper).tolist()
             raise InvalidValueError("lower", f"exceeds 'upper' at indices {bad}")
-        self.Gamma_inv = np.linalg.inv(self.Gamma)
         self._lambda_diagonal = _diagonal(self.Lambda)
         self._k_d_diagonal = _diagonal(self.K_D)
-        gamma = _diagonal(self.Gamma)
-        self._gamma_diagonal = None if gamma is None else -gamma
-        self._minus_gamma = -self.Gamma
         self._bounded = bool(np.any(np.isfinite(self.lower)) or np.any(np.isfinite(self.upper)))
         # Optional fast entry of a parameterisation: the regressor from (q̇ ± v)/2.
         self._split = getattr(parameterization, "split", None)
+        # Optional known part of an affine parameterisation (Y θ + b).
+        self._known = getattr(parameterization, "known_torque", None)
         robot = getattr(parameterization, "robot", None)
         # Continuous joints need the manifold difference; elsewhere q - q_d is exact.
         self._robot = robot if robot is not None and robot.nq != robot.nv else None
+
+    @property
+    def Gamma(self) -> FloatArray:
+        """:math:`\\Gamma` of the law (its constant gain, or the initial one)."""
+        gamma: FloatArray = getattr(self.law, "Gamma")  # noqa: B009 (laws without it raise)
+        return gamma
+
+    @property
+    def Gamma_inv(self) -> FloatArray:
+        """:math:`\\Gamma^{-1}`."""
+        return np.asarray(np.linalg.inv(self.Gamma))
 
     def error(self, q: FloatArray, q_d: FloatArray) -> FloatArray:
         """Position error :math:`e = q \\ominus q_d` [rad, m].
@@ -112,10 +143,26 @@ class SlotineLi:
             return q - q_d
         return self._robot.difference(self._robot.configuration(q_d), q)
 
+    def initial_state(
+        self, theta_hat0: FloatArray, q0: FloatArray, qdot0: FloatArray
+    ) -> FloatArray:
+        """The adaptation law's internal state at the start of a run."""
+        state = self.law.initial_state(theta_hat0, q0, qdot0, self.parameterization)
+        return np.asarray(state, dtype=float)
+
     def __call__(
-        self, q: FloatArray, qdot: FloatArray, desired: TrajectoryPoint, theta_hat: FloatArray
+        self,
+        q: FloatArray,
+        qdot: FloatArray,
+        desired: TrajectoryPoint,
+        theta_hat: FloatArray,
+        state: FloatArray = NO_STATE,
+        t: float = 0.0,
     ) -> ControlOutput:
-        """Torque and projected update at state ``(q, qdot)`` with estimate ``theta_hat``."""
+        """Torque and projected update at state ``(q, qdot)`` with estimate ``theta_hat``.
+
+        ``state`` is the adaptation law's internal state (see :meth:`initial_state`).
+        """
         # This is the hot path of every simulation stage: diagonal gains are applied
         # elementwise, and the projection only runs when the estimate touches the box.
         q_d, qdot_d, qddot_d = desired
@@ -137,12 +184,13 @@ class SlotineLi:
             Y = self.parameterization(q, qdot, qdot_r, qddot_r)
         kd = self._k_d_diagonal
         tau = Y @ theta_hat - (kd * s if kd is not None else self.K_D @ s)
-        gradient = Y.T @ s
-        gamma = self._gamma_diagonal
-        update = gamma * gradient if gamma is not None else self._minus_gamma @ gradient
+        if self._known is not None:
+            tau = tau + self._known(q, qdot, qdot_r, qddot_r)
+        inputs = LawInput(t, q, qdot, s, Y, tau, self.parameterization)
+        update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
-            update = self._project(theta_hat, update, copy=False)  # update is a fresh array
-        return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r)
+            update = self._project(theta_hat, update, copy=True)
+        return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot)
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:
         """Zero the update components that point out of the box at its bounds (a new array)."""
@@ -168,12 +216,25 @@ class SlotineLi:
             return theta_hat
         return np.clip(theta_hat, self.lower, self.upper)
 
-    def lyapunov(self, s: FloatArray, M: FloatArray, theta_tilde: FloatArray) -> float:
-        """The Lyapunov function :math:`V`.
+    def lyapunov(
+        self,
+        s: FloatArray,
+        M: FloatArray,
+        theta_tilde: FloatArray,
+        *,
+        theta_hat: FloatArray | None = None,
+        state: FloatArray = NO_STATE,
+    ) -> float:
+        """The Lyapunov function :math:`V = \\tfrac12 s^T M s + V_\\theta`.
 
-        :math:`V = \\tfrac12 s^T M s + \\tfrac12 \\tilde\\theta^T \\Gamma^{-1} \\tilde\\theta`.
+        :math:`V_\\theta` is the law's term (for the gradient law,
+        :math:`\\tfrac12 \\tilde\\theta^T \\Gamma^{-1} \\tilde\\theta`), evaluated at
+        :math:`\\tilde\\theta = \\hat\\theta - \\theta`; laws whose term depends on
+        :math:`\\hat\\theta` itself need ``theta_hat``.
         """
-        return 0.5 * float(s @ M @ s) + 0.5 * float(theta_tilde @ self.Gamma_inv @ theta_tilde)
+        hat = theta_tilde if theta_hat is None else theta_hat
+        truth = hat - theta_tilde
+        return 0.5 * float(s @ M @ s) + self.law.lyapunov(hat, truth, state)
 
 
 def _diagonal(matrix: FloatArray) -> FloatArray | None:

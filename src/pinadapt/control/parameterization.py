@@ -20,6 +20,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .._validation import FloatArray
+from ..exceptions import InvalidValueError
 from ..model.base_parameters import BaseParameters
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
@@ -29,9 +30,17 @@ from ..model.robot import Robot
 class Parameterization(Protocol):
     """A regressor linear in constant parameters, :math:`Y \\theta = M a + C(q, \\dot q) v + g`.
 
-    Implementations may also offer ``split(q, x, y, a)``, the same regressor from
-    :math:`x = (\\dot q + v)/2` and :math:`y = (\\dot q - v)/2`; the controller then uses it to
-    save vector operations on its hot path (see :class:`BaseParameterization`).
+    Implementations may also offer:
+
+    - ``split(q, x, y, a)``, the same regressor from :math:`x = (\\dot q + v)/2` and
+      :math:`y = (\\dot q - v)/2`; the controller then uses it to save vector operations on its
+      hot path (see :class:`BaseParameterization`);
+    - ``known_torque(q, qdot, v, a)``, the torque of a part of the arm whose inertias are known
+      (the parameterisation is then affine, :math:`Y \\theta + b`, e.g. only a payload
+      adapted); the controller adds it to :math:`Y \\hat\\theta`.
+
+    ``true_parameters`` is optional at run time: without it (or where it fails) a run logs no
+    :math:`\\theta_{true}` and no Lyapunov function, and warns once.
     """
 
     @property
@@ -56,6 +65,25 @@ class Parameterization(Protocol):
     def true_parameters(self, robot: Robot) -> FloatArray:
         """The parameters of ``robot`` (its true inertias) in these coordinates."""
         ...
+
+
+#: What a parameterisation must have at run time.
+REQUIRED = ("names", "nq", "nv", "__call__")
+
+
+def check_parameterization(parameterization: object) -> None:
+    """Check that ``parameterization`` has what the controller calls.
+
+    Raises:
+        InvalidValueError: An attribute or method is missing (they are listed).
+    """
+    missing = [name for name in REQUIRED if not hasattr(parameterization, name)]
+    if missing:
+        raise InvalidValueError(
+            "parameterization",
+            f"{type(parameterization).__name__} lacks {', '.join(missing)} (a parameterisation"
+            f" needs {', '.join(REQUIRED)}; see pinadapt.Parameterization)",
+        )
 
 
 class StandardParameterization:

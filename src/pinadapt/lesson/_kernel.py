@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..control.adaptation import Gradient
 from ..control.controller import SlotineLi
 from .parameterization import LessonParameterization
 from .plant import LessonPlant
@@ -32,7 +33,8 @@ def supports(plant: Any, controller: SlotineLi, trajectory: Any) -> bool:
         and type(trajectory) is LessonTrajectory
         and controller._lambda_diagonal is not None
         and controller._k_d_diagonal is not None
-        and controller._gamma_diagonal is not None
+        and type(controller.law) is Gradient
+        and controller.law._minus_diagonal is not None
     )
 
 
@@ -65,7 +67,7 @@ def run(
     """
     lam1, lam2 = (float(v) for v in controller._lambda_diagonal)  # type: ignore[union-attr]
     kd1, kd2 = (float(v) for v in controller._k_d_diagonal)  # type: ignore[union-attr]
-    mg = [float(v) for v in controller._gamma_diagonal]  # type: ignore[union-attr]  # -Γ_jj
+    mg = [float(v) for v in controller.law._minus_diagonal]  # type: ignore[attr-defined]  # -Γ_jj
     lo = [float(v) for v in controller.lower]
     hi = [float(v) for v in controller.upper]
     bounded = controller._bounded

@@ -1,9 +1,10 @@
-r"""The closed loop: fixed-step RK4 on the joint state and :math:`\hat\theta` together.
+r"""The closed loop: fixed-step RK4 on the joint state, :math:`\hat\theta` and the law's state.
 
-The controller is evaluated inside every RK4 stage (continuous-time adaptation, as the
-lesson), configurations are advanced with the plant's ``integrate`` (``pin.integrate``, so
-continuous joints stay on the unit circle), and :math:`\hat\theta` is clipped to its box after
-each step. Logs are preallocated (every ``log_every``-th step), so memory stays bounded on
+The controller and its adaptation law are evaluated inside every RK4 stage (continuous-time
+adaptation, as the lesson); the law's internal state :math:`z` (filters, a gain matrix) is
+integrated with the rest. Configurations are advanced with the plant's ``integrate``
+(``pin.integrate``, so continuous joints stay on the unit circle), and :math:`\hat\theta` is
+clipped to its box after each step. Logs are preallocated (every ``log_every``-th step), so memory stays bounded on
 long runs; the summary statistics use every step.
 """
 
@@ -97,8 +98,9 @@ class SimulationResult:
         theta_hat: Estimate :math:`\\hat\\theta`.
         theta_true: True parameters in :math:`\\hat\\theta`'s coordinates (NaN where unknown).
         tau: Torque.
-        lyapunov: :math:`V = \\tfrac12 s^T M s + \\tfrac12 \\tilde\\theta^T \\Gamma^{-1}
-            \\tilde\\theta` (NaN where the true parameters are unknown).
+        lyapunov: :math:`V = \\tfrac12 s^T M s + V_\\theta`, :math:`V_\\theta` the law's term
+            (:math:`\\tfrac12 \\tilde\\theta^T \\Gamma^{-1} \\tilde\\theta` for the gradient
+            law; NaN where the true parameters are unknown).
         parameter_names: Names of the parameters.
         event_times: Times at which the true parameters change [s].
         summary: The run's :class:`Summary`.
@@ -228,7 +230,8 @@ def simulate(
     rows = steps // log_every + 1 + (1 if steps % log_every else 0)
     log = _Log(rows, n, p)
     event = min(plant.event_times) if plant.event_times else None
-    run = _Run(log, _Stats(n, event), np.concatenate((q, qdot, theta)), q.shape[0], n)
+    state = controller.initial_state(theta, q, qdot)
+    run = _Run(log, _Stats(n, event), np.concatenate((q, qdot, theta, state)), q.shape[0], n)
     start = _time.perf_counter()
 
     def finish(partial: bool, reason: str | None) -> SimulationResult:
@@ -314,10 +317,14 @@ def _run_generic(
     nq, n = run.nq, run.nv
     every = max(1, steps // 200)
     h2, h6 = 0.5 * dt, dt / 6.0
-    # The state x = [q, qdot, theta_hat] is one vector, so that each RK4 combination is one
+    # The state x = [q, qdot, theta_hat, z] is one vector, so that each RK4 combination is one
     # vector operation; configurations of continuous joints go through plant.integrate.
     advance = _advance_function(plant, nq, n)
     bounded, lower, upper = controller.bounded, controller.lower, controller.upper
+    law = controller.law
+    p = controller.n_params
+    th_end = nq + n + p  # theta_hat is x[nq + n : th_end], the law's state x[th_end:]
+    stateful = law.state_size() > 0
     limit_sq = DIVERGENCE_LIMIT**2
     cache: list[Any] = [None, None]  # one-entry cache of the trajectory: stages 2 and 3 share t
 
@@ -327,18 +334,18 @@ def _run_generic(
         return cache[1]
 
     def stage(time: float, state: FloatArray) -> FloatArray:
-        qs, vs, ths = state[:nq], state[nq : nq + n], state[nq + n :]
-        out = controller(qs, vs, desired_at(time), ths)
+        qs, vs, ths, zs = state[:nq], state[nq : nq + n], state[nq + n : th_end], state[th_end:]
+        out = controller(qs, vs, desired_at(time), ths, zs, time)
         accel = plant.acceleration(time, qs, vs, out.tau)
-        return np.concatenate((vs, accel, out.theta_hat_dot))
+        return np.concatenate((vs, accel, out.theta_hat_dot, out.law_state_dot))
 
     x = run.x
     for k in range(steps + 1):
         t = k * dt
         run.step, run.time = k, t
-        q, qdot, theta = x[:nq], x[nq : nq + n], x[nq + n :]
+        q, qdot, theta, z = x[:nq], x[nq : nq + n], x[nq + n : th_end], x[th_end:]
         desired = desired_at(t)
-        out = controller(q, qdot, desired, theta)
+        out = controller(q, qdot, desired, theta, z, t)
         tau = out.tau
         if not float(tau @ tau) < limit_sq:  # also catches NaN
             raise _DivergedError(t, "tau", tau)
@@ -347,28 +354,30 @@ def _run_generic(
             truth = plant.true_parameters(t, parameterization)
             V = math.nan
             if lyapunov and truth is not None:
-                tilde = theta - truth
-                V = plant.kinetic_energy(t, q, out.s) + 0.5 * float(
-                    tilde @ controller.Gamma_inv @ tilde
-                )
+                V = plant.kinetic_energy(t, q, out.s) + law.lyapunov(theta, truth, z)
             run.log.append(t, plant.angles(q), desired.q, out.e, qdot, theta, truth, tau, V)
         if k == steps:
             break
         if progress is not None and k % every == 0:
             progress(k, steps)
         # RK4; stage 1 reuses the evaluation logged above.
-        k1 = np.concatenate((qdot, plant.acceleration(t, q, qdot, tau), out.theta_hat_dot))
+        k1 = np.concatenate(
+            (qdot, plant.acceleration(t, q, qdot, tau), out.theta_hat_dot, out.law_state_dot)
+        )
         k2 = stage(t + h2, advance(x, h2, k1))
         k3 = stage(t + h2, advance(x, h2, k2))
         k4 = stage(t + dt, advance(x, dt, k3))
         x = advance(x, h6, k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if bounded:
-            estimate = x[nq + n :]
+            estimate = x[nq + n : th_end]
             np.maximum(estimate, lower, out=estimate)
             np.minimum(estimate, upper, out=estimate)
+        if stateful:
+            x[th_end:] = law.constrain(x[nq + n : th_end], x[th_end:])
         run.x, run.step = x, k + 1
-        if not float(x @ x) < limit_sq:
-            raise _DivergedError(t + dt, *_blown(x, nq, n))
+        joint_and_estimate = x[:th_end]
+        if not float(joint_and_estimate @ joint_and_estimate) < limit_sq:
+            raise _DivergedError(t + dt, *_blown(joint_and_estimate, nq, n))
     if progress is not None:
         progress(steps, steps)
 
