@@ -14,7 +14,10 @@ from typing import Any
 
 from ..exceptions import PinadaptError, SimulationInterrupted
 from .common import LOG_RATE
+from .compare import _compare
+from .compare import add_parser as add_compare_parser
 from .info import _info
+from .laws import add_law_arguments
 from .replay import _replay
 from .run import _run
 from .view import _view
@@ -55,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--no-payload", action="store_true", help="never change the true arm")
     replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
     replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
+    add_law_arguments(replay)
     _add_common(replay)
 
     run = commands.add_parser(
@@ -74,7 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
+    add_law_arguments(run)
     _add_common(run)
+
+    compare = add_compare_parser(commands)
 
     info = commands.add_parser("info", help="describe a robot: joints, links, base parameters")
     info.add_argument("robot", nargs="?", help="URDF path or example name")
@@ -83,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    for sub_parser in (replay, run, info, view):
+    for sub_parser in (replay, run, compare, info, view):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -120,6 +127,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         handler: Callable[[argparse.Namespace], int] = {
             "replay": _replay,
             "run": _run,
+            "compare": _compare,
             "info": _info,
             "view": _view,
         }[args.command]

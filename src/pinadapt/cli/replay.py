@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..exceptions import InvalidValueError
 from .common import (
     DEFAULT_OUT,
     _check_html_target,
@@ -17,6 +18,7 @@ from .common import (
     _summary_dict,
     _visualize,
 )
+from .laws import law_settings, summary_keys
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -31,9 +33,21 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     from .output import prepare_directory
 
     payload = not args.no_payload
+    laws = law_settings(args, {})
     if args.physical:
-        setup = ex.physical_lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
+        setup = ex.physical_lesson_experiment(
+            payload=payload, t_final=args.t_final, dt=args.dt, **laws
+        )
     else:
+        chosen = [
+            f"--{k.replace('_', '-')}"
+            for k in ("law", "law_option", "leakage", "dead_zone", "adapt")
+            if getattr(args, k, None)
+        ]
+        if chosen:
+            raise InvalidValueError(
+                ", ".join(chosen), "apply to 'replay --physical' (the lesson replays its own law)"
+            )
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"
     out = prepare_directory(args.out or DEFAULT_OUT / name)
@@ -41,7 +55,8 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
 
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot="planar_2r")
-        if args.physical and result.t.size:
+        summary.update(summary_keys(setup))
+        if args.physical and result.t.size and setup.lesson_map is not None:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map
             first, last = result.theta_true[0], result.theta_true[-1]

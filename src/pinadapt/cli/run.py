@@ -23,6 +23,7 @@ from .common import (
     _visualize,
     load_robot,
 )
+from .laws import TOML_KEYS, check_toml, law_settings, summary_keys
 
 try:
     import tomllib
@@ -50,6 +51,7 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "log_every": int,
     "quiet": bool,
     "view": bool,
+    **TOML_KEYS,
 }
 
 
@@ -58,6 +60,7 @@ _KIND_NAMES: dict[type | tuple[type, ...], str] = {
     int: "a whole number",
     bool: "true or false",
     list: "a list",
+    dict: "a table",
 }
 
 
@@ -88,6 +91,7 @@ def load_config(path: Path) -> dict[str, Any]:
             raise ConfigError(str(path), f"'{key}' must be {kind}, got {value!r}")
     if "log_every" in data and data["log_every"] < 1:
         raise ConfigError(str(path), f"'log_every' must be >= 1, got {data['log_every']}")
+    check_toml(str(path), data)
     com = data.get("payload_com")
     if com is not None and (
         len(com) != 3
@@ -144,6 +148,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         payload_com=pick("payload_com", (0.0, 0.0, 0.0)),
         payload_time=pick("payload_time"),
         **tuning,
+        **law_settings(args, config),
     )
     # Settings are checked above; the output folder is checked before simulating.
     out = prepare_directory(Path(pick("out") or DEFAULT_OUT / _slug(robot.name)))
@@ -161,6 +166,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
 
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot=spec)
+        summary.update(summary_keys(setup))
         summary["base_parameter_names"] = list(result.parameter_names)
         return summary
 

@@ -20,7 +20,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .._validation import FloatArray
-from ..exceptions import InvalidValueError
+from ..exceptions import InvalidValueError, UnknownNameError
 from ..model.base_parameters import BaseParameters
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
@@ -134,3 +134,36 @@ class BaseParameterization:
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta_b = K \\pi` of ``robot``."""
         return self.base.from_standard(robot.standard_parameters().values)
+
+
+#: What ``--adapt`` may name: which parameters the controller adapts.
+ADAPT = ("base", "standard", "payload")
+
+
+def make_parameterization(
+    adapt: str, robot: Robot, *, payload_link: str | None = None, base: BaseParameters | None = None
+) -> Parameterization:
+    """The parameterisation called ``adapt`` for ``robot``.
+
+    Args:
+        adapt: ``"base"`` (the identifiable base parameters), ``"standard"`` (10 per link) or
+            ``"payload"`` (only an unknown payload's 10 parameters; the arm is known).
+        robot: The controller's model of the arm.
+        payload_link: Link or frame carrying the payload (``"payload"`` only).
+        base: Precomputed base parameters (``"base"`` only).
+
+    Raises:
+        UnknownNameError: ``adapt`` is not one of :data:`ADAPT`.
+        InvalidValueError: ``"payload"`` without a link.
+    """
+    if adapt == "base":
+        return BaseParameterization(robot, base)
+    if adapt == "standard":
+        return StandardParameterization(robot)
+    if adapt == "payload":
+        if payload_link is None:
+            raise InvalidValueError("adapt", "'payload' needs the payload's link (payload_link)")
+        from .payload_parameterization import PayloadParameterization
+
+        return PayloadParameterization(robot, payload_link)
+    raise UnknownNameError("adaptation target (--adapt)", adapt, ADAPT)

@@ -19,12 +19,15 @@ r"""The lesson's experiment, exactly and on the physical planar 2R.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .. import lesson
 from .._validation import as_positive_float
+from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
-from ..control.parameterization import BaseParameterization
+from ..control.parameterization import BaseParameterization, make_parameterization
 from ..model.payload import PayloadEvent, point_mass
 from ..model.robot import Robot
 from ..simulation.experiment import Experiment, _duration
@@ -71,6 +74,7 @@ def lesson_experiment(
         dt=as_positive_float("dt", dt),
         q0=lesson.Q0.copy(),
         lesson_map=np.eye(5),
+        adapt="lesson",
     )
 
 
@@ -80,20 +84,49 @@ def physical_lesson_experiment(
     t_final: float = lesson.T_FINAL,
     dt: float = lesson.DT,
     payload_mass: float = PHYSICAL_PAYLOAD_MASS,
+    law: str = "gradient",
+    law_options: dict[str, Any] | None = None,
+    adapt: str = "base",
+    leakage: float = 0.0,
+    dead_zone: float = 0.0,
 ) -> Experiment:
-    """The lesson's experiment on ``robots/planar_2r.urdf`` with a physical payload."""
+    """The lesson's experiment on ``robots/planar_2r.urdf`` with a physical payload.
+
+    With ``adapt="standard"`` the 20 standard parameters adapt with
+    :math:`\\Gamma_\\pi = K^+ \\Gamma_b K^{+T} + 0.05 (I - K^+ K)` and
+    :math:`\\hat\\pi(0) = K^+ \\hat\\theta_b(0)` (no box), so that with the gradient law the
+    base parameters :math:`K \\hat\\pi` move exactly as in the base run; with
+    ``adapt="payload"`` only the payload's 10 parameters at the tip adapt (the arm is known).
+    ``law``, ``law_options``, ``leakage`` and ``dead_zone`` are as in
+    :func:`~pinadapt.arm_experiment`; the law's gain defaults to the mapped lesson's.
+    """
     robot = Robot.from_example("planar_2r")
-    parameterization = BaseParameterization(robot)
-    T = parameterization.base.express(lesson.parameter_map(robot))
+    base = BaseParameterization(robot)
+    T = base.base.express(lesson.parameter_map(robot))
     T_pinv = np.linalg.pinv(T)
     Gamma = T_pinv @ lesson.GAMMA @ T_pinv.T + 0.05 * (np.eye(T.shape[1]) - T_pinv @ T)
+    Gamma = 0.5 * (Gamma + Gamma.T)
+    theta0 = T_pinv @ lesson.THETA_HAT_0
+    lower: Any = PHYSICAL_LOWER
+    upper: Any = PHYSICAL_UPPER
+    lesson_map: Any = T
+    parameterization = make_parameterization(adapt, robot, payload_link="tip", base=base.base)
+    if adapt == "standard":
+        K_pinv = np.linalg.pinv(base.base.K)
+        Gamma = K_pinv @ Gamma @ K_pinv.T + 0.05 * (np.eye(K_pinv.shape[0]) - K_pinv @ base.base.K)
+        Gamma = 0.5 * (Gamma + Gamma.T)
+        theta0, lower, upper = K_pinv @ theta0, None, None
+        lesson_map = lesson.parameter_map(robot)
+    elif adapt == "payload":
+        theta0 = np.asarray(parameterization.default_prior(), dtype=float)  # type: ignore[attr-defined]
+        Gamma, lower, upper, lesson_map = np.eye(theta0.size), None, None, None
     controller = SlotineLi(
         parameterization,
         Lambda=lesson.LAMBDA,
         K_D=lesson.K_D,
-        Gamma=0.5 * (Gamma + Gamma.T),
-        lower=PHYSICAL_LOWER,
-        upper=PHYSICAL_UPPER,
+        law=make_law(law, Gamma=Gamma, options=law_options, leakage=leakage, dead_zone=dead_zone),
+        lower=lower,
+        upper=upper,
     )
     event = None
     if payload:
@@ -103,11 +136,12 @@ def physical_lesson_experiment(
         plant=PinocchioPlant(robot, [event] if event else []),
         controller=controller,
         trajectory=LessonTrajectory(),
-        theta_hat0=T_pinv @ lesson.THETA_HAT_0,
+        theta_hat0=theta0,
         t_final=_duration(t_final),
         dt=as_positive_float("dt", dt),
         q0=lesson.Q0.copy(),
         robot=robot,
         payload=event,
-        lesson_map=T,
+        lesson_map=lesson_map,
+        adapt=adapt,
     )

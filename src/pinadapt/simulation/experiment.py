@@ -29,14 +29,16 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
+from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
 from ..control.gains import suggest_gains
-from ..control.parameterization import BaseParameterization
+from ..control.parameterization import make_parameterization
 from ..control.trajectory import SumOfSines, Trajectory
 from ..exceptions import InvalidValueError
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
@@ -61,6 +63,8 @@ class Experiment:
         robot: The arm (for visualisation), if any.
         payload: The payload event, if any.
         lesson_map: :math:`T` with :math:`\\theta_L = T \\hat\\theta` (lesson coordinates), if any.
+        adapt: Which parameters are adapted (``"base"``, ``"standard"``, ``"payload"``, or the
+            lesson's ``"lesson"``).
     """
 
     name: str
@@ -74,6 +78,7 @@ class Experiment:
     robot: Robot | None = None
     payload: PayloadEvent | None = None
     lesson_map: FloatArray | None = field(default=None, repr=False)
+    adapt: str = "base"
 
     def run(
         self,
@@ -138,6 +143,11 @@ def arm_experiment(
     adaptation_rate: float = 1.0,
     initial_scale: float = 1.0,
     seed: int = 0,
+    law: str = "gradient",
+    law_options: dict[str, Any] | None = None,
+    adapt: str = "base",
+    leakage: float = 0.0,
+    dead_zone: float = 0.0,
 ) -> Experiment:
     """Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -163,12 +173,24 @@ def arm_experiment(
         adaptation_rate: :math:`\\Gamma` scaling [1/s].
         initial_scale: :math:`\\hat\\theta(0) = ` scale x nominal base parameters.
         seed: Seed of the trajectory's phases.
+        law: The adaptation law (see :data:`pinadapt.LAWS`); its gain defaults to the
+            suggested :math:`\\Gamma`.
+        law_options: The law's own options (e.g. ``{"kappa": 1.0}`` for ``composite``).
+        adapt: Which parameters adapt: ``"base"``, ``"standard"`` or ``"payload"`` (only the
+            payload's 10 parameters; needs a payload mass).
+        leakage: :math:`\\sigma` of a leakage toward :math:`\\hat\\theta(0)` (0: none).
+        dead_zone: Width of a dead zone on :math:`\\|s\\|` (0: none).
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
     mass = 0.0 if payload_mass is None else as_nonnegative_float("payload mass", payload_mass)
     scale = as_finite_float("initial_scale", initial_scale)
-    parameterization = BaseParameterization(robot)
+    link = payload_link or robot.body_names[-1]
+    if mass > 0.0:
+        robot.frame_placement(link)  # fail early, listing the links
+    elif adapt == "payload":
+        raise InvalidValueError("adapt", "'payload' needs a payload (give payload_mass > 0)")
+    parameterization = make_parameterization(adapt, robot, payload_link=link)
     trajectory = SumOfSines.exciting(
         safe_posture(robot),
         exciting_amplitude(robot, largest=as_positive_float("amplitude", amplitude)),
@@ -189,8 +211,6 @@ def arm_experiment(
     nominal = parameterization.true_parameters(robot)
     event = None
     if mass > 0.0:
-        link = payload_link or robot.body_names[-1]
-        robot.frame_placement(link)  # fail early, listing the links
         when = (
             0.4 * t_final if payload_time is None else as_finite_float("payload time", payload_time)
         )
@@ -212,7 +232,9 @@ def arm_experiment(
         parameterization,
         Lambda=gains.Lambda,
         K_D=gains.K_D,
-        Gamma=gains.Gamma,
+        law=make_law(
+            law, Gamma=gains.Gamma, options=law_options, leakage=leakage, dead_zone=dead_zone
+        ),
         lower=nominal - width,
         upper=nominal + width,
     )
@@ -226,6 +248,7 @@ def arm_experiment(
         dt=dt,
         robot=robot,
         payload=event,
+        adapt=adapt,
     )
 
 

@@ -81,7 +81,8 @@ class Composite(AdaptationLaw):
         max_gain: float | None = None,
     ) -> None:
         self._given = Gamma
-        as_spd_matrix("Gamma", np.atleast_1d(np.asarray(Gamma, dtype=float))[:1], 1)
+        if not np.all(np.isfinite(np.asarray(Gamma, dtype=float))):
+            raise InvalidValueError("Gamma", "must be finite")
         self.Gamma: FloatArray = np.zeros((0, 0))
         self.kappa = as_positive_float("kappa", kappa)
         self.filter_rate = as_positive_float("filter_rate", filter_rate)

@@ -1,0 +1,251 @@
+"""``pinadapt compare``: one scenario under several adaptation laws, one table and one plot.
+
+Each entry of ``--laws`` is ``NAME[:KEY=VALUE[:KEY=VALUE...]]``: a law and its options (or
+``adaptation_rate``, the experiment's scaling of :math:`\\Gamma`), so that a retuned gradient
+law can stand beside the composite one: ``--laws gradient,gradient:Gamma=1,composite``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidValueError
+from .common import DEFAULT_OUT, _slug, load_robot
+from .laws import LAW_NAMES, parse_options
+
+#: Options of an entry that belong to the experiment, not to the law.
+_EXPERIMENT_KEYS = ("adaptation_rate",)
+
+
+@dataclass(frozen=True)
+class LawSpec:
+    """One entry of ``--laws``: a label, the law's name, its options, experiment settings."""
+
+    label: str
+    law: str
+    options: dict[str, Any]
+    experiment: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One law's figures in the comparison table."""
+
+    label: str
+    rms_before: float
+    rms_after: float | None
+    final_error: float
+    parameter_error: float | None
+    relative_parameter_error: float | None
+    consistent_fraction: float | None
+    wall_time_s: float
+
+
+def parse_laws(text: str) -> list[LawSpec]:
+    """``"gradient,composite:kappa=2"`` as law specifications.
+
+    Raises:
+        InvalidValueError: An empty list, or an unknown law (the laws are listed).
+    """
+    specs = []
+    for entry in (part.strip() for part in text.split(",")):
+        if not entry:
+            continue
+        name, *items = entry.split(":")
+        if name not in LAW_NAMES:
+            from ..exceptions import UnknownNameError
+
+            raise UnknownNameError("adaptation law", name, LAW_NAMES)
+        options = parse_options(items)
+        experiment = {k: options.pop(k) for k in _EXPERIMENT_KEYS if k in options}
+        specs.append(LawSpec(entry, name, options, experiment))
+    if not specs:
+        raise InvalidValueError("--laws", "needs at least one law, e.g. gradient,composite")
+    return specs
+
+
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``compare``."""
+    parser: argparse.ArgumentParser = commands.add_parser(
+        "compare",
+        help="run one scenario under several adaptation laws and tabulate them",
+        description="Run the same scenario (an arm from 'pinadapt run', or --replay for the "
+        "lesson's physical replay) under each law of --laws; print one table and write "
+        "comparison.png, comparison.csv and comparison.json.",
+    )
+    parser.add_argument("robot", nargs="?", help="URDF path or example name (or use --replay)")
+    parser.add_argument(
+        "--replay", action="store_true", help="the scenario of 'pinadapt replay --physical'"
+    )
+    parser.add_argument(
+        "--laws",
+        default="gradient,composite",
+        help="comma-separated NAME[:KEY=VALUE...] entries (default gradient,composite)",
+    )
+    parser.add_argument("--adapt", choices=("base", "standard", "payload"), help="default base")
+    parser.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/compare-…)")
+    parser.add_argument("--t-final", type=float, help="duration [s] (default 8 replay, 10 arm)")
+    parser.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
+    parser.add_argument("--payload-mass", type=float, help="payload mass [kg] (arm only)")
+    parser.add_argument("--payload-link", help="link or frame carrying it (arm only)")
+    parser.add_argument(
+        "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
+    )
+    parser.add_argument("--payload-time", type=float, help="attachment time [s]")
+    parser.add_argument("--quiet", action="store_true", help="print the table only")
+    return parser
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from .output import prepare_directory
+
+    if args.replay == (args.robot is not None):
+        raise InvalidValueError("compare", "give a robot or --replay (not both)")
+    specs = parse_laws(args.laws)
+    name = "replay-physical" if args.replay else _slug(Path(args.robot).stem)
+    out = prepare_directory(args.out or DEFAULT_OUT / f"compare-{name}")
+    robot = None if args.replay else load_robot(args.robot)
+    rows, results = [], []
+    for spec in specs:
+        setup = _experiment(args, robot, spec)
+        result = setup.run(lyapunov=False)
+        rows.append(_row(spec.label, setup, result))
+        results.append(result)
+        if not args.quiet:
+            print(f"  ran {spec.label}: {result.summary.wall_time_s:.1f} s")
+    _print_table(rows)
+    _write(out, rows, results)
+    print(f"Wrote comparison.csv, comparison.json, comparison.png in {out}/")
+    return 0
+
+
+def _experiment(args: argparse.Namespace, robot: Any, spec: LawSpec) -> Any:
+    adapt = args.adapt or "base"
+    if args.replay:
+        from ..lesson.experiment import physical_lesson_experiment
+
+        if spec.experiment:
+            raise InvalidValueError(
+                spec.label, "adaptation_rate applies to arms; give the law's Gamma=... instead"
+            )
+        return physical_lesson_experiment(
+            t_final=args.t_final or 8.0,
+            dt=args.dt,
+            law=spec.law,
+            law_options=spec.options,
+            adapt=adapt,
+        )
+    from ..simulation.experiment import arm_experiment
+
+    return arm_experiment(
+        robot,
+        t_final=args.t_final or 10.0,
+        dt=args.dt,
+        payload_mass=args.payload_mass,
+        payload_link=args.payload_link,
+        payload_com=args.payload_com or (0.0, 0.0, 0.0),
+        payload_time=args.payload_time,
+        law=spec.law,
+        law_options=spec.options,
+        adapt=adapt,
+        **spec.experiment,
+    )
+
+
+def _row(label: str, setup: Any, result: Any) -> Row:
+    s = result.summary
+    truth = result.theta_true[-1]
+    known = bool(np.all(np.isfinite(truth)))
+    error = float(np.linalg.norm(result.theta_hat[-1] - truth)) if known else None
+    norm = float(np.linalg.norm(truth)) if known else math.nan
+    return Row(
+        label=label,
+        rms_before=float(np.max(s.rms_before)),
+        rms_after=None if s.rms_after is None else float(np.max(s.rms_after)),
+        final_error=s.final_error_norm,
+        parameter_error=error,
+        relative_parameter_error=None if error is None or norm == 0 else error / norm,
+        consistent_fraction=_consistent_fraction(setup, result),
+        wall_time_s=s.wall_time_s,
+    )
+
+
+def _consistent_fraction(setup: Any, result: Any) -> float | None:
+    """Share of logged rows whose adapted bodies are physical (``None``: no bodies adapted)."""
+    bodies = getattr(setup.controller.parameterization, "bodies", None)
+    if not bodies:
+        return None
+    from ..model.pseudo_inertia import consistent_fraction  # type: ignore[import-not-found]
+
+    fraction: float = consistent_fraction(result.theta_hat, bodies)
+    return fraction
+
+
+def _format(value: float | None, digits: int = 4) -> str:
+    return "n/a" if value is None else f"{value:.{digits}g}"
+
+
+def _print_table(rows: list[Row]) -> None:
+    header = (
+        f"{'law':28s} {'RMS before':>11s} {'RMS after':>11s} {'final |e|':>11s}"
+        f" {'|θ̂-θ|':>9s} {'rel.':>7s} {'physical':>9s} {'wall [s]':>9s}"
+    )
+    print("RMS: largest joint RMS tracking error [rad, m]; |θ̂-θ|: final parameter error")
+    print(header)
+    for r in rows:
+        print(
+            f"{r.label:28s} {_format(r.rms_before):>11s} {_format(r.rms_after):>11s}"
+            f" {_format(r.final_error):>11s} {_format(r.parameter_error):>9s}"
+            f" {_format(r.relative_parameter_error, 2):>7s} {_format(r.consistent_fraction, 3):>9s}"
+            f" {r.wall_time_s:9.1f}"
+        )
+
+
+def _write(out: Path, rows: list[Row], results: list[Any]) -> None:
+    from dataclasses import asdict
+
+    from .output import atomic_open, write_json
+
+    with atomic_open(out / "comparison.csv") as file:
+        names = list(asdict(rows[0]))
+        file.write(",".join(names) + "\n")
+        for r in rows:
+            file.write(",".join("" if v is None else str(v) for v in asdict(r).values()) + "\n")
+    write_json(out / "comparison.json", {"rows": [asdict(r) for r in rows]})
+    _plot(out / "comparison.png", rows, results)
+
+
+def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(10, 6.5), dpi=110)
+    error_axes, parameter_axes = figure.subplots(2, 1, sharex=True)
+    for row, result in zip(rows, results, strict=True):
+        error_axes.semilogy(result.t, np.linalg.norm(result.e, axis=1) + 1e-12, label=row.label)
+        truth = result.theta_true
+        if np.all(np.isfinite(truth)):
+            relative = np.linalg.norm(result.theta_hat - truth, axis=1) / np.maximum(
+                np.linalg.norm(truth, axis=1), 1e-12
+            )
+            parameter_axes.semilogy(result.t, relative + 1e-12, label=row.label)
+    for axes in (error_axes, parameter_axes):
+        for event in results[0].event_times:
+            axes.axvline(event, color="0.4", linestyle="--", linewidth=1)
+        axes.grid(True, which="both", alpha=0.3)
+    if results[0].event_times:
+        error_axes.plot([], [], color="0.4", linestyle="--", label="payload attached")
+    error_axes.set_ylabel("tracking error ‖e‖ [rad]")
+    parameter_axes.set_ylabel("parameter error ‖θ̂ − θ‖ / ‖θ‖")
+    parameter_axes.set_xlabel("time [s]")
+    error_axes.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    error_axes.set_title("Adaptation laws on the same scenario")
+    figure.subplots_adjust(right=0.74, left=0.09, top=0.93, bottom=0.08)
+    from .output import _save
+
+    _save(figure, path)
