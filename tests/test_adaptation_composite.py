@@ -1,0 +1,104 @@
+"""The composite law: its filtered regressors against Pinocchio, its state, and V."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pinadapt import Robot
+from pinadapt.control.adaptation import Composite, LawInput
+from pinadapt.control.adaptation.composite import _momentum_regressor, _rest_regressor
+from pinadapt.control.parameterization import StandardParameterization
+from pinadapt.exceptions import InvalidValueError
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
+def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureRequest) -> None:
+    """Y_p π = M(q) q̇ and Y_r π = g − Cᵀ(q, q̇) q̇ on fresh Pinocchio data (continuous too)."""
+    robot: Robot = request.getfixturevalue("panda" if name == "panda" else name)
+    param = StandardParameterization(robot)
+    pi = robot.standard_parameters().values
+    rng = np.random.default_rng(3)
+    model, data = robot.model, robot.model.createData()
+    for _ in range(3):
+        q = pin.randomConfiguration(model) if robot.nq != robot.nv else rng.uniform(-2, 2, robot.nq)
+        qdot = rng.normal(size=robot.nv)
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, qdot)
+        g = pin.computeGeneralizedGravity(model, data, q)
+        Y_p = _momentum_regressor(param, q, qdot)
+        Y_r = _rest_regressor(param, q, qdot)
+        scale = 1.0 + float(np.linalg.norm(M @ qdot))
+        np.testing.assert_allclose(Y_p[:, :-1] @ pi, M @ qdot, atol=1e-10 * scale)
+        np.testing.assert_allclose(Y_r[:, :-1] @ pi, g - C.T @ qdot, atol=1e-6 * scale)
+        assert np.all(Y_p[:, -1] == 0.0)
+        assert np.all(Y_r[:, -1] == 0.0)
+
+
+def test_prediction_error_vanishes_with_the_true_parameters(planar_2r: Robot) -> None:
+    """Along a closed-loop run without payload, Y_f θ = τ_f: the prediction error stays ~0."""
+    from pinadapt import PinocchioPlant, SlotineLi, SumOfSines, simulate
+
+    param = StandardParameterization(planar_2r)
+    pi = planar_2r.standard_parameters().values
+    law = Composite(np.eye(pi.size), kappa=1.0, filter_rate=20.0, least_squares=False)
+    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    trajectory = SumOfSines.exciting(np.zeros(2), np.full(2, 0.5), base_frequency=1.0, seed=1)
+    # Started on the trajectory with the true estimate, s stays 0 (exact cancellation), so the
+    # estimate can only move through the prediction error Y_f θ̂ − τ_f, which must vanish.
+    result = simulate(
+        PinocchioPlant(planar_2r),
+        controller,
+        trajectory,
+        theta_hat0=pi,
+        t_final=0.5,
+        dt=1e-3,
+        qdot0=trajectory(0.0).qdot,
+    )
+    drift = np.abs(result.theta_hat - pi).max()
+    assert drift < 1e-8 * float(np.abs(pi).max())
+    assert result.summary.lyapunov_max_rise is not None
+    assert result.summary.lyapunov_max_rise <= 1e-9
+
+
+def test_state_layout_and_initial_filter(planar_2r: Robot) -> None:
+    """The state has the filters of [Y | b], τ_f and P; W[Y_p](0) = Y_p(q0, q̇0), P(0) = Γ."""
+    param = StandardParameterization(planar_2r)
+    law = Composite(2.0, least_squares=True)
+    law.bind(param)
+    n, p = 2, len(param.names)
+    assert law.state_size() == 2 * n * (p + 1) + n + p * p
+    q0, qdot0 = np.array([0.3, -0.2]), np.array([0.5, 1.0])
+    z0 = law.initial_state(np.zeros(p), q0, qdot0, param)
+    np.testing.assert_array_equal(
+        z0[: n * (p + 1)].reshape(n, p + 1), _momentum_regressor(param, q0, qdot0)
+    )
+    np.testing.assert_array_equal(law.gain(np.zeros(p), z0), 2.0 * np.eye(p))
+
+
+def test_least_squares_gain_shrinks_along_excitation(planar_2r: Robot) -> None:
+    """Ṗ = λP − κ P Y_fᵀ Y_f P: without forgetting, P's rate is negative semidefinite."""
+    param = StandardParameterization(planar_2r)
+    law = Composite(1.0, kappa=2.0, forgetting=0.0)
+    law.bind(param)
+    p = len(param.names)
+    q, qdot = np.array([0.4, 0.9]), np.array([1.0, -0.5])
+    z = law.initial_state(np.zeros(p), q, qdot, param)
+    z[: 2 * (p + 1)] = 0.0  # filters away from Y_p so that Y_f != 0
+    Y = param(q, qdot, qdot, np.zeros(2))
+    inputs = LawInput(0.0, q, qdot, np.ones(2), Y, np.zeros(2), param)
+    _, rate = law.rates(inputs, np.zeros(p), z)
+    P_rate = rate[-p * p :].reshape(p, p)
+    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).max() <= 1e-12
+    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).min() < 0.0
+
+
+@pytest.mark.parametrize(
+    ("option", "value"), [("kappa", 0.0), ("filter_rate", -1.0), ("forgetting", -0.1)]
+)
+def test_bad_options_are_refused(option: str, value: float) -> None:
+    """Non-positive κ or λ_f and negative forgetting are refused where the law is built."""
+    with pytest.raises(InvalidValueError, match=option):
+        Composite(1.0, **{option: value})

@@ -1,0 +1,100 @@
+"""The family of laws: registry, options, gradient = today's law, none, and V never rising."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pinadapt import SlotineLi, lesson
+from pinadapt.control.adaptation import (
+    LAWS,
+    Composite,
+    Gradient,
+    NoAdaptation,
+    make_law,
+)
+from pinadapt.exceptions import InvalidValueError, UnknownNameError
+from pinadapt.lesson.experiment import physical_lesson_experiment
+from pinadapt.lesson.parameterization import LessonParameterization
+from pinadapt.simulation.experiment import arm_experiment
+
+
+def test_unknown_law_lists_the_laws() -> None:
+    """An unknown law name is refused with every valid name in the message."""
+    with pytest.raises(UnknownNameError) as info:
+        make_law("gradiant", Gamma=1.0)
+    for name in LAWS:
+        assert name in str(info.value)
+
+
+def test_option_of_another_law_is_refused() -> None:
+    """A law option that does not apply to the chosen law is refused, naming the law's own."""
+    with pytest.raises(InvalidValueError, match="kappa"):
+        make_law("gradient", Gamma=1.0, options={"kappa": 2.0})
+    with pytest.raises(InvalidValueError, match="Gamma"):
+        make_law("none", options={"Gamma": 1.0})
+
+
+def test_gamma_shorthand_equals_the_gradient_law() -> None:
+    """SlotineLi(Gamma=Γ) and SlotineLi(law=Gradient(Γ)) run bit-identical replays."""
+    ex = physical_lesson_experiment(t_final=0.5)
+    explicit = SlotineLi(
+        ex.controller.parameterization,
+        Lambda=ex.controller.Lambda,
+        K_D=ex.controller.K_D,
+        law=Gradient(ex.controller.Gamma),
+        lower=ex.controller.lower,
+        upper=ex.controller.upper,
+    )
+    a = ex.run()
+    b = type(ex)(**{**ex.__dict__, "controller": explicit}).run()
+    np.testing.assert_array_equal(a.theta_hat, b.theta_hat)
+    np.testing.assert_array_equal(a.tau, b.tau)
+
+
+def test_gamma_and_law_together_are_refused() -> None:
+    """Giving both Gamma and law (or neither) is an error, not a silent choice."""
+    with pytest.raises(InvalidValueError, match="exactly one"):
+        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0, Gamma=1.0, law=NoAdaptation())
+    with pytest.raises(InvalidValueError, match="exactly one"):
+        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0)
+
+
+def test_none_keeps_the_estimate_fixed() -> None:
+    """With law 'none', θ̂ stays θ̂(0) over the whole run, payload included."""
+    ex = physical_lesson_experiment(law="none", t_final=4.0)
+    result = ex.run(lyapunov=False)
+    np.testing.assert_array_equal(result.theta_hat, np.tile(ex.theta_hat0, (result.t.size, 1)))
+
+
+def test_none_with_the_true_model_has_a_falling_v(planar_2r: object) -> None:
+    """PD + exact feedforward: V = ½ sᵀMs never rises (Slotine and Li 1987)."""
+    ex = arm_experiment(planar_2r, t_final=1.0, law="none")  # θ̂(0) = nominal = truth
+    result = ex.run()
+    assert result.summary.lyapunov_max_rise is not None
+    assert result.summary.lyapunov_max_rise <= 1e-9
+
+
+@pytest.mark.parametrize("law", ["gradient", "composite"])
+@pytest.mark.parametrize("robot", ["planar_2r", "panda"])
+def test_v_never_rises_on_constant_parameters(
+    law: str, robot: str, request: pytest.FixtureRequest
+) -> None:
+    """Every law's V (its own parameter term) never rises without payload events."""
+    arm = request.getfixturevalue(robot)
+    ex = arm_experiment(arm, t_final=0.3 if robot == "panda" else 1.0, initial_scale=0.7, law=law)
+    result = ex.run()
+    rise = result.summary.lyapunov_max_rise
+    assert rise is not None
+    V = result.lyapunov
+    assert rise <= 1e-7 * float(np.max(V))
+
+
+def test_composite_is_registered_with_its_options() -> None:
+    """make_law('composite', ...) builds a Composite with the given options."""
+    law = make_law("composite", Gamma=1.0, options={"kappa": 3.0, "least_squares": False})
+    assert isinstance(law, Composite)
+    assert law.kappa == 3.0
+    assert law.least_squares is False
+    assert law.settings()["law"] == "composite"
+    assert lesson.GAMMA.shape == (5, 5)
