@@ -78,8 +78,8 @@ def test_state_layout_and_initial_filter(planar_2r: Robot) -> None:
     np.testing.assert_array_equal(law.gain(np.zeros(p), z0), 2.0 * np.eye(p))
 
 
-def test_least_squares_gain_shrinks_along_excitation(planar_2r: Robot) -> None:
-    """Ṗ = λP − κ P Y_fᵀ Y_f P: without forgetting, P's rate is negative semidefinite."""
+def test_information_grows_along_excitation(planar_2r: Robot) -> None:
+    """Ṙ = κ Y_fᵀ Y_f − λR (R = P⁻¹): without forgetting, R's rate is positive semidefinite."""
     param = StandardParameterization(planar_2r)
     law = Composite(1.0, kappa=2.0, forgetting=0.0)
     law.bind(param)
@@ -90,9 +90,9 @@ def test_least_squares_gain_shrinks_along_excitation(planar_2r: Robot) -> None:
     Y = param(q, qdot, qdot, np.zeros(2))
     inputs = LawInput(0.0, q, qdot, np.ones(2), Y, np.zeros(2), param)
     _, rate = law.rates(inputs, np.zeros(p), z)
-    P_rate = rate[-p * p :].reshape(p, p)
-    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).max() <= 1e-12
-    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).min() < 0.0
+    R_rate = rate[-p * p :].reshape(p, p)
+    assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).min() >= -1e-12
+    assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).max() > 0.0
 
 
 @pytest.mark.parametrize(

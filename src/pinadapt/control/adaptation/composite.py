@@ -21,7 +21,10 @@ with :math:`Y_p \theta = M(q)\dot q` and :math:`Y_r \theta = g - C^T(q, \dot q)\
 with :math:`P = \Gamma` constant, or (``least_squares``) the least-squares gain with
 bounded-gain forgetting :math:`\dot P = \lambda(t) P - \kappa P Y_f^T Y_f P`,
 :math:`\lambda(t) = \lambda_0 (1 - \|P\|/k_0)` (Slotine and Li, *Applied Nonlinear Control*,
-1991, §8.7), which keeps :math:`\|P\| \le k_0`. With
+1991, §8.7), which keeps :math:`\|P\| \le k_0`. The state holds the information matrix
+:math:`R = P^{-1}` instead, whose equation :math:`\dot R = -\lambda(t) R + \kappa Y_f^T Y_f`
+is linear, so that RK4 keeps it positive definite for any :math:`\kappa` (the Riccati form in
+:math:`P` is stiff for large :math:`\kappa` and loses definiteness). With
 :math:`V_\theta = \tfrac12 \tilde\theta^T P^{-1} \tilde\theta`,
 
 .. math:: \dot V = -s^T K_D s - \tfrac{\kappa}{2} \|Y_f \tilde\theta\|^2
@@ -115,6 +118,7 @@ class Composite(AdaptationLaw):
         return 2 * n * (p + 1) + n + (p * p if self.least_squares else 0)
 
     def _split(self, state: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Views of the state: W[Y_p | b_p], W[Y_r | b_r], τ_f and R = P⁻¹ (Γ⁻¹ if constant)."""
         # Filters act on [Y | b]: the regressor and the known torque of an affine
         # parameterisation (b = 0 for a linear one), so that Y_f θ + b_f = τ_f.
         n, p = self._n, self._p
@@ -124,24 +128,24 @@ class Composite(AdaptationLaw):
         filt_p = state[:w].reshape(n, p + 1)
         filt_r = state[w : 2 * w].reshape(n, p + 1)
         tau_f = state[2 * w : 2 * w + n]
-        P = state[2 * w + n :].reshape(p, p) if self.least_squares else self.Gamma
+        P = state[2 * w + n :].reshape(p, p) if self.least_squares else self.Gamma_inv
         return filt_p, filt_r, tau_f, P
 
     def initial_state(
         self, theta_hat0: FloatArray, q0: FloatArray, qdot0: FloatArray, parameterization: Any
     ) -> FloatArray:
-        """:math:`W[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters zero, :math:`P(0) = \\Gamma`."""
+        """:math:`W[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`."""
         Y_p = _momentum_regressor(parameterization, q0, qdot0)
         parts = [Y_p.ravel(), np.zeros(self._n * (self._p + 1)), np.zeros(self._n)]
         if self.least_squares:
-            parts.append(self.Gamma.ravel())
+            parts.append(self.Gamma_inv.ravel())
         return np.concatenate(parts)
 
     def rates(
         self, inputs: LawInput, theta_hat: FloatArray, state: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
         """Filter rates, :math:`\\dot{\\hat\\theta}` and, with least squares, :math:`\\dot P`."""
-        filt_p, filt_r, tau_f, P = self._split(state)
+        filt_p, filt_r, tau_f, R = self._split(state)
         param, q, qdot = inputs.parameterization, inputs.q, inputs.qdot
         Y_p = _momentum_regressor(param, q, qdot)
         Y_rest = _rest_regressor(param, q, qdot)
@@ -149,36 +153,36 @@ class Composite(AdaptationLaw):
         Y_f_aug = lam * (Y_p - filt_p) + filt_r
         Y_f = Y_f_aug[:, :-1]
         prediction = Y_f @ theta_hat + Y_f_aug[:, -1] - tau_f
-        update = -P @ (inputs.Y.T @ inputs.s + self.kappa * (Y_f.T @ prediction))
+        gradient = inputs.Y.T @ inputs.s + self.kappa * (Y_f.T @ prediction)
+        update = -np.linalg.solve(R, gradient) if self.least_squares else -self.Gamma @ gradient
         parts = [
             (lam * (Y_p - filt_p)).ravel(),
             (lam * (Y_rest - filt_r)).ravel(),
             lam * (inputs.tau - tau_f),
         ]
         if self.least_squares:
-            PY = P @ Y_f.T
-            norm = float(np.linalg.eigvalsh(0.5 * (P + P.T))[-1])
+            smallest = float(np.linalg.eigvalsh(R)[0])  # ‖P‖ = 1 / λ_min(R)
+            norm = 1.0 / smallest if smallest > 0.0 else np.inf
             rate = self.forgetting * max(0.0, 1.0 - norm / float(self.max_gain or norm))
-            parts.append((rate * P - self.kappa * (PY @ PY.T)).ravel())
+            parts.append((self.kappa * (Y_f.T @ Y_f) - rate * R).ravel())
         return update, np.concatenate(parts)
 
     def gain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
-        """:math:`P(t)` (or :math:`\\Gamma`)."""
-        return self._split(state)[3]
+        """:math:`P(t) = R^{-1}` (or :math:`\\Gamma`)."""
+        if not self.least_squares:
+            return self.Gamma
+        return np.asarray(np.linalg.inv(self._split(state)[3]))
 
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
         """:math:`\\tfrac12 \\tilde\\theta^T P^{-1} \\tilde\\theta`."""
         tilde = theta_hat - theta_true
-        P = self._split(state)[3]
-        if not self.least_squares:
-            return 0.5 * float(tilde @ self.Gamma_inv @ tilde)
-        return 0.5 * float(tilde @ np.linalg.solve(P, tilde))
+        return 0.5 * float(tilde @ self._split(state)[3] @ tilde)
 
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
-        """:math:`P` made exactly symmetric again after a step."""
+        """:math:`R` made exactly symmetric again after a step."""
         if self.least_squares:
-            P = self._split(state)[3]
-            P[...] = 0.5 * (P + P.T)
+            R = self._split(state)[3]
+            R[...] = 0.5 * (R + R.T)
         return state
 
 
