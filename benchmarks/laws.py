@@ -23,8 +23,8 @@ import numpy as np
 import pinadapt
 from pinadapt.lesson.experiment import physical_lesson_experiment
 
-#: The composite law's settings used by the README comparison and by these figures.
-COMPOSITE = {"kappa": 30.0, "forgetting": 3.0, "max_gain": 1000.0}
+#: The composite law's options used here (its defaults: κ = 100, λ_f = 15, λ0 = 2).
+COMPOSITE: dict[str, Any] = {}
 
 
 def _error_at(result: Any, t: float) -> float:

@@ -60,7 +60,7 @@ class Composite(AdaptationLaw):
         least_squares: Adapt :math:`P` by least squares with bounded-gain forgetting.
         forgetting: :math:`\\lambda_0` [1/s], >= 0 (only with ``least_squares``).
         max_gain: :math:`k_0`, the bound on :math:`\\|P\\|` (spectral norm); default
-            10 x :math:`\\|P(0)\\|` (only with ``least_squares``).
+            1000 x :math:`\\|P(0)\\|` (only with ``least_squares``).
     """
 
     name: ClassVar[str] = "composite"
@@ -77,10 +77,10 @@ class Composite(AdaptationLaw):
         self,
         Gamma: ArrayLike,
         *,
-        kappa: float = 1.0,
+        kappa: float = 100.0,
         filter_rate: float = 15.0,
         least_squares: bool = True,
-        forgetting: float = 0.5,
+        forgetting: float = 2.0,
         max_gain: float | None = None,
     ) -> None:
         self._given = Gamma
@@ -105,7 +105,7 @@ class Composite(AdaptationLaw):
         self.Gamma_inv = np.linalg.inv(self.Gamma)
         norm = float(np.linalg.eigvalsh(self.Gamma)[-1])
         if self.max_gain is None:
-            self.max_gain = 10.0 * norm
+            self.max_gain = 1000.0 * norm
         elif self.least_squares and self.max_gain < norm:
             raise InvalidValueError(
                 "max_gain", f"({self.max_gain:g}) must be at least ‖Gamma‖ = {norm:g}"
@@ -129,7 +129,7 @@ class Composite(AdaptationLaw):
         filt_r = state[w : 2 * w].reshape(n, p + 1)
         tau_f = state[2 * w : 2 * w + n]
         P = state[2 * w + n :].reshape(p, p) if self.least_squares else self.Gamma_inv
-        return filt_p, filt_r, tau_f, P
+        return filt_p, filt_r, tau_f, np.asarray(P, dtype=float)
 
     def initial_state(
         self, theta_hat0: FloatArray, q0: FloatArray, qdot0: FloatArray, parameterization: Any
@@ -138,7 +138,7 @@ class Composite(AdaptationLaw):
         Y_p = _momentum_regressor(parameterization, q0, qdot0)
         parts = [Y_p.ravel(), np.zeros(self._n * (self._p + 1)), np.zeros(self._n)]
         if self.least_squares:
-            parts.append(self.Gamma_inv.ravel())
+            parts.append(np.asarray(self.Gamma_inv, dtype=float).ravel())
         return np.concatenate(parts)
 
     def rates(
