@@ -3,8 +3,8 @@
 
 Usage::
 
-    python benchmarks/laws.py                # replay --physical: gradient, retuned gradient, composite
-    python benchmarks/laws.py --panda        # also Panda, 20 s, composite on the base parameters
+    python benchmarks/laws.py           # replay --physical: gradient, Γ = I, composite
+    python benchmarks/laws.py --panda   # also Panda, 20 s, composite on the base parameters
     python benchmarks/laws.py --json out.json
 
 Prints one table per scenario; the ratios the issue asks for are computed here from the runs.
