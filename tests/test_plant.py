@@ -136,7 +136,10 @@ def test_true_parameters_cached_or_none(panda: Robot) -> None:
     assert first is not None
     assert plant.true_parameters(5.0, base) is first
     np.testing.assert_allclose(first, base.true_parameters(panda))
-    assert plant.true_parameters(0.0, LessonParameterization()) is None
+    from pinadapt.simulation.plant import TruthWarning
+
+    with pytest.warns(TruthWarning, match="2-joint arm"):
+        assert plant.true_parameters(0.0, LessonParameterization()) is None
 
 
 def test_lesson_plant_schedule() -> None:
@@ -192,3 +195,55 @@ def test_continuous_joints_stay_on_the_circle(kinova: Robot) -> None:
             assert np.hypot(*q[joint.idx_q : joint.idx_q + 2]) == pytest.approx(1.0, abs=1e-12)
     assert isinstance(plant, Plant)
     assert isinstance(LessonPlant(), Plant)
+
+
+class _NoTruth:
+    """A parameterisation without true_parameters (the base one, minus that method)."""
+
+    def __init__(self, robot: Robot) -> None:
+        from pinadapt import BaseParameterization
+
+        self._inner = BaseParameterization(robot)
+        self.names, self.nq, self.nv = self._inner.names, robot.nq, robot.nv
+
+    def __call__(self, q: np.ndarray, qdot: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return self._inner(q, qdot, v, a)
+
+
+class _BrokenTruth(_NoTruth):
+    """A parameterisation whose true_parameters raises."""
+
+    def true_parameters(self, robot: Robot) -> np.ndarray:
+        raise RuntimeError("not for this arm")
+
+
+@pytest.mark.parametrize("cls", [_NoTruth, _BrokenTruth])
+def test_missing_or_failing_truth_warns_and_logs_none(planar_2r: Robot, cls: type) -> None:
+    """A parameterisation that cannot give θ_true warns once, naming it; θ_true and V stay NaN."""
+    from pinadapt import SlotineLi, SumOfSines, simulate
+    from pinadapt.simulation.plant import TruthWarning
+
+    param = cls(planar_2r)
+    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, Gamma=1.0)
+    trajectory = SumOfSines.exciting(np.zeros(2), np.full(2, 0.3), base_frequency=1.0)
+    with pytest.warns(TruthWarning, match=cls.__name__) as caught:
+        result = simulate(
+            PinocchioPlant(planar_2r),
+            controller,
+            trajectory,
+            theta_hat0=np.zeros(len(param.names)),
+            t_final=0.05,
+            dt=1e-3,
+        )
+    assert len([w for w in caught if w.category is TruthWarning]) == 1
+    assert np.all(np.isnan(result.theta_true))
+    assert np.all(np.isnan(result.lyapunov))
+    assert result.summary.theta_true_final is None
+
+
+def test_object_without_a_regressor_is_refused() -> None:
+    """SlotineLi refuses an object that is not a parameterisation, listing what it lacks."""
+    from pinadapt import InvalidValueError, SlotineLi
+
+    with pytest.raises(InvalidValueError, match="__call__"):
+        SlotineLi(object(), Lambda=1.0, K_D=1.0, Gamma=1.0)  # type: ignore[arg-type]

@@ -13,6 +13,7 @@ lesson's program).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
@@ -147,8 +148,43 @@ class PinocchioPlant:
         robot = self.robot_at(t)
         key = (id(robot), id(parameterization))
         if key not in self._cache:
-            try:
-                self._cache[key] = np.asarray(parameterization.true_parameters(robot), dtype=float)
-            except Exception:  # a parameterisation that cannot express this robot
-                self._cache[key] = None
+            self._cache[key] = _true_parameters(parameterization, robot)
         return self._cache[key]
+
+
+class TruthWarning(UserWarning):
+    """A parameterisation that cannot give the true parameters: no θ_true and no V are logged."""
+
+
+def _true_parameters(parameterization: Parameterization, robot: Robot) -> FloatArray | None:
+    """``parameterization.true_parameters(robot)``, or ``None`` with one warning saying why."""
+    name = type(parameterization).__name__
+    method = getattr(parameterization, "true_parameters", None)
+    if method is None:
+        warnings.warn(
+            f"{name} has no true_parameters(robot): the run logs no θ_true and no Lyapunov"
+            " function",
+            TruthWarning,
+            stacklevel=4,
+        )
+        return None
+    try:
+        values = np.asarray(method(robot), dtype=float)
+    except Exception as error:  # a user's method that fails: say so, keep running
+        warnings.warn(
+            f"{name}.true_parameters(robot) failed ({type(error).__name__}: {error}): the run"
+            " logs no θ_true and no Lyapunov function",
+            TruthWarning,
+            stacklevel=4,
+        )
+        return None
+    if values.shape != (len(parameterization.names),) or not np.all(np.isfinite(values)):
+        warnings.warn(
+            f"{name}.true_parameters(robot) returned shape {values.shape} or non-finite values"
+            f" (expected {len(parameterization.names)} finite numbers): the run logs no θ_true"
+            " and no Lyapunov function",
+            TruthWarning,
+            stacklevel=4,
+        )
+        return None
+    return values
