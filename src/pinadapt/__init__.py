@@ -15,25 +15,34 @@ __version__ = "0.1.0"
 
 #: Where each public name lives.
 _EXPORTS: dict[str, str] = {
-    "EXAMPLES": "model.robot",
+    "ADAPT": "control.parameterization",
+    "AdaptationLaw": "control.adaptation",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
+    "Composite": "control.adaptation",
     "ConfigError": "exceptions",
     "ConstantPosture": "control.trajectory",
     "ControlOutput": "control.controller",
+    "DeadZone": "control.adaptation",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
+    "EXAMPLES": "model.robot",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
     "Gains": "control.gains",
+    "Gradient": "control.adaptation",
     "InertiaError": "exceptions",
     "InertiaWarning": "model.urdf",
     "InvalidValueError": "exceptions",
     "JointInfo": "model.robot",
+    "LAWS": "control.adaptation",
+    "LawInput": "control.adaptation",
+    "Leakage": "control.adaptation",
     "LessonParameterization": "lesson.parameterization",
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
     "MissingDependencyError": "exceptions",
+    "NoAdaptation": "control.adaptation",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
@@ -54,6 +63,7 @@ _EXPORTS: dict[str, str] = {
     "Summary": "simulation.loop",
     "Trajectory": "control.trajectory",
     "TrajectoryPoint": "control.trajectory",
+    "TruthWarning": "simulation.plant",
     "URDFError": "exceptions",
     "UnknownLinkError": "exceptions",
     "UnknownNameError": "exceptions",
@@ -63,6 +73,8 @@ _EXPORTS: dict[str, str] = {
     "arm_experiment": "simulation.experiment",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
+    "make_law": "control.adaptation",
+    "make_parameterization": "control.parameterization",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
     "simulate": "simulation.loop",
@@ -70,25 +82,34 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = [
+    "ADAPT",
     "EXAMPLES",
+    "LAWS",
+    "AdaptationLaw",
     "BaseParameterization",
     "BaseParameters",
+    "Composite",
     "ConfigError",
     "ConstantPosture",
     "ControlOutput",
+    "DeadZone",
     "DimensionError",
     "DivergenceError",
     "Experiment",
     "FloatingBaseError",
     "Gains",
+    "Gradient",
     "InertiaError",
     "InertiaWarning",
     "InvalidValueError",
     "JointInfo",
+    "LawInput",
+    "Leakage",
     "LessonParameterization",
     "LessonPlant",
     "LessonTrajectory",
     "MissingDependencyError",
+    "NoAdaptation",
     "NotIdentifiableError",
     "OutputError",
     "Parameterization",
@@ -109,6 +130,7 @@ __all__ = [
     "Summary",
     "Trajectory",
     "TrajectoryPoint",
+    "TruthWarning",
     "URDFError",
     "UnknownLinkError",
     "UnknownNameError",
@@ -119,6 +141,8 @@ __all__ = [
     "arm_experiment",
     "lesson",
     "lesson_experiment",
+    "make_law",
+    "make_parameterization",
     "physical_lesson_experiment",
     "point_mass",
     "simulate",
@@ -144,12 +168,25 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from . import lesson
+    from .control.adaptation import (
+        LAWS,
+        AdaptationLaw,
+        Composite,
+        DeadZone,
+        Gradient,
+        LawInput,
+        Leakage,
+        NoAdaptation,
+        make_law,
+    )
     from .control.controller import ControlOutput, SlotineLi
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
+        ADAPT,
         BaseParameterization,
         Parameterization,
         StandardParameterization,
+        make_parameterization,
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
@@ -182,4 +219,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .model.urdf import InertiaWarning
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
-    from .simulation.plant import PinocchioPlant, Plant
+    from .simulation.plant import PinocchioPlant, Plant, TruthWarning
