@@ -98,3 +98,17 @@ def test_composite_is_registered_with_its_options() -> None:
     assert law.least_squares is False
     assert law.settings()["law"] == "composite"
     assert lesson.GAMMA.shape == (5, 5)
+
+
+def test_gradient_reproduces_the_physical_replay_before_the_law_family() -> None:
+    """The default law equals replay --physical as computed before laws were pluggable (1e-12)."""
+    from pathlib import Path
+
+    path = Path(__file__).parent / "data" / "physical_reference.csv"
+    names = path.read_text(encoding="utf-8").splitlines()[0].split(",")
+    reference = np.loadtxt(path, delimiter=",", skiprows=1)
+    columns, table = physical_lesson_experiment().run().table()
+    assert columns == names
+    rows = table[::20]
+    scale = np.maximum(np.abs(reference).max(axis=0), 1e-300)
+    np.testing.assert_array_less(np.abs(rows - reference) / scale, 1e-12)
