@@ -102,3 +102,23 @@ def test_bad_options_are_refused(option: str, value: float) -> None:
     """Non-positive κ or λ_f and negative forgetting are refused where the law is built."""
     with pytest.raises(InvalidValueError, match=option):
         Composite(1.0, **{option: value})
+
+
+def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot) -> None:
+    """Blocked components become 0 and R(Δ' − Δ) is nonzero only on them (R-orthogonal)."""
+    param = StandardParameterization(planar_2r)
+    law = Composite(1.0)
+    law.bind(param)
+    p = len(param.names)
+    rng = np.random.default_rng(5)
+    z = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    A = rng.normal(size=(p, p))
+    R = A @ A.T + p * np.eye(p)
+    z[-p * p :] = R.ravel()
+    update = rng.normal(size=p)
+    blocked = np.zeros(p, dtype=bool)
+    blocked[[1, 4, 7]] = True
+    projected = law.project(update, blocked, z)
+    assert np.all(projected[blocked] == 0.0)
+    residual = R @ (projected - update)
+    np.testing.assert_allclose(residual[~blocked], 0.0, atol=1e-10)

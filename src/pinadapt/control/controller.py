@@ -189,7 +189,11 @@ class SlotineLi:
         inputs = LawInput(t, q, qdot, s, Y, tau, self.parameterization)
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
-            update = self._project(theta_hat, update, copy=True)
+            at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+            if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
+                blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
+                if blocked.any():
+                    update = self.law.project(update, blocked, state)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot)
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:

@@ -97,6 +97,17 @@ class AdaptationLaw(ABC):
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
         """The law's term :math:`V_\\theta` of the Lyapunov function."""
 
+    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
+        """The update with its ``blocked`` components (pushing out of the box) removed.
+
+        The default zeroes them, the projection of the lesson's §8.1, which keeps
+        :math:`\\dot V \\le 0` for a diagonal gain. Laws with a full gain matrix :math:`G`
+        override it with the projection in :math:`G^{-1}`'s metric.
+        """
+        update = update.copy()
+        update[blocked] = 0.0
+        return update
+
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The internal state after a step, with any constraint restored (default: as is)."""
         del theta_hat

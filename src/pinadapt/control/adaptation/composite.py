@@ -178,6 +178,21 @@ class Composite(AdaptationLaw):
         tilde = theta_hat - theta_true
         return 0.5 * float(tilde @ self._split(state)[3] @ tilde)
 
+    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
+        """Remove the blocked components in :math:`R = P^{-1}`'s metric.
+
+        :math:`\\Delta - P_{:,A} P_{AA}^{-1} \\Delta_A` zeroes :math:`\\Delta_A` and is the
+        :math:`R`-orthogonal projection onto :math:`\\{\\Delta_A = 0\\}`, so that the box keeps
+        :math:`\\dot V \\le 0` with a full gain matrix (P. A. Ioannou and J. Sun, *Robust
+        Adaptive Control*, 1996, §4.4), where zeroing components would not.
+        """
+        P = self.gain(update, state)
+        active = np.flatnonzero(blocked)
+        correction = P[:, active] @ np.linalg.solve(P[np.ix_(active, active)], update[active])
+        out = update - correction
+        out[active] = 0.0  # exactly
+        return np.asarray(out, dtype=float)
+
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """:math:`R` made exactly symmetric again after a step."""
         if self.least_squares:
