@@ -16,6 +16,7 @@ __version__ = "0.1.0"
 #: Where each public name lives.
 _EXPORTS: dict[str, str] = {
     "EXAMPLES": "model.robot",
+    "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
     "ConfigError": "exceptions",
@@ -71,6 +72,7 @@ _EXPORTS: dict[str, str] = {
 
 __all__ = [
     "EXAMPLES",
+    "BackendError",
     "BaseParameterization",
     "BaseParameters",
     "ConfigError",
@@ -153,6 +155,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
+        BackendError,
         ConfigError,
         DimensionError,
         DivergenceError,

@@ -202,6 +202,18 @@ class MissingDependencyError(PinadaptError, ImportError):
         )
 
 
+class BackendError(PinadaptError):
+    """A simulation backend that cannot run here (``simulate(backend="compiled")``).
+
+    Attributes:
+        reason: Why (e.g. casadi missing, no C compiler, an option it does not cover).
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"the compiled backend is not available: {reason}")
+
+
 class SimulationInterrupted(PinadaptError):  # noqa: N818 - like KeyboardInterrupt
     """A simulation was interrupted (Ctrl-C); the result so far is kept.
 

@@ -18,7 +18,9 @@ clips :math:`\hat\theta` to the box after each step. With constant true paramete
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from types import SimpleNamespace
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -167,6 +169,76 @@ class SlotineLi:
         if not self._bounded:
             return theta_hat
         return np.clip(theta_hat, self.lower, self.upper)
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form of :meth:`__call__` (see :mod:`pinadapt.simulation.compiled`).
+
+        Returns ``(key, values, build)``: the gains and bounds are runtime ``values``; only
+        their structure (diagonal or full, bounded or not) is in ``key``. ``build(p)`` maps
+        their CasADi symbols to an object with ``control(q, qdot, desired, theta_hat,
+        regressor)`` giving ``(tau, theta_hat_dot, e, s)``, the same equations in the same
+        order as :meth:`__call__` (``regressor`` is the parameterisation's compiled form),
+        and ``clip(theta_hat)``, the box clip the simulation applies after each step.
+        """
+        import casadi as ca
+
+        n, p = self.parameterization.nv, self.n_params
+        gains = (
+            (self._lambda_diagonal, self.Lambda),
+            (self._k_d_diagonal, self.K_D),
+            (self._gamma_diagonal, self._minus_gamma),
+        )
+        diagonal = tuple(d is not None for d, _ in gains)
+        values = [d if d is not None else full.ravel() for d, full in gains]
+        if self._bounded:
+            values += [self.lower, self.upper]
+        key = ("slotine_li", "gradient", n, p, diagonal, self._bounded)
+
+        def build(P: Any) -> Any:
+            sizes = [size if diag else size * size for diag, size in zip(diagonal, (n, n, p))]
+            parts, start = [], 0
+            for size in [*sizes, *((p, p) if self._bounded else ())]:
+                parts.append(P[start : start + size])
+                start += size
+
+            def apply(index: int, vector: Any) -> Any:
+                size = (n, n, p)[index]
+                if diagonal[index]:
+                    return parts[index] * vector
+                return ca.mtimes(ca.reshape(parts[index], size, size).T, vector)
+
+            def control(q: Any, qdot: Any, desired: Any, theta: Any, regressor: Any) -> Any:
+                q_d, qdot_d, qddot_d = desired
+                e = regressor.error(q, q_d)
+                edot = qdot - qdot_d
+                qdot_r = qdot_d - apply(0, e)
+                qddot_r = qddot_d - apply(0, edot)
+                s = qdot - qdot_r
+                if getattr(regressor, "split", None) is not None:
+                    y = 0.5 * s
+                    Y = regressor.split(q, qdot - y, y, qddot_r)
+                else:
+                    Y = regressor(q, qdot, qdot_r, qddot_r)
+                tau = ca.mtimes(Y, theta) - apply(1, s)
+                update = apply(2, ca.mtimes(Y.T, s))
+                if self._bounded:
+                    lower, upper = parts[3], parts[4]
+                    out = ca.logic_or(
+                        ca.logic_and(theta <= lower, update < 0.0),
+                        ca.logic_and(theta >= upper, update > 0.0),
+                    )
+                    update = ca.if_else(out, 0.0, update)
+                return tau, update, e, s
+
+            def clip(theta: Any) -> Any:
+                if not self._bounded:
+                    return theta
+                theta = ca.if_else(theta < parts[3], parts[3], theta)  # np.maximum: NaN stays
+                return ca.if_else(theta > parts[4], parts[4], theta)
+
+            return SimpleNamespace(control=control, clip=clip)
+
+        return key, np.concatenate([np.ravel(v) for v in values]), build
 
     def lyapunov(self, s: FloatArray, M: FloatArray, theta_tilde: FloatArray) -> float:
         """The Lyapunov function :math:`V`.

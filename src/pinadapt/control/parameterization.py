@@ -15,7 +15,8 @@ Lyapunov function in the coordinates of :math:`\hat\theta`.
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -78,6 +79,10 @@ class StandardParameterization:
         """:math:`\\pi` of ``robot``."""
         return robot.standard_parameters().values
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`): the symbolic regressor."""
+        return _symbolic_regressor(self.robot, range(10 * self.robot.n_bodies))
+
 
 class BaseParameterization:
     """The base regressor :math:`Y_b` of ``robot``, with :math:`\\theta_b = K \\pi`.
@@ -106,3 +111,40 @@ class BaseParameterization:
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta_b = K \\pi` of ``robot``."""
         return self.base.from_standard(robot.standard_parameters().values)
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`): the symbolic :math:`Y_b`."""
+        return _symbolic_regressor(self.robot, self.base.independent)
+
+
+class _SymbolicRegressor:
+    """The regressor's columns ``columns`` as CasADi expressions (compiled backend)."""
+
+    def __init__(self, robot: Robot, columns: Sequence[int]) -> None:
+        from ..model.symbolic import SymbolicArm
+
+        self.arm = SymbolicArm(robot.model)
+        self.columns = list(columns)
+
+    def split(self, q: Any, x: Any, y: Any, a: Any) -> Any:
+        """:math:`Y` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
+        return self.arm.regressor(q, x, y, a)[:, self.columns]
+
+    def __call__(self, q: Any, qdot: Any, v: Any, a: Any) -> Any:
+        """:math:`Y(q, \\dot q, v, a)`."""
+        return self.split(q, 0.5 * (qdot + v), 0.5 * (qdot - v), a)
+
+    def error(self, q: Any, q_d: Any) -> Any:
+        """:math:`q \\ominus q_d` (as the controller: ``pin.difference`` for continuous joints)."""
+        if not self.arm.continuous:
+            return q - q_d
+        return self.arm.difference(self.arm.configuration(q_d), q)
+
+
+def _symbolic_regressor(
+    robot: Robot, columns: Sequence[int]
+) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+    from ..model.symbolic import SymbolicArm
+
+    key = ("slotine_li_regressor", SymbolicArm(robot.model).key(), tuple(int(c) for c in columns))
+    return key, np.zeros(0), lambda P: _SymbolicRegressor(robot, columns)

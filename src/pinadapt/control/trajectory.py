@@ -7,7 +7,8 @@ becomes its (cos, sin) pair.
 
 from __future__ import annotations
 
-from typing import NamedTuple, Protocol, runtime_checkable
+from collections.abc import Callable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -59,6 +60,17 @@ class ConstantPosture:
     def __call__(self, t: float) -> TrajectoryPoint:
         """The posture, zero velocity and acceleration."""
         return TrajectoryPoint(self.posture.copy(), self._zero.copy(), self._zero.copy())
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`): the posture as values."""
+        n = self.nv
+
+        def build(P: Any) -> Callable[[Any], Any]:
+            import casadi as ca
+
+            return lambda t: (P[:n], ca.SX.zeros(n), ca.SX.zeros(n))
+
+        return ("constant_posture", n), self.posture.copy(), build
 
 
 class SumOfSines:
@@ -148,6 +160,46 @@ class SumOfSines:
         return TrajectoryPoint(
             self.offset + from_sin[:n], self._cos_rows @ np.cos(arg), from_sin[n:]
         )
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`).
+
+        Offsets, amplitudes, frequencies and phases are runtime values; each joint sums its
+        own harmonics (the same terms as :meth:`__call__`'s selection products).
+        """
+        n, m = self.amplitudes.shape
+        A, w = self.amplitudes, self.frequencies
+        values = np.concatenate(
+            [self.offset, self._w, self._phi, A.ravel(), (A * w).ravel(), (-(A * w * w)).ravel()]
+        )
+
+        def build(P: Any) -> Callable[[Any], Any]:
+            import casadi as ca
+
+            def part(i: int) -> Any:
+                return P[n + i * n * m : n + (i + 1) * n * m]
+
+            freq, phase, amp, amp_w, amp_w2 = (part(i) for i in range(5))
+
+            def desired(t: Any) -> Any:
+                arg = freq * t + phase
+                sin, cos = ca.sin(arg), ca.cos(arg)
+                rows = [range(i * m, (i + 1) * m) for i in range(n)]
+                q = [P[i] + _sum(amp[k] * sin[k] for k in rows[i]) for i in range(n)]
+                qdot = [_sum(amp_w[k] * cos[k] for k in rows[i]) for i in range(n)]
+                qddot = [_sum(amp_w2[k] * sin[k] for k in rows[i]) for i in range(n)]
+                return ca.vertcat(*q), ca.vertcat(*qdot), ca.vertcat(*qddot)
+
+            return desired
+
+        return ("sum_of_sines", n, m), values, build
+
+
+def _sum(terms: Any) -> Any:
+    total = None
+    for term in terms:
+        total = term if total is None else total + term
+    return total
 
 
 def _array(name: str, value: ArrayLike) -> FloatArray:

@@ -21,6 +21,8 @@ base-parameter set, and the lesson's payload step is not realisable on one arm (
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -53,15 +55,20 @@ QDOT0 = np.zeros(2)
 PARAMETER_NAMES = ("theta1", "theta2", "theta3", "theta4", "theta5")
 
 
-def desired_trajectory(t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The lesson's :math:`q_d = [0.6 \\sin 0.7t,\\ 0.5 \\cos 0.5t]` [rad] and its derivatives."""
-    s1, c1 = math.sin(0.7 * t), math.cos(0.7 * t)
-    s2, c2 = math.sin(0.5 * t), math.cos(0.5 * t)
-    return (
-        np.array([0.6 * s1, 0.5 * c2]),
-        np.array([0.42 * c1, -0.25 * s2]),
-        np.array([-0.294 * s1, -0.125 * c2]),
-    )
+def desired_trajectory(
+    t: float, sin: Callable[[Any], Any] = math.sin, cos: Callable[[Any], Any] = math.cos
+) -> tuple[Any, Any, Any]:
+    """The lesson's :math:`q_d = [0.6 \\sin 0.7t,\\ 0.5 \\cos 0.5t]` [rad] and its derivatives.
+
+    With ``sin``/``cos`` from another library (e.g. CasADi's) it gives lists of its
+    expressions instead of arrays.
+    """
+    s1, c1 = sin(0.7 * t), cos(0.7 * t)
+    s2, c2 = sin(0.5 * t), cos(0.5 * t)
+    parts = ([0.6 * s1, 0.5 * c2], [0.42 * c1, -0.25 * s2], [-0.294 * s1, -0.125 * c2])
+    if sin is math.sin:
+        return tuple(np.array(p) for p in parts)  # type: ignore[return-value]
+    return parts
 
 
 def true_parameters(t: float) -> FloatArray:
@@ -69,41 +76,68 @@ def true_parameters(t: float) -> FloatArray:
     return THETA_NOMINAL + THETA_STEP if t >= PAYLOAD_TIME else THETA_NOMINAL.copy()
 
 
+def mass_entries(q: Any, theta: Any, cos: Callable[[Any], Any] = math.cos) -> list[list[Any]]:
+    """The entries of :math:`M(q)` (any scalar type: floats, CasADi expressions)."""
+    c2 = cos(q[1])
+    off = theta[2] + theta[1] * c2
+    return [[theta[0] + 2.0 * theta[1] * c2, off], [off, theta[2]]]
+
+
+def coriolis_entries(
+    q: Any, qdot: Any, theta: Any, sin: Callable[[Any], Any] = math.sin
+) -> list[list[Any]]:
+    """The entries of :math:`C(q, \\dot q)`."""
+    h = theta[1] * sin(q[1])
+    return [[-h * qdot[1], -h * (qdot[0] + qdot[1])], [h * qdot[0], 0.0]]
+
+
+def gravity_entries(q: Any, theta: Any, cos: Callable[[Any], Any] = math.cos) -> list[Any]:
+    """The entries of :math:`g(q)` [N·m]."""
+    c12 = cos(q[0] + q[1])
+    return [theta[3] * cos(q[0]) + theta[4] * c12, theta[4] * c12]
+
+
+def regressor_entries(
+    q: Any,
+    qdot: Any,
+    v: Any,
+    a: Any,
+    sin: Callable[[Any], Any] = math.sin,
+    cos: Callable[[Any], Any] = math.cos,
+) -> list[list[Any]]:
+    """The entries of the lesson's 2 x 5 :math:`Y`."""
+    c2, s2 = cos(q[1]), sin(q[1])
+    c1, c12 = cos(q[0]), cos(q[0] + q[1])
+    return [
+        [
+            a[0],
+            2.0 * c2 * a[0] + c2 * a[1] - s2 * qdot[1] * v[0] - s2 * (qdot[0] + qdot[1]) * v[1],
+            a[1],
+            c1,
+            c12,
+        ],
+        [0.0, c2 * a[0] + s2 * qdot[0] * v[0], a[0] + a[1], 0.0, c12],
+    ]
+
+
 def mass_matrix(q: FloatArray, theta: FloatArray) -> FloatArray:
     """:math:`M(q)` of the closed form."""
-    c2 = math.cos(q[1])
-    off = theta[2] + theta[1] * c2
-    return np.array([[theta[0] + 2.0 * theta[1] * c2, off], [off, theta[2]]])
+    return np.array(mass_entries(q, theta))
 
 
 def coriolis_matrix(q: FloatArray, qdot: FloatArray, theta: FloatArray) -> FloatArray:
     """:math:`C(q, \\dot q)` of the closed form (Christoffel-consistent)."""
-    h = theta[1] * math.sin(q[1])
-    return np.array([[-h * qdot[1], -h * (qdot[0] + qdot[1])], [h * qdot[0], 0.0]])
+    return np.array(coriolis_entries(q, qdot, theta))
 
 
 def gravity_vector(q: FloatArray, theta: FloatArray) -> FloatArray:
     """:math:`g(q)` of the closed form [N·m]."""
-    c12 = math.cos(q[0] + q[1])
-    return np.array([theta[3] * math.cos(q[0]) + theta[4] * c12, theta[4] * c12])
+    return np.array(gravity_entries(q, theta))
 
 
 def regressor(q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
     """The lesson's 2 x 5 :math:`Y` with :math:`Y\\theta = M a + C(q, \\dot q) v + g`."""
-    c2, s2 = math.cos(q[1]), math.sin(q[1])
-    c1, c12 = math.cos(q[0]), math.cos(q[0] + q[1])
-    return np.array(
-        [
-            [
-                a[0],
-                2.0 * c2 * a[0] + c2 * a[1] - s2 * qdot[1] * v[0] - s2 * (qdot[0] + qdot[1]) * v[1],
-                a[1],
-                c1,
-                c12,
-            ],
-            [0.0, c2 * a[0] + s2 * qdot[0] * v[0], a[0] + a[1], 0.0, c12],
-        ]
-    )
+    return np.array(regressor_entries(q, qdot, v, a))
 
 
 def parameter_map(robot: Robot) -> FloatArray:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import operator
+import os
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -22,14 +23,22 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, as_finite_float, as_positive_float, as_vector
 from ..control.controller import SlotineLi
 from ..control.trajectory import Trajectory
-from ..exceptions import DimensionError, DivergenceError, InvalidValueError, SimulationInterrupted
-from ..lesson import _kernel as _lesson_kernel
+from ..exceptions import (
+    BackendError,
+    DimensionError,
+    DivergenceError,
+    InvalidValueError,
+    SimulationInterrupted,
+    UnknownNameError,
+)
 from .plant import Plant
 
 #: |τ| [N·m] or |q̇| [rad/s] beyond which a run counts as diverged.
 DIVERGENCE_LIMIT = 1e8
 #: Most log rows by default (``log_every=None``): longer runs are decimated.
 MAX_LOG_ROWS = 100_000
+#: Backends of :func:`simulate`.
+BACKENDS = ("auto", "compiled", "python")
 
 
 @dataclass(frozen=True)
@@ -55,6 +64,9 @@ class Summary:
         partial: Whether the run stopped early (interrupted or diverged).
         reason: Why it stopped early, or ``None``.
         wall_time_s: Wall-clock time of the simulation [s].
+        backend: ``"compiled"`` or ``"python"``: which loop ran.
+        backend_reason: Why the Python loop ran when the compiled one was asked for
+            (``backend="auto"``), else ``None``.
     """
 
     rms_before: FloatArray
@@ -71,6 +83,8 @@ class Summary:
     partial: bool = False
     reason: str | None = None
     wall_time_s: float = 0.0
+    backend: str = "python"
+    backend_reason: str | None = None
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready dictionary (arrays as lists)."""
@@ -166,6 +180,8 @@ def simulate(
     lyapunov: bool = True,
     progress: Callable[[int, int], None] | None = None,
     fast: bool = True,
+    backend: str | None = None,
+    status: Callable[[str], None] | None = None,
 ) -> SimulationResult:
     """Run the closed loop with fixed-step RK4.
 
@@ -182,9 +198,16 @@ def simulate(
             step, decimated so that the log has at most ``MAX_LOG_ROWS`` rows (memory stays
             bounded on long runs; the summary statistics always use every step).
         lyapunov: Whether to evaluate V at logged steps (one kinetic-energy pass per row).
-        progress: Called as ``progress(step, steps)`` about 200 times over the run.
-        fast: Allow the scalar kernel for the lesson's own loop (same equations, same
-            results to round-off; ``False`` forces the generic path).
+        progress: Called as ``progress(step, steps)`` about 200 times over the run (the
+            compiled loop: after every chunk of steps).
+        fast: ``False`` forces the Python loop (as ``backend="python"``).
+        backend: ``"compiled"``: the loop generated as C and compiled (cached; needs
+            casadi, ``pip install 'pinadapt[fast]'``, and a C compiler); ``"python"``: the
+            NumPy/Pinocchio loop; ``"auto"``: compiled where it covers the run, else Python
+            (``summary.backend_reason`` says why). Both give the same results to round-off.
+            Default: ``PINADAPT_BACKEND`` from the environment, else ``"auto"``.
+        status: Called with one-line messages (the first-use compilation and its time);
+            default: printed to stderr.
 
     Returns:
         The logged run and its summary.
@@ -193,7 +216,9 @@ def simulate(
         DivergenceError: The state or torque became non-finite or exceeded
             ``DIVERGENCE_LIMIT``; ``error.partial`` holds the log so far.
         SimulationInterrupted: Ctrl-C; ``error.partial`` holds the log so far.
+        BackendError: ``backend="compiled"`` where it is not available; the message says why.
     """
+    backend = _backend(backend, fast)
     dt = as_positive_float("dt", dt)
     t_final = as_finite_float("t_final", t_final)
     if t_final < 0:
@@ -225,6 +250,16 @@ def simulate(
         q = as_vector("q0", q0, plant.nq)
     qdot = np.zeros(n) if qdot0 is None else as_vector("qdot0", qdot0, n)
 
+    plan, reason = None, None
+    if backend != "python":
+        from . import compiled
+
+        plan, reason = compiled.prepare(plant, controller, trajectory, dt=dt, lyapunov=lyapunov)
+        if plan is None and backend == "compiled":
+            raise BackendError(reason or "unavailable")
+    if status is None:
+        status = _print_status
+
     rows = steps // log_every + 1 + (1 if steps % log_every else 0)
     log = _Log(rows, n, p)
     event = min(plant.event_times) if plant.event_times else None
@@ -247,13 +282,23 @@ def simulate(
                 "partial": partial,
                 "reason": reason,
                 "wall_time_s": _time.perf_counter() - start,
+                "backend": "python" if plan is None else "compiled",
+                "backend_reason": reason,
             },
         )
 
     try:
-        if fast and _lesson_kernel.supports(plant, controller, trajectory):
-            _run_lesson_kernel(run, plant, controller, steps, dt, log_every, lyapunov, progress)
-        else:
+        if plan is not None:
+            try:
+                compiled.run(
+                    plan, run, plant, controller, steps=steps, dt=dt, log_every=log_every,
+                    progress=progress, status=status, limit=DIVERGENCE_LIMIT,
+                )  # fmt: skip
+            except compiled.CompileError as error:
+                if backend == "compiled":
+                    raise BackendError(str(error)) from None
+                plan, reason = None, str(error)
+        if plan is None:
             _run_generic(
                 run, plant, controller, trajectory, steps, dt, log_every, lyapunov, progress
             )
@@ -373,68 +418,6 @@ def _run_generic(
         progress(steps, steps)
 
 
-def _run_lesson_kernel(
-    run: _Run,
-    plant: Plant,
-    controller: SlotineLi,
-    steps: int,
-    dt: float,
-    log_every: int,
-    lyapunov: bool,
-    progress: Callable[[int, int], None] | None,
-) -> None:
-    """The lesson's loop through the scalar kernel, feeding the same log and statistics."""
-    stats = run.stats
-    event = math.inf if stats.event is None else stats.event
-    # [sum e1², sum e2², count] before and after the event, peak |tau1|, |tau2|: floats here,
-    # flushed into the statistics at the end (also when the run stops early).
-    before, after, peak = [0.0, 0.0, 0], [0.0, 0.0, 0], [0.0, 0.0]
-    rows: list[tuple[float, ...]] = []
-
-    class Sink:
-        @staticmethod
-        def accumulate(k: int, t: float, e1: float, e2: float, tau1: float, tau2: float) -> None:
-            run.step, run.time = k, t
-            sums = after if t >= event else before
-            sums[0] += e1 * e1
-            sums[1] += e2 * e2
-            sums[2] += 1
-            if abs(tau1) > peak[0]:
-                peak[0] = abs(tau1)
-            if abs(tau2) > peak[1]:
-                peak[1] = abs(tau2)
-
-        log = rows.append
-
-        @staticmethod
-        def state(x: list[float], done: int) -> None:
-            run.x, run.step = x, done  # type: ignore[assignment]
-
-    try:
-        _lesson_kernel.run(
-            plant,  # type: ignore[arg-type]
-            controller,
-            x0=run.x,
-            steps=steps,
-            dt=dt,
-            log_every=log_every,
-            lyapunov=lyapunov,
-            limit=DIVERGENCE_LIMIT,
-            progress=progress,
-            sink=Sink,
-        )
-    except _lesson_kernel.KernelStopError as stop:
-        raise _DivergedError(stop.time, stop.what, np.array(stop.values)) from None
-    finally:
-        run.log.extend(rows)
-        run.x = np.asarray(run.x, dtype=float)
-        stats.sq_before += before[:2]
-        stats.sq_after += after[:2]
-        stats.count_before += int(before[2])
-        stats.count_after += int(after[2])
-        np.maximum(stats.peak_tau, peak, out=stats.peak_tau)
-
-
 def _advance_function(
     plant: Plant, nq: int, nv: int
 ) -> Callable[[FloatArray, float, FloatArray], FloatArray]:
@@ -467,6 +450,23 @@ def _neutral(plant: Plant) -> FloatArray:
     """The configuration whose joint coordinates are zero (the plant's neutral)."""
     robot = getattr(plant, "robot", None)
     return robot.neutral() if robot is not None else np.zeros(plant.nq)
+
+
+def _backend(backend: str | None, fast: bool) -> str:
+    """The backend to use (checked)."""
+    if not fast:
+        return "python"
+    if backend is None:
+        backend = os.environ.get("PINADAPT_BACKEND") or "auto"
+    if backend not in BACKENDS:
+        raise UnknownNameError("backend", backend, BACKENDS)
+    return backend
+
+
+def _print_status(message: str) -> None:
+    import sys
+
+    print(f"pinadapt: {message}", file=sys.stderr, flush=True)
 
 
 def _rms(sum_sq: FloatArray, count: int) -> FloatArray:
@@ -511,24 +511,6 @@ class _Log:
             self.theta_true[i] = theta_true
         self.lyapunov[i] = V
         self.size += 1
-
-    def extend(self, rows: list[tuple[float, ...]]) -> None:
-        """Append flat rows ``(t, q, q_d, e, qdot, theta_hat, theta_true, tau, V)``."""
-        if not rows:
-            return
-        table = np.array(rows, dtype=float)
-        i, m = self.size, table.shape[0]
-        n, p = self.q.shape[1], self.theta_hat.shape[1]
-        column = 1
-        self.t[i : i + m] = table[:, 0]
-        for name, width in (("q", n), ("q_d", n), ("e", n), ("qdot", n)):
-            getattr(self, name)[i : i + m] = table[:, column : column + width]
-            column += width
-        for name, width in (("theta_hat", p), ("theta_true", p), ("tau", n)):
-            getattr(self, name)[i : i + m] = table[:, column : column + width]
-            column += width
-        self.lyapunov[i : i + m] = table[:, column]
-        self.size += m
 
     def result(
         self,

@@ -13,8 +13,8 @@ lesson's program).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
@@ -142,6 +142,23 @@ class PinocchioPlant:
         i = self._segment(t)
         return float(pin.computeKineticEnergy(self._models[i], self._datas[i], q, v))
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`).
+
+        The event times and each segment's standard parameters are runtime values, so one
+        compiled loop serves every payload on an arm: ``build(p)`` gives an object with
+        ``acceleration`` (symbolic ABA), ``kinetic_energy``, ``integrate`` and ``angles``.
+        """
+        from ..model.symbolic import SymbolicArm
+
+        segments = len(self._robots)
+        values = np.concatenate(
+            [np.array(self._times[1:], dtype=float)]
+            + [r.standard_parameters().values for r in self._robots]
+        )
+        key = ("pinocchio_plant", SymbolicArm(self.robot.model).key(), segments)
+        return key, values, lambda P: _SymbolicPlant(SymbolicArm(self.robot.model), P, segments)
+
     def true_parameters(self, t: float, parameterization: Parameterization) -> FloatArray | None:
         """The true robot's parameters in ``parameterization``'s coordinates (cached)."""
         robot = self.robot_at(t)
@@ -152,3 +169,37 @@ class PinocchioPlant:
             except Exception:  # a parameterisation that cannot express this robot
                 self._cache[key] = None
         return self._cache[key]
+
+
+class _SymbolicPlant:
+    """A :class:`PinocchioPlant` as CasADi expressions (compiled backend)."""
+
+    def __init__(self, arm: Any, P: Any, segments: int) -> None:
+        self.arm, self.P, self.segments = arm, P, segments
+
+    def _parameters(self, t: Any) -> Any:
+        """The segment's :math:`\\pi` in force at ``t`` (the last event with ``t >= time``)."""
+        import casadi as ca
+
+        events, size = self.segments - 1, 10 * self.arm.nb
+        pi = self.P[events : events + size]
+        for i in range(1, self.segments):
+            start = events + i * size
+            pi = ca.if_else(t >= self.P[i - 1], self.P[start : start + size], pi)
+        return pi
+
+    def acceleration(self, t: Any, q: Any, qdot: Any, tau: Any) -> Any:
+        """Symbolic ``pin.aba`` with the true inertias at ``t``."""
+        return self.arm.aba(q, qdot, tau, self._parameters(t))
+
+    def kinetic_energy(self, t: Any, q: Any, v: Any) -> Any:
+        """Symbolic ``pin.computeKineticEnergy`` with the true inertias at ``t``."""
+        return self.arm.kinetic_energy(q, v, self._parameters(t))
+
+    def integrate(self, q: Any, dq: Any) -> Any:
+        """Symbolic ``pin.integrate``."""
+        return self.arm.integrate(q, dq)
+
+    def angles(self, q: Any) -> Any:
+        """Joint coordinates of a configuration."""
+        return self.arm.angles(q)

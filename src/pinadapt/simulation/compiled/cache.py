@@ -1,0 +1,234 @@
+"""Generated C: compiled with the system C compiler once, cached per structure, loaded by ctypes.
+
+Artefacts live in ``PINADAPT_CACHE_DIR``, else ``$XDG_CACHE_HOME/pinadapt``, else
+``~/.cache/pinadapt``, one shared library per key (the components' structure, the row layout
+and the compiler command). Two processes may compile the same key at once: each compiles into
+its own temporary file and renames it into place (atomic), so a reader sees a complete file.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...exceptions import PinadaptError
+from .build import Layout, Parts, step_function
+
+#: Compiler flags (``CC`` chooses the compiler, default ``cc``).
+CFLAGS = ("-O2", "-fPIC", "-shared")
+
+_DRIVER = r"""
+#include <string.h>
+
+/* The loop around the generated step: `count` steps from step index k0, stopping at the
+   first torque or state beyond the divergence limit (NaN included, as the Python loop). */
+CASADI_SYMBOL_EXPORT long long pinadapt_layout(long long i) {
+  const long long sizes[4] = {NX, NROW, NP, TAU};
+  return (i >= 0 && i < 4) ? sizes[i] : -1;
+}
+
+CASADI_SYMBOL_EXPORT int pinadapt_run(casadi_real* x, const casadi_real* P, long long k0,
+                                      long long count, long long last, casadi_real limit_sq,
+                                      casadi_real* rows, long long* done) {
+  const casadi_real* arg[SZ_ARG];
+  casadi_real* res[SZ_RES];
+  casadi_int iw[SZ_IW > 0 ? SZ_IW : 1];
+  casadi_real w[SZ_W > 0 ? SZ_W : 1];
+  casadi_real xn[NX];
+  casadi_real k;
+  long long i, j;
+  for (i = 0; i < count; ++i) {
+    casadi_real* row = rows + i * NROW;
+    casadi_real sum = 0;
+    k = (casadi_real)(k0 + i);
+    arg[0] = x; arg[1] = &k; arg[2] = P;
+    res[0] = xn; res[1] = row;
+    if (pinadapt_step(arg, res, iw, w, 0)) { *done = i; return -1; }
+    for (j = 0; j < NV; ++j) sum += row[TAU + j] * row[TAU + j];
+    if (!(sum < limit_sq)) { *done = i; return 1; }
+    if (k0 + i == last) { *done = i + 1; return 0; }
+    memcpy(x, xn, sizeof(casadi_real) * NX);
+    sum = 0;
+    for (j = 0; j < NX; ++j) sum += xn[j] * xn[j];
+    if (!(sum < limit_sq)) { *done = i + 1; return 2; }
+  }
+  *done = count;
+  return 0;
+}
+"""
+
+
+class CompileError(PinadaptError):
+    """The loop could not be compiled or loaded."""
+
+
+class CompilerMissingError(CompileError):
+    """No working C compiler."""
+
+
+def cache_dir() -> Path:
+    """Where compiled loops are kept."""
+    override = os.environ.get("PINADAPT_CACHE_DIR")
+    if override:
+        return Path(override)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "pinadapt"
+
+
+def compiler() -> list[str]:
+    """The C compiler command (``CC``, default ``cc``).
+
+    Raises:
+        CompilerMissingError: It is not found.
+    """
+    command = shlex.split(os.environ.get("CC", "") or "cc")
+    if not command or shutil.which(command[0]) is None:
+        raise CompilerMissingError(
+            f"no C compiler: '{command[0] if command else ''}' (from CC) was not found"
+            if os.environ.get("CC")
+            else "no C compiler: 'cc' was not found (install gcc, or set CC)"
+        )
+    return command
+
+
+class Library:
+    """A loaded compiled loop."""
+
+    def __init__(self, path: Path, layout: Layout) -> None:
+        lib = ctypes.CDLL(str(path))
+        self.layout, self.path = layout, path
+        lib.pinadapt_layout.restype = ctypes.c_longlong
+        lib.pinadapt_layout.argtypes = [ctypes.c_longlong]
+        expected = (layout.nx, layout.nrow, layout.n_values, layout.column("tau").start)
+        found = tuple(int(lib.pinadapt_layout(i)) for i in range(4))
+        if found != expected:
+            raise CompileError(f"the cached loop {path} does not match (layout {found})")
+        double_p = ctypes.POINTER(ctypes.c_double)
+        run = lib.pinadapt_run
+        run.restype = ctypes.c_int
+        run.argtypes = [
+            double_p,
+            double_p,
+            ctypes.c_longlong,
+            ctypes.c_longlong,
+            ctypes.c_longlong,
+            ctypes.c_double,
+            double_p,
+            ctypes.POINTER(ctypes.c_longlong),
+        ]
+        self._run, self._lib = run, lib
+        self._done = ctypes.c_longlong(0)
+
+    def run(
+        self,
+        x: np.ndarray,
+        P: np.ndarray,
+        k0: int,
+        count: int,
+        last: int,
+        limit_sq: float,
+        rows: np.ndarray,
+    ) -> tuple[int, int]:
+        """Advance ``x`` in place; fill ``rows``; return ``(status, rows written)``."""
+        double_p = ctypes.POINTER(ctypes.c_double)
+        status = self._run(
+            x.ctypes.data_as(double_p),
+            P.ctypes.data_as(double_p),
+            k0,
+            count,
+            last,
+            limit_sq,
+            rows.ctypes.data_as(double_p),
+            ctypes.byref(self._done),
+        )
+        return int(status), int(self._done.value)
+
+
+_LOADED: dict[str, Library] = {}
+
+
+def load(
+    parts: Parts, layout: Layout, *, name: str, status: Callable[[str], None] | None
+) -> Library:
+    """The compiled loop of ``parts``: from this process, the cache, or compiled now.
+
+    Raises:
+        CompilerMissingError: No C compiler.
+        PinadaptError: Compilation failed (the compiler's last lines are in the message).
+    """
+    command = compiler()
+    key = parts.digest(layout, (*command, *CFLAGS))
+    if key in _LOADED:
+        return _LOADED[key]
+    folder = cache_dir()
+    target = folder / f"loop-{key}.so"
+    if not target.exists():
+        _compile(parts, layout, command, target, name=name, status=status)
+    library = Library(target, layout)
+    _LOADED[key] = library
+    return library
+
+
+def _compile(
+    parts: Parts,
+    layout: Layout,
+    command: list[str],
+    target: Path,
+    *,
+    name: str,
+    status: Callable[[str], None] | None,
+) -> None:
+    import casadi as ca
+
+    start = time.perf_counter()
+    if status is not None:
+        status(f"compiling the closed loop of {name} (first use; cached in {target.parent})...")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise CompileError(f"cannot create the cache folder {target.parent}: {error}") from None
+    step = step_function(parts, layout)
+    generator = ca.CodeGenerator("pinadapt_loop.c", {"with_header": False})
+    generator.add(step)
+    sizes = {
+        "NX": layout.nx,
+        "NROW": layout.nrow,
+        "NP": layout.n_values,
+        "NV": layout.nv,
+        "TAU": layout.column("tau").start,
+        "SZ_ARG": step.sz_arg(),
+        "SZ_RES": step.sz_res(),
+        "SZ_IW": step.sz_iw(),
+        "SZ_W": step.sz_w(),
+    }
+    defines = "".join(f"#define {k} {v}\n" for k, v in sizes.items())
+    source = generator.dump() + defines + _DRIVER
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".build-") as scratch:
+        c_file = Path(scratch) / "loop.c"
+        c_file.write_text(source, encoding="utf-8")
+        partial = Path(scratch) / target.name
+        try:
+            done = subprocess.run(
+                [*command, *CFLAGS, "-o", str(partial), str(c_file), "-lm"],
+                capture_output=True,
+                text=True,
+                check=False,
+            )
+        except OSError as error:
+            raise CompilerMissingError(f"cannot run the C compiler {command[0]}: {error}") from None
+        if done.returncode != 0:
+            tail = " | ".join(done.stderr.strip().splitlines()[-3:])
+            raise CompileError(f"compiling the loop failed ({command[0]}): {tail}")
+        os.replace(partial, target)
+    if status is not None:
+        status(f"compiled in {time.perf_counter() - start:.1f} s")
