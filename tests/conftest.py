@@ -6,6 +6,8 @@ Robots are shared between tests, so tests must not modify them (``Robot`` method
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,26 @@ from pinadapt import EXAMPLES, Robot
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR_2R_URDF = REPO / "robots" / "planar_2r.urdf"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compiled_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """One cache of compiled loops for the session; the Python loop unless a test asks.
+
+    Tests of other modules run the Python backend (``PINADAPT_BACKEND=python``, also for
+    the CLI's subprocesses) so that they compile nothing; the compiled backend's tests pass
+    ``backend=`` explicitly and share the compiled artefacts through this folder.
+    """
+    folder = tmp_path_factory.mktemp("pinadapt-cache")
+    saved = {k: os.environ.get(k) for k in ("PINADAPT_CACHE_DIR", "PINADAPT_BACKEND")}
+    os.environ["PINADAPT_CACHE_DIR"] = str(folder)
+    os.environ["PINADAPT_BACKEND"] = "python"
+    yield folder
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,6 @@ from pinadapt import (
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.exceptions import SimulationInterrupted
-from pinadapt.lesson import _kernel as _lesson_kernel
 from pinadapt.lesson.experiment import lesson_experiment
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.lesson.plant import LessonPlant
@@ -54,11 +53,13 @@ def _run(**kwargs: object) -> SimulationResult:
     return simulate(plant, controller, LessonTrajectory(), **options)  # type: ignore[arg-type]
 
 
-def _run_experiment(ex: Experiment, *, fast: bool = True, **kwargs: object) -> SimulationResult:
-    """Simulate ``ex`` (as ``Experiment.run``), choosing the lesson's kernel or the generic path."""
+def _run_experiment(
+    ex: Experiment, *, backend: str = "python", **kwargs: object
+) -> SimulationResult:
+    """Simulate ``ex`` (as ``Experiment.run``) with the given backend."""
     return simulate(
         ex.plant, ex.controller, ex.trajectory, theta_hat0=ex.theta_hat0, t_final=ex.t_final,
-        dt=ex.dt, q0=ex.q0, fast=fast, **kwargs,  # type: ignore[arg-type]
+        dt=ex.dt, q0=ex.q0, backend=backend, **kwargs,  # type: ignore[arg-type]
     )  # fmt: skip
 
 
@@ -68,10 +69,12 @@ def short_lesson() -> SimulationResult:
     return lesson_experiment(t_final=4.0).run()
 
 
-@pytest.fixture(scope="module", params=[True, False], ids=["kernel", "generic"])
-def fast(request: pytest.FixtureRequest) -> bool:
-    """Both paths of simulate on the lesson's loop: the scalar kernel and the generic one."""
-    return bool(request.param)
+@pytest.fixture(scope="module", params=["compiled", "python"])
+def backend(request: pytest.FixtureRequest) -> str:
+    """Both backends of simulate on the lesson's loop (compiled: skipped without casadi)."""
+    if request.param == "compiled":
+        pytest.importorskip("casadi")
+    return str(request.param)
 
 
 @pytest.mark.parametrize(
@@ -107,16 +110,16 @@ def test_mismatched_sizes(kinova: Robot) -> None:
         _run(q0=np.zeros(3))
 
 
-def test_log_every_decimates_and_keeps_the_last_row(fast: bool) -> None:
+def test_log_every_decimates_and_keeps_the_last_row(backend: str) -> None:
     """log_every k logs every k-th step plus the last, with the same values as a full log."""
     ex = dataclasses.replace(
         lesson_experiment(t_final=1.0), plant=LessonPlant(steps=((0.5, lesson.THETA_STEP),))
     )
-    full = _run_experiment(ex, fast=fast)
+    full = _run_experiment(ex, backend=backend)
     assert full.summary.rms_after is not None
     steps = 1000
     for k in (1, 7, 100, 1000, 1500):
-        result = _run_experiment(ex, fast=fast, log_every=k)
+        result = _run_experiment(ex, backend=backend, log_every=k)
         expected = list(range(0, steps + 1, k))
         if expected[-1] != steps:
             expected.append(steps)
@@ -204,10 +207,10 @@ def test_zero_duration_logs_one_row() -> None:
 
 
 @pytest.mark.parametrize("K_D", [1e6, 60.0])
-def test_divergence_raises_with_partial_result(K_D: float, fast: bool) -> None:
+def test_divergence_raises_with_partial_result(K_D: float, backend: str) -> None:
     """Gains far too stiff for dt raise DivergenceError with its time and the log so far."""
     with pytest.raises(DivergenceError) as info:
-        _run(controller=_unbounded_controller(K_D), dt=0.01, t_final=8.0, fast=fast)
+        _run(controller=_unbounded_controller(K_D), dt=0.01, t_final=8.0, backend=backend)
     error = info.value
     assert 0.0 < error.time < 1.0
     assert error.quantity in {"tau", "q", "qdot", "theta_hat"}
@@ -222,7 +225,7 @@ def test_divergence_raises_with_partial_result(K_D: float, fast: bool) -> None:
         assert np.all(np.isfinite(array))
 
 
-def test_keyboard_interrupt_gives_partial_result(fast: bool) -> None:
+def test_keyboard_interrupt_gives_partial_result(backend: str) -> None:
     """A KeyboardInterrupt from the progress callback gives SimulationInterrupted with a log."""
     calls: list[tuple[int, int]] = []
 
@@ -231,33 +234,35 @@ def test_keyboard_interrupt_gives_partial_result(fast: bool) -> None:
         if step >= 500:
             raise KeyboardInterrupt
 
+    t_final = 1.0 if backend == "python" else 6.0  # the compiled loop reports per chunk
     with pytest.raises(SimulationInterrupted) as info:
-        _run_experiment(lesson_experiment(t_final=1.0), fast=fast, progress=progress)
+        _run_experiment(lesson_experiment(t_final=t_final), backend=backend, progress=progress)
     error = info.value
-    assert error.time == pytest.approx(0.5)
     partial = error.partial
     assert isinstance(partial, SimulationResult)
-    assert partial.t.size == 501
-    assert partial.t[-1] == pytest.approx(0.5)
+    first = calls[-1][0]  # the step at which the interrupt came
+    assert first >= 500
+    assert partial.t.size == first + (1 if backend == "python" else 0)
+    assert error.time == pytest.approx(partial.t[-1])
     assert partial.summary.partial
     assert partial.summary.reason == "interrupted"
-    assert all(steps == 1000 for _, steps in calls)
+    assert all(steps == round(t_final * 1000) for _, steps in calls)
 
 
-def test_progress_is_reported_to_the_end(fast: bool) -> None:
+def test_progress_is_reported_to_the_end(backend: str) -> None:
     """The progress callback runs about 200 times, increasing, ending with (steps, steps)."""
     calls: list[tuple[int, int]] = []
-    _run(t_final=2.0, fast=fast, progress=lambda step, steps: calls.append((step, steps)))
+    _run(t_final=2.0, backend=backend, progress=lambda step, steps: calls.append((step, steps)))
     assert calls[-1] == (2000, 2000)
-    assert 150 <= len(calls) <= 250
+    assert 150 <= len(calls) <= 250 if backend == "python" else len(calls) >= 1
     assert [c[0] for c in calls] == sorted(c[0] for c in calls)
 
 
-def test_rk4_is_fourth_order(fast: bool) -> None:
+def test_rk4_is_fourth_order(backend: str) -> None:
     """Halving dt divides the closed loop's error at t = 1 s by about 16."""
 
     def final_state(dt: float) -> np.ndarray:
-        result = _run(t_final=1.0, dt=dt, lyapunov=False, log_every=round(1.0 / dt), fast=fast)
+        result = _run(t_final=1.0, dt=dt, lyapunov=False, log_every=round(1.0 / dt), backend=backend)
         return np.concatenate([result.q[-1], result.qdot[-1], result.theta_hat[-1]])
 
     reference = final_state(4e-3 / 16)
@@ -266,30 +271,12 @@ def test_rk4_is_fourth_order(fast: bool) -> None:
     assert all(10.0 < ratio < 22.0 for ratio in ratios), (errors, ratios)
 
 
-def test_kernel_and_generic_paths_agree() -> None:
-    """The lesson's scalar kernel and the generic RK4 loop give the same run to round-off."""
-    ex = lesson_experiment()
-    assert _lesson_kernel.supports(ex.plant, ex.controller, ex.trajectory)
-    kernel, generic = _run_experiment(ex, fast=True), _run_experiment(ex, fast=False)
-    names, rows = kernel.table()
-    assert generic.table()[0] == names
-    np.testing.assert_allclose(generic.table()[1], rows, rtol=0, atol=1e-11)
-    a, b = kernel.summary, generic.summary
-    np.testing.assert_allclose(a.rms_before, b.rms_before, rtol=1e-12)
-    np.testing.assert_allclose(a.rms_after, b.rms_after, rtol=1e-12)
-    np.testing.assert_allclose(a.peak_tau, b.peak_tau, rtol=1e-12)
-    np.testing.assert_allclose(kernel.q_final, generic.q_final, atol=1e-11)
-    assert a.steps == b.steps
-    assert a.lyapunov_max_rise == pytest.approx(b.lyapunov_max_rise)
-
-
-def test_full_gains_take_the_generic_path() -> None:
-    """A non-diagonal gain is not the kernel's case, and still runs (with the same law)."""
+def test_full_gains_run() -> None:
+    """A non-diagonal gain runs with the same law (V does not rise)."""
     full = SlotineLi(
         LessonParameterization(), Lambda=[[5.0, 0.5], [0.5, 5.0]], K_D=lesson.K_D,
         Gamma=lesson.GAMMA,
     )  # fmt: skip
-    assert not _lesson_kernel.supports(LessonPlant(), full, LessonTrajectory())
     result = _run(controller=full, t_final=1.0)
     assert np.max(np.diff(result.lyapunov)) <= 1e-9
 

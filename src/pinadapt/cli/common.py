@@ -65,8 +65,12 @@ def _simulate(
     lesson_columns: bool,
     summarize: Callable[[Any], dict[str, Any]],
     log_every: int = 1,
+    backend: str | None = None,
 ) -> Any:
-    """Run ``setup`` with a progress bar; on Ctrl-C or divergence, write what there is."""
+    """Run ``setup`` with a progress bar; on Ctrl-C or divergence, write what there is.
+
+    One stderr line says which backend ran (and why not the compiled one, if not).
+    """
     bar = None
     if not quiet and sys.stderr.isatty() and setup.steps > 2000:
         from tqdm import tqdm
@@ -80,11 +84,21 @@ def _simulate(
     previous = signal.getsignal(signal.SIGINT)
     if previous is signal.SIG_IGN:  # e.g. started in the background: let Ctrl-C through
         signal.signal(signal.SIGINT, signal.default_int_handler)
+    def status(message: str) -> None:
+        if bar is not None:
+            bar.clear()
+        print(f"pinadapt: {message}", file=sys.stderr, flush=True)
+
     try:
-        return setup.run(log_every=log_every, progress=progress)
+        result = setup.run(
+            log_every=log_every, progress=progress, backend=backend, status=status
+        )
+        _print_backend(result, quiet)
+        return result
     except (SimulationInterrupted, DivergenceError) as error:
         partial = error.partial
         if partial is not None:
+            _print_backend(partial, quiet)
             summary = summarize(partial)
             summary["error"] = str(error)
             _finish(out, setup, partial, summary, lesson_columns=lesson_columns)
@@ -94,6 +108,17 @@ def _simulate(
             bar.close()
         if previous is signal.SIG_IGN:
             signal.signal(signal.SIGINT, previous)
+
+
+def _print_backend(result: Any, quiet: bool) -> None:
+    """One stderr line: the backend that ran (with ``--quiet`` only a fallback's reason)."""
+    summary = result.summary
+    if quiet and not summary.backend_reason:
+        return
+    line = f"pinadapt: backend: {summary.backend}"
+    if summary.backend_reason:
+        line += f" (compiled backend not used: {summary.backend_reason})"
+    print(line, file=sys.stderr, flush=True)
 
 
 def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, Any]:
@@ -116,6 +141,7 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "partial": s.partial,
         "reason": s.reason,
         "wall_time_s": s.wall_time_s,
+        "backend": s.backend,
     }
     if setup.payload is not None:
         payload = setup.payload.payload

@@ -106,6 +106,13 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--html", type=Path, help="also write an offline meshcat HTML animation")
     parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
+    parser.add_argument(
+        "--backend",
+        choices=("auto", "compiled", "python"),
+        default=None,
+        help="simulation loop: compiled C (needs casadi and a C compiler; cached), python, or "
+        "auto = compiled where it covers the run (default; PINADAPT_BACKEND overrides)",
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

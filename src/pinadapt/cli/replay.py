@@ -51,13 +51,20 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
             summary["delta_theta_lesson"] = T @ (last - first)
         return summary
 
-    result = _simulate(setup, out, quiet=args.quiet, lesson_columns=True, summarize=summarize)
+    result = _simulate(
+        setup,
+        out,
+        quiet=args.quiet,
+        lesson_columns=True,
+        summarize=summarize,
+        backend=args.backend,
+    )
     summary = summarize(result)
     _finish(out, setup, result, summary, lesson_columns=True, plotter=plotter)
     _print_summary(result, quiet=args.quiet)
     if args.physical and not args.quiet:
         exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
-            lyapunov=False
+            lyapunov=False, backend=args.backend
         )
         _print_side_by_side(exact, result, summary, payload=setup.payload is not None)
     _print_files(out, args.quiet)

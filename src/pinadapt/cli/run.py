@@ -50,6 +50,7 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "log_every": int,
     "quiet": bool,
     "view": bool,
+    "backend": str,
 }
 
 
@@ -171,6 +172,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         lesson_columns=False,
         summarize=summarize,
         log_every=log_every,
+        backend=pick("backend"),
     )
     summary = summarize(result)
     _finish(out, setup, result, summary, lesson_columns=False, plotter=plotter)

@@ -81,6 +81,8 @@ class Experiment:
         log_every: int | None = None,
         lyapunov: bool = True,
         progress: Callable[[int, int], None] | None = None,
+        backend: str | None = None,
+        status: Callable[[str], None] | None = None,
     ) -> SimulationResult:
         """Simulate the experiment (see :func:`~pinadapt.simulation.simulate`)."""
         return simulate(
@@ -94,6 +96,8 @@ class Experiment:
             log_every=log_every,
             lyapunov=lyapunov,
             progress=progress,
+            backend=backend,
+            status=status,
         )
 
     @property

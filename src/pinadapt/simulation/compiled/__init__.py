@@ -237,7 +237,7 @@ class _Sink:
             log.theta_true[i + where] = truth
             if layout.lyapunov:
                 tilde = theta[where] - truth
-                quadratic = np.einsum("ij,jk,ik->i", tilde, self.controller.Gamma_inv, tilde)
+                quadratic = ((tilde @ self.controller.Gamma_inv) * tilde).sum(axis=1)
                 energy = chosen[where, layout.column("ke")][:, 0]
                 log.lyapunov[i + where] = energy + 0.5 * quadratic
         log.size += m
