@@ -250,13 +250,15 @@ def simulate(
         q = as_vector("q0", q0, plant.nq)
     qdot = np.zeros(n) if qdot0 is None else as_vector("qdot0", qdot0, n)
 
-    plan, reason = None, None
+    plan, fallback = None, None
     if backend != "python":
         from . import compiled
 
-        plan, reason = compiled.prepare(plant, controller, trajectory, dt=dt, lyapunov=lyapunov)
+        plan, fallback = compiled.prepare(
+            plant, controller, trajectory, dt=dt, lyapunov=lyapunov
+        )
         if plan is None and backend == "compiled":
-            raise BackendError(reason or "unavailable")
+            raise BackendError(fallback or "unavailable")
     if status is None:
         status = _print_status
 
@@ -283,7 +285,7 @@ def simulate(
                 "reason": reason,
                 "wall_time_s": _time.perf_counter() - start,
                 "backend": "python" if plan is None else "compiled",
-                "backend_reason": reason,
+                "backend_reason": fallback,
             },
         )
 
@@ -297,7 +299,7 @@ def simulate(
             except compiled.CompileError as error:
                 if backend == "compiled":
                     raise BackendError(str(error)) from None
-                plan, reason = None, str(error)
+                plan, fallback = None, str(error)
         if plan is None:
             _run_generic(
                 run, plant, controller, trajectory, steps, dt, log_every, lyapunov, progress

@@ -1,0 +1,188 @@
+"""The compiled backend: the Python loop's numbers, fallbacks with reasons, the shared cache."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pinadapt import BackendError, Robot, arm_experiment, lesson
+from pinadapt.lesson.experiment import lesson_experiment, physical_lesson_experiment
+from pinadapt.lesson.trajectory import LessonTrajectory
+from pinadapt.simulation.experiment import Experiment
+from pinadapt.simulation.loop import SimulationResult
+
+pytest.importorskip("casadi")
+
+FIELDS = ("t", "q", "q_d", "e", "qdot", "theta_hat", "theta_true", "tau", "lyapunov")
+
+
+def _both(ex: Experiment, **kwargs: object) -> tuple[SimulationResult, SimulationResult]:
+    compiled = ex.run(backend="compiled", **kwargs)  # type: ignore[arg-type]
+    python = ex.run(backend="python", **kwargs)  # type: ignore[arg-type]
+    assert compiled.summary.backend == "compiled"
+    assert python.summary.backend == "python"
+    return compiled, python
+
+
+def _assert_same_run(a: SimulationResult, b: SimulationResult, rtol: float = 1e-10) -> None:
+    """Every logged column, the final state and the summary agree to ``rtol`` (relative)."""
+    for name in FIELDS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.shape == y.shape, name
+        np.testing.assert_array_equal(np.isfinite(x), np.isfinite(y), err_msg=name)
+        finite = np.isfinite(y)
+        scale = max(1e-300, float(np.max(np.abs(y[finite])))) if finite.any() else 1.0
+        assert np.max(np.abs(x[finite] - y[finite]), initial=0.0) <= rtol * scale, name
+    np.testing.assert_allclose(a.q_final, b.q_final, rtol=rtol, atol=rtol)
+    s, t = a.summary, b.summary
+    for name in ("rms_before", "peak_tau", "theta_hat_final"):
+        np.testing.assert_allclose(getattr(s, name), getattr(t, name), rtol=rtol)
+    if t.rms_after is None:
+        assert s.rms_after is None
+    else:
+        np.testing.assert_allclose(s.rms_after, t.rms_after, rtol=rtol)
+    assert (s.steps, s.t_final, s.payload_time) == (t.steps, t.t_final, t.payload_time)
+    if t.lyapunov_max_rise is None:
+        assert s.lyapunov_max_rise is None
+    else:
+        assert s.lyapunov_max_rise == pytest.approx(t.lyapunov_max_rise, rel=1e-6, abs=1e-12)
+
+
+def _arm(robot: Robot, t_final: float = 0.3) -> Experiment:
+    """``arm_experiment`` with a payload halfway (short, to bound compile and test time)."""
+    return arm_experiment(
+        robot, t_final=t_final, payload_mass=1.0, payload_time=0.5 * t_final,
+        payload_com=(0.05, 0.0, 0.02),
+    )  # fmt: skip
+
+
+def test_lesson_replay_equals_the_python_loop() -> None:
+    """The lesson's θ-space loop, through its θ step at 3 s, equals the Python loop's run."""
+    _assert_same_run(*_both(lesson_experiment(t_final=3.5)))
+
+
+def test_physical_2r_with_payload_event(planar_2r: Robot) -> None:
+    """The 2R through Pinocchio, a payload attached mid-run: same run as the Python loop."""
+    _assert_same_run(*_both(_arm(planar_2r, 0.5)))
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "kinova"])
+def test_arms_equal_the_python_loop(name: str, request: pytest.FixtureRequest) -> None:
+    """Panda, UR5 and kinova (continuous joints) with a payload: same run to 1e-10."""
+    robot = request.getfixturevalue(name)
+    compiled, python = _both(_arm(robot))
+    assert compiled.summary.rms_after is not None
+    _assert_same_run(compiled, python)
+
+
+def test_decimated_log_and_no_lyapunov() -> None:
+    """log_every and lyapunov=False give the Python loop's rows too."""
+    _assert_same_run(*_both(physical_lesson_experiment(t_final=0.5), log_every=7, lyapunov=False))
+
+
+def test_auto_says_which_ran(monkeypatch: pytest.MonkeyPatch) -> None:
+    """auto runs compiled where it can, and the result says so."""
+    monkeypatch.delenv("PINADAPT_BACKEND")
+    result = lesson_experiment(t_final=0.1).run()
+    assert result.summary.backend == "compiled"
+    assert result.summary.backend_reason is None
+
+
+def test_missing_compiler_falls_back(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """Without a compiler auto runs Python and says why; compiled raises BackendError."""
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    ex = lesson_experiment(t_final=0.05)
+    result = ex.run(backend="auto")
+    assert result.summary.backend == "python"
+    assert "no-such-cc" in (result.summary.backend_reason or "")
+    with pytest.raises(BackendError, match="no C compiler"):
+        ex.run(backend="compiled")
+
+
+def test_missing_casadi_falls_back(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without casadi auto runs Python and names it; compiled raises BackendError."""
+    monkeypatch.setitem(sys.modules, "casadi", None)  # import casadi now fails
+    ex = lesson_experiment(t_final=0.05)
+    result = ex.run(backend="auto")
+    assert result.summary.backend == "python"
+    assert "casadi" in (result.summary.backend_reason or "")
+    with pytest.raises(BackendError, match="casadi"):
+        ex.run(backend="compiled")
+
+
+class _ShiftedTrajectory(LessonTrajectory):
+    """The lesson's trajectory moved by 0.1 rad: a numeric override without a compiled form."""
+
+    def __call__(self, t: float):  # type: ignore[no-untyped-def]
+        point = super().__call__(t)
+        return point._replace(q=point.q + 0.1)
+
+
+def test_override_without_compiled_form_falls_back() -> None:
+    """A subclass that changes the numbers but not symbolic() is never compiled."""
+    ex = dataclasses.replace(lesson_experiment(t_final=0.05), trajectory=_ShiftedTrajectory())
+    result = ex.run(backend="auto")
+    assert result.summary.backend == "python"
+    assert "overrides __call__" in (result.summary.backend_reason or "")
+
+
+def test_unknown_backend_is_refused() -> None:
+    """A misspelt backend lists the valid ones."""
+    with pytest.raises(Exception, match="compiled"):
+        lesson_experiment(t_final=0.05).run(backend="compield")
+
+
+def test_gain_values_do_not_recompile(compiled_cache: Path) -> None:
+    """New gain values reuse the compiled loop; a full gain matrix is a new structure."""
+    ex = lesson_experiment(t_final=0.05)
+    ex.run(backend="compiled")
+    before = sorted(compiled_cache.glob("loop-*.so"))
+    controller = dataclasses.replace  # noqa: F841 - gains are plain attributes below
+    from pinadapt.control.controller import SlotineLi
+    from pinadapt.lesson.parameterization import LessonParameterization
+
+    def with_gains(Lambda: object) -> Experiment:
+        new = SlotineLi(
+            LessonParameterization(), Lambda=Lambda, K_D=lesson.K_D, Gamma=lesson.GAMMA,
+            lower=lesson.THETA_MIN, upper=lesson.THETA_MAX,
+        )  # fmt: skip
+        return dataclasses.replace(ex, controller=new)
+
+    _assert_same_run(*_both(with_gains(np.diag([7.0, 3.0]))))
+    assert sorted(compiled_cache.glob("loop-*.so")) == before
+    _assert_same_run(*_both(with_gains([[5.0, 0.5], [0.5, 5.0]])))
+    assert len(list(compiled_cache.glob("loop-*.so"))) == len(before) + 1
+
+
+_CHILD = """
+import sys
+from pinadapt.lesson.experiment import lesson_experiment
+from pinadapt.lesson.plant import LessonPlant
+ex = lesson_experiment(t_final=0.2)
+result = ex.run(backend="compiled", status=lambda m: None)
+print(result.summary.backend, repr(float(result.tau[-1, 0])))
+"""
+
+
+def test_two_processes_compile_at_once(tmp_path: Path) -> None:
+    """Two processes compiling the same loop into an empty cache both succeed, same numbers."""
+    env = {**os.environ, "PINADAPT_CACHE_DIR": str(tmp_path / "cache")}
+    children = [
+        subprocess.Popen(
+            [sys.executable, "-c", _CHILD], env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        for _ in range(2)
+    ]
+    outputs = [child.communicate(timeout=300) for child in children]
+    assert all(child.returncode == 0 for child in children), outputs
+    assert outputs[0][0] == outputs[1][0]
+    assert outputs[0][0].startswith("compiled ")
+    files = sorted(p.name for p in (tmp_path / "cache").iterdir())
+    assert len(files) == 1 and files[0].endswith(".so"), files
