@@ -21,6 +21,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .._validation import FloatArray
+from ..exceptions import InvalidValueError, UnknownNameError
 from ..model.base_parameters import BaseParameters
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
@@ -30,9 +31,17 @@ from ..model.robot import Robot
 class Parameterization(Protocol):
     """A regressor linear in constant parameters, :math:`Y \\theta = M a + C(q, \\dot q) v + g`.
 
-    Implementations may also offer ``split(q, x, y, a)``, the same regressor from
-    :math:`x = (\\dot q + v)/2` and :math:`y = (\\dot q - v)/2`; the controller then uses it to
-    save vector operations on its hot path (see :class:`BaseParameterization`).
+    Implementations may also offer:
+
+    - ``split(q, x, y, a)``, the same regressor from :math:`x = (\\dot q + v)/2` and
+      :math:`y = (\\dot q - v)/2`; the controller then uses it to save vector operations on its
+      hot path (see :class:`BaseParameterization`);
+    - ``known_torque(q, qdot, v, a)``, the torque of a part of the arm whose inertias are known
+      (the parameterisation is then affine, :math:`Y \\theta + b`, e.g. only a payload
+      adapted); the controller adds it to :math:`Y \\hat\\theta`.
+
+    ``true_parameters`` is optional at run time: without it (or where it fails) a run logs no
+    :math:`\\theta_{true}` and no Lyapunov function, and warns once.
     """
 
     @property
@@ -57,6 +66,25 @@ class Parameterization(Protocol):
     def true_parameters(self, robot: Robot) -> FloatArray:
         """The parameters of ``robot`` (its true inertias) in these coordinates."""
         ...
+
+
+#: What a parameterisation must have at run time.
+REQUIRED = ("names", "nq", "nv", "__call__")
+
+
+def check_parameterization(parameterization: object) -> None:
+    """Check that ``parameterization`` has what the controller calls.
+
+    Raises:
+        InvalidValueError: An attribute or method is missing (they are listed).
+    """
+    missing = [name for name in REQUIRED if not hasattr(parameterization, name)]
+    if missing:
+        raise InvalidValueError(
+            "parameterization",
+            f"{type(parameterization).__name__} lacks {', '.join(missing)} (a parameterisation"
+            f" needs {', '.join(REQUIRED)}; see pinadapt.Parameterization)",
+        )
 
 
 class StandardParameterization:
@@ -148,3 +176,36 @@ def _symbolic_regressor(
 
     key = ("slotine_li_regressor", SymbolicArm(robot.model).key(), tuple(int(c) for c in columns))
     return key, np.zeros(0), lambda P: _SymbolicRegressor(robot, columns)
+
+
+#: What ``--adapt`` may name: which parameters the controller adapts.
+ADAPT = ("base", "standard", "payload")
+
+
+def make_parameterization(
+    adapt: str, robot: Robot, *, payload_link: str | None = None, base: BaseParameters | None = None
+) -> Parameterization:
+    """The parameterisation called ``adapt`` for ``robot``.
+
+    Args:
+        adapt: ``"base"`` (the identifiable base parameters), ``"standard"`` (10 per link) or
+            ``"payload"`` (only an unknown payload's 10 parameters; the arm is known).
+        robot: The controller's model of the arm.
+        payload_link: Link or frame carrying the payload (``"payload"`` only).
+        base: Precomputed base parameters (``"base"`` only).
+
+    Raises:
+        UnknownNameError: ``adapt`` is not one of :data:`ADAPT`.
+        InvalidValueError: ``"payload"`` without a link.
+    """
+    if adapt == "base":
+        return BaseParameterization(robot, base)
+    if adapt == "standard":
+        return StandardParameterization(robot)
+    if adapt == "payload":
+        if payload_link is None:
+            raise InvalidValueError("adapt", "'payload' needs the payload's link (payload_link)")
+        from .payload_parameterization import PayloadParameterization
+
+        return PayloadParameterization(robot, payload_link)
+    raise UnknownNameError("adaptation target (--adapt)", adapt, ADAPT)

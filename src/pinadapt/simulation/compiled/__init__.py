@@ -42,6 +42,8 @@ from .cache import CompileError
 
 __all__ = ["CHUNK", "CompileError", "Plan", "prepare", "run"]
 
+_NO_STATE = np.zeros(0)
+
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
 
@@ -50,6 +52,7 @@ _NUMERIC = {
     "parameterization": ("__call__", "split"),
     "plant": ("acceleration", "kinetic_energy", "integrate", "angles"),
     "controller": ("__call__", "error", "clip", "_project"),
+    "law": ("rates", "lyapunov", "constrain"),
 }
 
 
@@ -87,6 +90,7 @@ def prepare(
         "parameterization": controller.parameterization,
         "plant": plant,
         "controller": controller,
+        "law": controller.law,
     }
     for role, component in roles.items():
         reason = _not_compiled(role, component)
@@ -236,8 +240,12 @@ class _Sink:
                 continue
             log.theta_true[i + where] = truth
             if layout.lyapunov:
-                tilde = theta[where] - truth
-                quadratic = ((tilde @ self.controller.Gamma_inv) * tilde).sum(axis=1)
+                law = self.controller.law
+                rows = getattr(law, "lyapunov_rows", None)
+                if rows is not None:
+                    term = rows(theta[where], truth)
+                else:  # one call per row (laws without internal state here)
+                    term = np.array([law.lyapunov(th, truth, _NO_STATE) for th in theta[where]])
                 energy = chosen[where, layout.column("ke")][:, 0]
-                log.lyapunov[i + where] = energy + 0.5 * quadratic
+                log.lyapunov[i + where] = energy + term
         log.size += m
