@@ -87,7 +87,7 @@ def test_decimated_log_and_no_lyapunov() -> None:
 
 
 def test_auto_says_which_ran(monkeypatch: pytest.MonkeyPatch) -> None:
-    """auto runs compiled where it can, and the result says so."""
+    """Backend "auto" runs compiled where it can, and the result says so."""
     monkeypatch.delenv("PINADAPT_BACKEND")
     result = lesson_experiment(t_final=0.1).run()
     assert result.summary.backend == "compiled"
@@ -143,7 +143,6 @@ def test_gain_values_do_not_recompile(compiled_cache: Path) -> None:
     ex = lesson_experiment(t_final=0.05)
     ex.run(backend="compiled")
     before = sorted(compiled_cache.glob("loop-*.so"))
-    controller = dataclasses.replace  # noqa: F841 - gains are plain attributes below
     from pinadapt.control.controller import SlotineLi
     from pinadapt.lesson.parameterization import LessonParameterization
 
@@ -175,9 +174,12 @@ def test_two_processes_compile_at_once(tmp_path: Path) -> None:
     env = {**os.environ, "PINADAPT_CACHE_DIR": str(tmp_path / "cache")}
     children = [
         subprocess.Popen(
-            [sys.executable, "-c", _CHILD], env=env, stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE, text=True,
-        )  # fmt: skip
+            [sys.executable, "-c", _CHILD],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         for _ in range(2)
     ]
     outputs = [child.communicate(timeout=300) for child in children]
@@ -185,4 +187,5 @@ def test_two_processes_compile_at_once(tmp_path: Path) -> None:
     assert outputs[0][0] == outputs[1][0]
     assert outputs[0][0].startswith("compiled ")
     files = sorted(p.name for p in (tmp_path / "cache").iterdir())
-    assert len(files) == 1 and files[0].endswith(".so"), files
+    assert len(files) == 1, files
+    assert files[0].endswith(".so")

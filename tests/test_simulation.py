@@ -262,7 +262,9 @@ def test_rk4_is_fourth_order(backend: str) -> None:
     """Halving dt divides the closed loop's error at t = 1 s by about 16."""
 
     def final_state(dt: float) -> np.ndarray:
-        result = _run(t_final=1.0, dt=dt, lyapunov=False, log_every=round(1.0 / dt), backend=backend)
+        result = _run(
+            t_final=1.0, dt=dt, lyapunov=False, log_every=round(1.0 / dt), backend=backend
+        )
         return np.concatenate([result.q[-1], result.qdot[-1], result.theta_hat[-1]])
 
     reference = final_state(4e-3 / 16)

@@ -1,4 +1,4 @@
-"""Symbolic dynamics (CasADi) against Pinocchio: rnea, aba, the regressor, energy, configurations."""
+"""Symbolic dynamics (CasADi) against Pinocchio: rnea, aba, regressor, energy, configurations."""
 
 from __future__ import annotations
 

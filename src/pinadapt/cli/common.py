@@ -84,15 +84,14 @@ def _simulate(
     previous = signal.getsignal(signal.SIGINT)
     if previous is signal.SIG_IGN:  # e.g. started in the background: let Ctrl-C through
         signal.signal(signal.SIGINT, signal.default_int_handler)
+
     def status(message: str) -> None:
         if bar is not None:
             bar.clear()
         print(f"pinadapt: {message}", file=sys.stderr, flush=True)
 
     try:
-        result = setup.run(
-            log_every=log_every, progress=progress, backend=backend, status=status
-        )
+        result = setup.run(log_every=log_every, progress=progress, backend=backend, status=status)
         _print_backend(result, quiet)
         return result
     except (SimulationInterrupted, DivergenceError) as error:

@@ -163,8 +163,10 @@ class SymbolicArm:
     def _subspace(self, i: int) -> Any:
         axis = self.axes[i]
         zero = np.zeros(3)
-        S = np.concatenate((zero, axis)) if self.kinds[i] != "prismatic" else np.concatenate(
-            (axis, zero)
+        S = (
+            np.concatenate((zero, axis))
+            if self.kinds[i] != "prismatic"
+            else np.concatenate((axis, zero))
         )
         return ca.DM(S)
 
@@ -191,11 +193,10 @@ class SymbolicArm:
         values = self.parameters if pi is None else pi
         return [_inertia_matrix(values[10 * i : 10 * i + 10]) for i in range(self.nb)]
 
-    def _velocities(
-        self, X: list[_Transform], qdot: Any
-    ) -> tuple[list[Any], list[Any]]:
+    def _velocities(self, X: list[_Transform], qdot: Any) -> tuple[list[Any], list[Any]]:
         """Body velocities and joint velocities :math:`S_i \\dot q_i` (local frames)."""
-        v, vj = [], []
+        v: list[Any] = []
+        vj: list[Any] = []
         for i in range(self.nb):
             joint = self._subspace(i) * qdot[self.idx_v[i]]
             parent = self.parents[i]
@@ -217,7 +218,8 @@ class SymbolicArm:
         v, vj = self._velocities(X, qdot)
         inertias = self._inertias(pi)
         base = self._base_acceleration(gravity)
-        a, f = [], []
+        a: list[Any] = []
+        f: list[Any] = []
         for i in range(self.nb):
             parent = self.parents[i]
             ap = base if parent == 0 else a[parent - 1]
@@ -377,6 +379,6 @@ def _body_regressor(v: Any, a: Any) -> Any:
     for k in range(10):
         unit = np.zeros(10)
         unit[k] = 1.0
-        I = _inertia_matrix(ca.DM(unit))
-        columns.append(ca.mtimes(I, a) + _force_cross(v, ca.mtimes(I, v)))
+        inertia = _inertia_matrix(ca.DM(unit))
+        columns.append(ca.mtimes(inertia, a) + _force_cross(v, ca.mtimes(inertia, v)))
     return ca.horzcat(*columns)

@@ -256,9 +256,7 @@ def simulate(
     if backend != "python":
         from . import compiled
 
-        plan, fallback = compiled.prepare(
-            plant, controller, trajectory, dt=dt, lyapunov=lyapunov
-        )
+        plan, fallback = compiled.prepare(plant, controller, trajectory, dt=dt, lyapunov=lyapunov)
         if plan is None and backend == "compiled":
             raise BackendError(fallback or "unavailable")
     if status is None:
