@@ -71,7 +71,7 @@ SLOPE_FROM = 8
 #: Payload of the 2R-through-Pinocchio run, attached at the lesson's payload time.
 PAYLOAD_2R = (0.2, "tip")
 
-SECTIONS = ("steps", "loop", "reference", "scaling", "memory")
+SECTIONS = ("steps", "loop", "reference", "scaling", "memory", "compiled")
 
 
 # =============================================================================== settings
@@ -194,6 +194,22 @@ TARGETS = (
     Target("Panda controller step", "step.panda.controller_us", "<=", 20.0, "µs"),
     Target("Panda closed loop (RK4, 1 kHz)", "loop.panda.rt", ">=", 10.0, "× real time"),
     Target("1-hour run at 1 kHz, peak memory (`--long`)", "mem.long.peak_mb", "<", 200.0, "MB"),
+    Target("Panda closed loop, compiled (RK4, 1 kHz)", "fast.panda.rt", ">=", 50.0, "× real time"),
+    Target("2R through Pinocchio, compiled", "fast.pin2r.rt", ">=", 500.0, "× real time"),
+    Target(
+        "`replay --physical` whole process, compiled (warm cache) vs Python",
+        "fast.replay.warm_ratio",
+        ">=",
+        2.0,
+        "× faster",
+    ),
+    Target(
+        "compiled = Python loop (max relative difference, all setups)",
+        "fast.max_rel_diff",
+        "<=",
+        1e-10,
+        "",
+    ),
 )
 
 
@@ -268,7 +284,12 @@ class Setup:
     posture: np.ndarray | None = None
 
     def run(self, t_final: float, **kwargs: Any) -> Any:
-        """``simulate`` this setup for ``t_final`` simulated seconds at dt = 1 ms."""
+        """``simulate`` this setup for ``t_final`` simulated seconds at dt = 1 ms.
+
+        The Python backend unless ``backend=`` says otherwise (sections 1-5 measure it; the
+        compiled backend has its own section).
+        """
+        kwargs.setdefault("backend", "python")
         return simulate(
             self.plant,
             self.controller,
@@ -999,6 +1020,238 @@ def bench_memory(results: Results, settings: Settings, long: bool) -> None:
         memory_run(results, "long", "1 h at 1 kHz, log_every=100", 3600.0, 100)
 
 
+# =============================================================================== 6. compiled
+#: Chains of the compiled cost growth (each size is compiled once; n = 60 takes minutes).
+COMPILED_CHAIN_SIZES = (2, 4, 8, 16, 32, 60)
+#: A chain size is skipped once compiling the previous one took longer than this [s].
+COMPILE_BUDGET_S = 600.0
+
+
+def _max_relative_difference(a: Any, b: Any) -> float:
+    """Largest difference of two runs' logged columns, relative to each column's scale."""
+    worst = 0.0
+    for name in ("q", "q_d", "e", "qdot", "theta_hat", "tau", "lyapunov"):
+        x, y = getattr(a, name), getattr(b, name)
+        finite = np.isfinite(y)
+        if x.shape != y.shape or not np.array_equal(np.isfinite(x), finite):
+            return math.inf
+        if finite.any():
+            scale = max(float(np.max(np.abs(y[finite]))), 1e-300)
+            worst = max(worst, float(np.max(np.abs(x[finite] - y[finite]))) / scale)
+    return worst
+
+
+def _compiled_loop(
+    results: Results, key: str, setup: Setup, t_final: float, python_t: float, repeats: int
+) -> float:
+    """Compile (cold cache), then time the compiled and the Python loop; return the diff."""
+    start = time.perf_counter()
+    setup.run(0.05, backend="compiled", status=lambda message: log(f"[compiled] {message}"))
+    results.put(f"fast.{key}.compile_s", f"{setup.name} first use", time.perf_counter() - start,
+                "s", "info")  # fmt: skip
+    runs = [timed(lambda: setup.run(t_final, backend="compiled"))[:2] for _ in range(repeats)]
+    wall_s, cpu_s = medians(runs)
+    steps = round(t_final / DT)
+    results.put(f"fast.{key}.wall_s", f"{setup.name} compiled wall", wall_s, "s")
+    results.put(f"fast.{key}.cpu_s", f"{setup.name} compiled CPU", cpu_s, "s")
+    results.put(f"fast.{key}.rt", f"{setup.name} compiled", t_final / wall_s, "× real time",
+                "higher")  # fmt: skip
+    results.put(f"fast.{key}.step_us", f"{setup.name} compiled RK4 step", wall_s / steps * 1e6,
+                "µs")  # fmt: skip
+    results.put(f"fast.{key}.step_cpu_us", f"{setup.name} compiled RK4 step CPU",
+                cpu_s / steps * 1e6, "µs")  # fmt: skip
+    python_runs = [timed(lambda: setup.run(python_t))[:2] for _ in range(max(1, repeats - 1))]
+    py_wall, _ = medians(python_runs)
+    py_steps = round(python_t / DT)
+    results.put(f"fast.{key}.python_step_us", f"{setup.name} Python RK4 step",
+                py_wall / py_steps * 1e6, "µs")  # fmt: skip
+    results.put(f"fast.{key}.speedup", f"{setup.name} compiled vs Python",
+                (py_wall / py_steps) / (wall_s / steps), "×", "higher")  # fmt: skip
+    compiled_run = setup.run(python_t, backend="compiled")
+    python_run = setup.run(python_t)
+    diff = _max_relative_difference(compiled_run, python_run)
+    results.put(f"fast.{key}.rel_diff", f"{setup.name} compiled vs Python, max rel. diff",
+                diff, "", "info")  # fmt: skip
+    return diff
+
+
+def _replay_physical(backend: str, scratch: Path, cache: Path | None) -> tuple[float, float]:
+    out = Path(tempfile.mkdtemp(prefix="replay-", dir=scratch))
+    command = [*replay_command(out), "--physical", "--backend", backend]
+    env = _env()
+    env.pop("PINADAPT_BACKEND", None)
+    if cache is not None:
+        env["PINADAPT_CACHE_DIR"] = str(cache)
+    cpu0 = _children_cpu()
+    start = time.perf_counter()
+    done = subprocess.run(command, cwd=scratch, env=env, capture_output=True, text=True,
+                          check=False)  # fmt: skip
+    wall_s, cpu_s = time.perf_counter() - start, _children_cpu() - cpu0
+    shutil.rmtree(out, ignore_errors=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"replay --physical --backend {backend} failed: {_tail(done)}")
+    return wall_s, cpu_s
+
+
+def _bench_replay_processes(results: Results, repeats: int) -> None:
+    """`pinadapt replay --physical` whole processes: Python, compiled cold, compiled warm."""
+    with tempfile.TemporaryDirectory(prefix="pinadapt-replay-") as tmp:
+        scratch = Path(tmp)
+        warm = scratch / "warm-cache"
+        _replay_physical("compiled", scratch, warm)  # fills the warm cache
+        samples: dict[str, list[tuple[float, float]]] = {"python": [], "cold": [], "warm": []}
+        for i in range(repeats):  # alternated, so that load drifts hit all three
+            log(f"[compiled] replay --physical processes, round {i + 1}/{repeats}")
+            samples["python"].append(_replay_physical("python", scratch, warm))
+            samples["cold"].append(_replay_physical("compiled", scratch, scratch / f"cold{i}"))
+            samples["warm"].append(_replay_physical("compiled", scratch, warm))
+    for name, runs in samples.items():
+        wall_s, cpu_s = medians(runs)
+        results.put(f"fast.replay.{name}_wall_s", f"replay --physical {name} wall", wall_s, "s")
+        results.put(f"fast.replay.{name}_cpu_s", f"replay --physical {name} CPU", cpu_s, "s")
+    python = results.get("fast.replay.python_wall_s") or math.nan
+    for name in ("cold", "warm"):
+        value = results.get(f"fast.replay.{name}_wall_s") or math.nan
+        results.put(f"fast.replay.{name}_ratio", f"replay --physical {name} vs Python",
+                    python / value, "× faster", "higher")  # fmt: skip
+
+
+def _bench_compiled_chains(results: Results, settings: Settings) -> None:
+    rows = []
+    skipped = None
+    with tempfile.TemporaryDirectory(prefix="pinadapt-chains-") as tmp:
+        for n in COMPILED_CHAIN_SIZES[:3] if settings.quick else COMPILED_CHAIN_SIZES:
+            if skipped is not None:
+                rows.append({"n": n, "note": skipped})
+                continue
+            log(f"[compiled] chain of {n} revolute joints")
+            path = Path(tmp) / f"chain{n}.urdf"
+            path.write_text(chain_urdf(n, seed=n), encoding="utf-8")
+            robot = Robot.from_urdf(path)
+            setup = arm_setup(robot, np.random.default_rng(n).uniform(-0.5, 0.5, n), full_kd=True)
+            start = time.perf_counter()
+            setup.run(5 * DT, backend="compiled", status=lambda m: log(f"[compiled] {m}"))
+            compile_s = time.perf_counter() - start
+            steps = 10 * settings.scaling_steps
+            samples, py_samples, note = [], [], ""
+            for _ in range(settings.scaling_repeats):
+                try:
+                    run = setup.run(steps * DT, backend="compiled")
+                    samples.append(run.summary.wall_time_s / steps * 1e6)
+                except DivergenceError as error:
+                    done = max(1, error.partial.summary.steps)
+                    samples.append(error.partial.summary.wall_time_s / done * 1e6)
+                    note = "diverged"
+                py_steps = settings.scaling_steps
+                try:
+                    run = setup.run(py_steps * DT)
+                    py_samples.append(run.summary.wall_time_s / py_steps * 1e6)
+                except DivergenceError as error:
+                    done = max(1, error.partial.summary.steps)
+                    py_samples.append(error.partial.summary.wall_time_s / done * 1e6)
+            row = {
+                "n": n,
+                "params": len(setup.controller.parameterization.names),
+                "compile_s": compile_s,
+                "compiled_us": statistics.median(samples),
+                "python_us": statistics.median(py_samples),
+                "note": note,
+            }
+            rows.append(row)
+            results.put(f"fast.chain.n{n}.compiled_us", f"chain n={n} compiled step",
+                        row["compiled_us"], "µs")  # fmt: skip
+            results.put(f"fast.chain.n{n}.python_us", f"chain n={n} Python step",
+                        row["python_us"], "µs")  # fmt: skip
+            results.put(f"fast.chain.n{n}.compile_s", f"chain n={n} compile", compile_s, "s",
+                        "info")  # fmt: skip
+            if compile_s > COMPILE_BUDGET_S:
+                skipped = f"skipped: n={n} took {compile_s:.0f} s to compile"
+    results.notes["compiled_chains"] = json.dumps(rows)
+    measured = [r for r in rows if "compiled_us" in r]
+    sizes = [r["n"] for r in measured]
+    for name in ("compiled_us", "python_us", "compile_s"):
+        slope = fitted_exponent(sizes, [r[name] for r in measured])
+        results.put(f"fast.chain.slope.{name}", f"exponent of {name} (n ≥ {SLOPE_FROM})", slope,
+                    "", "info")  # fmt: skip
+
+
+def bench_compiled(results: Results, settings: Settings, arms: dict[str, Setup]) -> None:
+    """The compiled backend: closed loops, replay processes, cost growth (cold cache)."""
+    try:
+        import casadi  # noqa: F401
+    except ImportError:
+        results.notes["compiled"] = "casadi is not installed: section 6 not measured"
+        return
+    with tempfile.TemporaryDirectory(prefix="pinadapt-cache-") as cache:
+        saved = os.environ.get("PINADAPT_CACHE_DIR")
+        os.environ["PINADAPT_CACHE_DIR"] = cache
+        try:
+            t_final = 2.0 if settings.quick else 10.0
+            python_t = 0.5 if settings.quick else 2.0
+            worst = 0.0
+            for key, setup, sim_t in (
+                ("lesson", lesson_setup(), lesson.T_FINAL),
+                ("pin2r", pin2r_setup(), lesson.T_FINAL),
+                ("ur5", arms.get("ur5") or arm_setup(Robot.from_example("ur5"), POSTURES["ur5"]),
+                 t_final),
+                ("panda", arms.get("panda")
+                 or arm_setup(Robot.from_example("panda"), POSTURES["panda"]), t_final),
+            ):  # fmt: skip
+                log(f"[compiled] {setup.name}: compile, {sim_t:g} s compiled, Python, compare")
+                diff = _compiled_loop(results, key, setup, sim_t, python_t, settings.loop_repeats)
+                worst = max(worst, diff)
+            results.put("fast.max_rel_diff", "compiled vs Python, max rel. diff", worst, "",
+                        "info")  # fmt: skip
+            _bench_replay_processes(results, 1 if settings.quick else 3)
+            _bench_compiled_chains(results, settings)
+        finally:
+            if saved is None:
+                os.environ.pop("PINADAPT_CACHE_DIR", None)
+            else:
+                os.environ["PINADAPT_CACHE_DIR"] = saved
+
+
+def compiled_table(results: Results) -> str:
+    rows = []
+    for key, label in (("lesson", "lesson θ-space"), ("pin2r", "2R through Pinocchio"),
+                       ("ur5", "UR5"), ("panda", "Panda")):  # fmt: skip
+        get = results.get
+        rows.append([
+            label, fmt(get(f"fast.{key}.compile_s")), fmt(get(f"fast.{key}.step_us")),
+            fmt(get(f"fast.{key}.step_cpu_us")), fmt(get(f"fast.{key}.rt")),
+            fmt(get(f"fast.{key}.python_step_us")), fmt(get(f"fast.{key}.speedup")),
+            fmt(get(f"fast.{key}.rel_diff")),
+        ])  # fmt: skip
+    parts = [table(["setup", "first use [s]", "step [µs]", "step CPU [µs]", "× real time",
+                    "Python step [µs]", "speed-up", "max rel. diff"], rows)]  # fmt: skip
+    replay = [
+        [name, fmt(results.get(f"fast.replay.{key}_wall_s")),
+         fmt(results.get(f"fast.replay.{key}_cpu_s")),
+         fmt(results.get(f"fast.replay.{key}_ratio")) if key != "python" else "1"]
+        for key, name in (("python", "Python (today's)"), ("cold", "compiled, cold cache"),
+                          ("warm", "compiled, warm cache"))
+    ]  # fmt: skip
+    parts += ["", "`pinadapt replay --physical` whole process:", "",
+              table(["backend", "wall [s]", "CPU [s]", "vs Python"], replay)]  # fmt: skip
+    chains = json.loads(results.notes.get("compiled_chains", "[]"))
+    if chains:
+        chain_rows = [
+            [str(r["n"]), str(r.get("params", "")), fmt(r.get("compile_s")),
+             fmt(r.get("compiled_us")), fmt(r.get("python_us")),
+             fmt(r["python_us"] / r["compiled_us"]) if r.get("compiled_us") else "",
+             r.get("note", "")]
+            for r in chains
+        ]  # fmt: skip
+        slopes = ", ".join(
+            f"{name} {fmt(results.get(f'fast.chain.slope.{name}'), 2)}"
+            for name in ("compiled_us", "python_us", "compile_s")
+        )
+        parts += ["", f"Random revolute chains (exponents for n ≥ {SLOPE_FROM}: {slopes}):", "",
+                  table(["n", "params", "compile [s]", "compiled step [µs]",
+                         "Python step [µs]", "speed-up", "note"], chain_rows)]  # fmt: skip
+    return "\n".join(parts)
+
+
 # =============================================================================== reports
 def fmt(value: float | None, digits: int = 3) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -1320,6 +1573,7 @@ def report(results: Results, *, compact: bool) -> str:
         ("### 3. Against the lesson's programs", "ref.", reference_table),
         ("### 4. Cost growth on random revolute chains", "scale.", scaling_table),
         ("### 5. Memory", "mem.", memory_table),
+        ("### 6. Compiled backend", "fast.", compiled_table),
     ]
     for title, prefix, render in sections:
         if not any(k.startswith(prefix) for k in results.metrics):
@@ -1507,6 +1761,8 @@ def main(argv: list[str] | None = None) -> int:
         bench_scaling(results, settings, plot)
     if "memory" in sections or args.long:
         bench_memory(results, settings, args.long)
+    if "compiled" in sections:
+        bench_compiled(results, settings, arms)
     results.config["total_wall_s"] = time.perf_counter() - start
     results.machine["load_average_end"] = _load_average()
     log(f"[done] {results.config['total_wall_s']:.0f} s")

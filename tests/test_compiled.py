@@ -189,3 +189,35 @@ def test_two_processes_compile_at_once(tmp_path: Path) -> None:
     files = sorted(p.name for p in (tmp_path / "cache").iterdir())
     assert len(files) == 1, files
     assert files[0].endswith(".so")
+
+
+@pytest.mark.parametrize(
+    ("options", "fragment"),
+    [({"law": "composite"}, "composite"), ({"leakage": 0.1}, "law")],
+)
+def test_uncovered_options_fall_back(options: dict[str, object], fragment: str) -> None:
+    """Laws, robust modifications and parameterisations without a compiled form run Python."""
+    ex = physical_lesson_experiment(t_final=0.02, **options)  # type: ignore[arg-type]
+    result = ex.run(backend="auto")
+    assert result.summary.backend == "python"
+    assert fragment in (result.summary.backend_reason or "")
+    with pytest.raises(BackendError):
+        ex.run(backend="compiled")
+
+
+def test_cli_says_which_backend_ran(tmp_path: Path) -> None:
+    """`replay --physical --backend compiled` runs compiled and says so on stderr, once."""
+    import contextlib
+    import io
+
+    from pinadapt.cli.main import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    argv = ["replay", "--physical", "--t-final", "0.2", "--out", str(tmp_path / "out")]
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main([*argv, "--backend", "compiled"])
+    assert code == 0, stderr.getvalue()
+    lines = [line for line in stderr.getvalue().splitlines() if "backend:" in line]
+    assert lines == ["pinadapt: backend: compiled"]
+    summary = (tmp_path / "out" / "summary.json").read_text(encoding="utf-8")
+    assert '"backend": "compiled"' in summary

@@ -115,6 +115,8 @@ def _not_compiled(role: str, component: Any) -> str | None:
     """Why ``component`` cannot be compiled, or ``None``."""
     cls = type(component)
     label = f"the {role} {cls.__name__}"
+    if role == "law":
+        label = f"the adaptation law '{getattr(component, 'name', cls.__name__)}'"
     owner = _owner(cls, "symbolic")
     if owner is None:
         return f"{label} has no compiled form"
