@@ -197,6 +197,20 @@ TARGETS = (
     Target("Panda closed loop, compiled (RK4, 1 kHz)", "fast.panda.rt", ">=", 50.0, "× real time"),
     Target("2R through Pinocchio, compiled", "fast.pin2r.rt", ">=", 500.0, "× real time"),
     Target(
+        "Panda closed loop, compiled, CPU time (load-robust)",
+        "fast.panda.rt_cpu",
+        ">=",
+        50.0,
+        "× real time",
+    ),
+    Target(
+        "2R through Pinocchio, compiled, CPU time (load-robust)",
+        "fast.pin2r.rt_cpu",
+        ">=",
+        500.0,
+        "× real time",
+    ),
+    Target(
         "`replay --physical` whole process, compiled (warm cache) vs Python",
         "fast.replay.warm_ratio",
         ">=",
@@ -1024,7 +1038,7 @@ def bench_memory(results: Results, settings: Settings, long: bool) -> None:
 #: Chains of the compiled cost growth (each size is compiled once; n = 60 takes minutes).
 COMPILED_CHAIN_SIZES = (2, 4, 8, 16, 32, 60)
 #: A chain size is skipped once compiling the previous one took longer than this [s].
-COMPILE_BUDGET_S = 600.0
+COMPILE_BUDGET_S = 300.0
 
 
 def _max_relative_difference(a: Any, b: Any) -> float:
@@ -1060,6 +1074,8 @@ def _compiled_loop(
                 "µs")  # fmt: skip
     results.put(f"fast.{key}.step_cpu_us", f"{setup.name} compiled RK4 step CPU",
                 cpu_s / steps * 1e6, "µs")  # fmt: skip
+    results.put(f"fast.{key}.rt_cpu", f"{setup.name} compiled (CPU time)", t_final / cpu_s,
+                "× real time", "higher")  # fmt: skip
     python_runs = [timed(lambda: setup.run(python_t))[:2] for _ in range(max(1, repeats - 1))]
     py_wall, _ = medians(python_runs)
     py_steps = round(python_t / DT)
@@ -1219,10 +1235,12 @@ def compiled_table(results: Results) -> str:
         rows.append([
             label, fmt(get(f"fast.{key}.compile_s")), fmt(get(f"fast.{key}.step_us")),
             fmt(get(f"fast.{key}.step_cpu_us")), fmt(get(f"fast.{key}.rt")),
+            fmt(get(f"fast.{key}.rt_cpu")),
             fmt(get(f"fast.{key}.python_step_us")), fmt(get(f"fast.{key}.speedup")),
             fmt(get(f"fast.{key}.rel_diff")),
         ])  # fmt: skip
     parts = [table(["setup", "first use [s]", "step [µs]", "step CPU [µs]", "× real time",
+                    "× real time (CPU)",
                     "Python step [µs]", "speed-up", "max rel. diff"], rows)]  # fmt: skip
     replay = [
         [name, fmt(results.get(f"fast.replay.{key}_wall_s")),

@@ -55,6 +55,18 @@ def _axis_rotation(axis: np.ndarray, c: Any, s: Any) -> Any:
     return c * ca.DM(np.eye(3)) + (1 - c) * ca.DM(u @ u.T) + s * _cross(ca.DM(u))
 
 
+def _rotate_symmetric(R: Any, S: Any) -> Any:
+    """:math:`R S R^T` of a symmetric ``S``, computing each distinct entry once."""
+    RS = ca.mtimes(R, S)
+    out = SX.zeros(3, 3)
+    for r in range(3):
+        for c in range(r, 3):
+            value = ca.dot(RS[r, :].T, R[c, :].T)
+            out[r, c] = value
+            out[c, r] = value
+    return out
+
+
 def _inertia_matrix(pi: Any) -> Any:
     """The 6 x 6 spatial inertia of standard parameters ``pi`` (m, m·c, inertia at origin)."""
     m, h = pi[0], ca.vertcat(pi[1], pi[2], pi[3])
@@ -97,6 +109,34 @@ class _Transform:
         ang = ca.mtimes(self.R, f[3:, :])
         cols = [ang[:, k] + ca.cross(self.p, lin[:, k]) for k in range(f.shape[1])]
         return ca.vertcat(lin, ca.horzcat(*cols))
+
+    def act_inertia(self, inertia: Any) -> Any:
+        """A child-frame 6 x 6 (articulated) inertia in the parent frame, :math:`X^T I X`.
+
+        Blockwise with :math:`I = [[A, B], [B^T, C]]` (A, C symmetric), rotated blocks
+        :math:`A' = R A R^T` etc. and :math:`P = [p]_\\times`:
+        :math:`[[A', B' - A'P], [\\cdot, C' + P B' - B'^T P - P A' P]]`, only the upper
+        triangles of the symmetric blocks computed (Featherstone 2008, §2.13).
+        """
+        R = self.R
+        A, B, C = inertia[:3, :3], inertia[:3, 3:], inertia[3:, 3:]
+        A1 = _rotate_symmetric(R, A)
+        C1 = _rotate_symmetric(R, C)
+        B1 = ca.mtimes(ca.mtimes(R, B), R.T)
+        P = _cross(self.p)
+        AP = ca.mtimes(A1, P)
+        top = B1 - AP
+        BP = ca.mtimes(B1.T, P)
+        lower = SX.zeros(3, 3)
+        for r in range(3):
+            for c in range(r, 3):
+                # (P B')_rc - (B'^T P)_rc - (P A' P)_rc; P A' P = -(A'P)^T P... computed directly
+                value = C1[r, c]
+                value = value + ca.dot(P[r, :].T, B1[:, c]) - BP[r, c]
+                value = value - ca.dot(P[r, :].T, AP[:, c])
+                lower[r, c] = value
+                lower[c, r] = value
+        return ca.vertcat(ca.horzcat(A1, top), ca.horzcat(top.T, lower))
 
     def motion_matrix(self) -> Any:
         """The 6 x 6 matrix of :meth:`act_inv_motion`."""
@@ -256,10 +296,14 @@ class SymbolicArm:
             u[i] = tau[self.idx_v[i]] - ca.dot(S, pA[i])
             parent = self.parents[i]
             if parent:
-                Ia = IA[i] - ca.mtimes(U[i], U[i].T) / D[i]
-                pa = pA[i] + ca.mtimes(Ia, c[i]) + U[i] * (u[i] / D[i])
-                Xm = X[i].motion_matrix()
-                IA[parent - 1] = IA[parent - 1] + ca.mtimes(ca.mtimes(Xm.T, Ia), Xm)
+                scaled = U[i] / D[i]
+                Ia = SX.zeros(6, 6)
+                for row in range(6):
+                    for col in range(row, 6):
+                        Ia[row, col] = IA[i][row, col] - U[i][row] * scaled[col]
+                        Ia[col, row] = Ia[row, col]
+                pa = pA[i] + ca.mtimes(Ia, c[i]) + scaled * u[i]
+                IA[parent - 1] = IA[parent - 1] + X[i].act_inertia(Ia)
                 pA[parent - 1] = pA[parent - 1] + X[i].act_force(pa)
         base = self._base_acceleration(True)
         a: list[Any] = []
@@ -309,16 +353,19 @@ class SymbolicArm:
             ax.append(axi)
             ay.append(ayi)
             blocks.append(_body_regressor(vx[i], axi) - _body_regressor(vy[i], ayi))
+        # Y[i, body j] = S_i^T X_{i<-j}^* B_j = (X_{j<-i} S_i)^T B_j: each ancestor's axis is
+        # carried down to body j (one motion transform per pair) rather than the 6 x 10 block
+        # up to every ancestor.
         Y = SX.zeros(self.nv, 10 * self.nb)
+        axes: list[dict[int, Any]] = []
         for j in range(self.nb):
-            F, i = blocks[j], j
-            while True:
-                Y[self.idx_v[i], 10 * j : 10 * j + 10] = ca.mtimes(self._subspace(i).T, F)
-                parent = self.parents[i]
-                if parent == 0:
-                    break
-                F = X[i].act_force(F)
-                i = parent - 1
+            parent = self.parents[j]
+            inherited = {} if parent == 0 else axes[parent - 1]
+            here = {i: X[j].act_inv_motion(m) for i, m in inherited.items()}
+            here[j] = self._subspace(j)
+            axes.append(here)
+            for i, axis in here.items():
+                Y[self.idx_v[i], 10 * j : 10 * j + 10] = ca.mtimes(axis.T, blocks[j])
         return Y
 
     # ------------------------------------------------------------------ configurations

@@ -14,15 +14,19 @@ generated C holds it once (4x less C to compile than an inlined step).
 from __future__ import annotations
 
 import hashlib
+import inspect
 from dataclasses import dataclass
 from typing import Any
+
+from pathlib import Path
 
 import numpy as np
 
 from ..._validation import FloatArray
 
-#: Bumped whenever the generated code changes for the same key.
-CODE_VERSION = 1
+#: Bumped whenever the generated code changes for the same key (the sources of the
+#: components and of the generator are also part of the key, see :func:`gather`).
+CODE_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -66,10 +70,11 @@ class Parts:
     values: FloatArray
     sizes: tuple[int, ...]
     builders: tuple[Any, ...]
+    sources: str = ""
 
     def digest(self, layout: Layout, flags: tuple[str, ...]) -> str:
-        """Cache key: components' structure, layout and compiler flags."""
-        text = repr((CODE_VERSION, self.keys, self.sizes, layout, flags))
+        """Cache key: components' structure and code, layout and compiler flags."""
+        text = repr((CODE_VERSION, self.keys, self.sizes, layout, flags, self.sources))
         return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -86,6 +91,15 @@ def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
         ("plant", plant),
         ("controller", controller),
     )
+    files = {Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py"}
+    for _, component in (*components, ("law", getattr(controller, "law", None))):
+        for klass in type(component).__mro__:
+            source = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
+            if source and "pinadapt" in source:
+                files.add(Path(source))
+    digest = hashlib.sha256()
+    for file in sorted(files):
+        digest.update(file.read_bytes())
     for role, component in components:
         key, vals, build = component.symbolic()
         vals = np.asarray(vals, dtype=float).ravel()
@@ -93,7 +107,9 @@ def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
         values.append(vals)
         sizes.append(vals.size)
         builders.append(build)
-    return Parts(tuple(keys), np.concatenate(values), tuple(sizes), tuple(builders))
+    return Parts(
+        tuple(keys), np.concatenate(values), tuple(sizes), tuple(builders), digest.hexdigest()
+    )
 
 
 def step_function(parts: Parts, layout: Layout) -> Any:
