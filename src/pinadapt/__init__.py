@@ -17,6 +17,7 @@ __version__ = "0.1.0"
 _EXPORTS: dict[str, str] = {
     "ADAPT": "control.parameterization",
     "AdaptationLaw": "control.adaptation",
+    "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
     "Composite": "control.adaptation",
@@ -86,6 +87,7 @@ __all__ = [
     "EXAMPLES",
     "LAWS",
     "AdaptationLaw",
+    "BackendError",
     "BaseParameterization",
     "BaseParameters",
     "Composite",
@@ -190,6 +192,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
+        BackendError,
         ConfigError,
         DimensionError,
         DivergenceError,
