@@ -200,7 +200,7 @@ def test_replay_without_payload(tmp_path: Path) -> None:
     columns = read_result_csv(tmp_path / "results.csv")
     for j in range(1, 6):
         assert np.all(columns[f"thetaTrue{j}"] == lesson.THETA_NOMINAL[j - 1])
-    assert "RMS tracking error:" in stdout
+    assert "RMS tracking error (whole run):" in stdout
 
 
 def test_replay_interrupted_writes_partial_results(

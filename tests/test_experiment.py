@@ -161,7 +161,7 @@ def test_panda_learns_a_payload(panda: Robot) -> None:
     """A 0.5 kg payload at 2 s: the tracking error recovers and θ̂ stays in its box."""
     ex = arm_experiment(panda, t_final=5.0, payload_mass=0.5, payload_time=2.0)
     assert ex.payload is not None
-    assert ex.payload.payload.link == panda.body_names[-1]
+    assert ex.payload.payload.link == panda.end_link == "panda_hand"
     result = ex.run()
     t, e = result.t, result.e
 
@@ -191,11 +191,11 @@ def test_continuous_joints_stay_normalised(kinova: Robot) -> None:
 
 
 def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
-    """arm_experiment's defaults (payload at 40 % on the last link, θ̂(0) in the box) and checks."""
+    """arm_experiment's defaults (payload at 40 % on the end link, θ̂(0) in the box) and checks."""
     ex = arm_experiment(ur5, t_final=2.0, payload_mass=1.0)
     assert ex.payload is not None
     assert ex.payload.time == pytest.approx(0.8)
-    assert ex.payload.payload.link == ur5.body_names[-1]
+    assert ex.payload.payload.link == ur5.end_link == "wrist_3_link"
     assert np.all(ex.controller.lower < ex.theta_hat0)
     assert np.all(ex.theta_hat0 < ex.controller.upper)
     posture = safe_posture(ur5)

@@ -11,6 +11,25 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 
+def closest(name: str, options: Iterable[str]) -> str | None:
+    """The option closest to ``name`` (a likely typo), or ``None`` when none is close."""
+    import difflib
+
+    items = [str(option) for option in options]
+    matches = difflib.get_close_matches(name, items, n=1, cutoff=0.6)
+    if not matches:  # also a different case, or a prefix of a long name
+        folded = {item.lower(): item for item in items}
+        matches = difflib.get_close_matches(name.lower(), list(folded), n=1, cutoff=0.6)
+        matches = [folded[m] for m in matches]
+    return matches[0] if matches else None
+
+
+def did_you_mean(name: str, options: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest option, or an empty string."""
+    match = closest(name, options)
+    return f" (did you mean '{match}'?)" if match is not None and match != name else ""
+
+
 def _listing(options: Iterable[str], limit: int = 40) -> str:
     """Join option names for a message, eliding the middle of very long lists."""
     items = list(options)
@@ -67,13 +86,16 @@ class UnknownNameError(PinadaptError, KeyError):
         kind: What kind of name it is, e.g. ``"link"``.
         name: The name that was asked for.
         options: The valid names.
+        suggestion: The valid name closest to ``name`` (a likely typo), or ``None``.
     """
 
     def __init__(self, kind: str, name: str, options: Sequence[str]) -> None:
         self.kind = kind
         self.name = name
         self.options = tuple(options)
-        super().__init__(f"no {kind} '{name}'; {kind}s are: {_listing(self.options)}")
+        self.suggestion = closest(name, self.options)
+        hint = did_you_mean(name, self.options)
+        super().__init__(f"no {kind} '{name}'{hint}; {kind}s are: {_listing(self.options)}")
 
     def __str__(self) -> str:  # KeyError would otherwise quote the message
         return str(self.args[0])
@@ -145,12 +167,15 @@ class DivergenceError(PinadaptError):
         time: Simulated time [s] at which it was detected.
         quantity: What blew up (e.g. ``"tau"``).
         partial: The result logged up to that time (a ``SimulationResult``), or ``None``.
+        output: The folder the partial results were written to (set by the command line),
+            or ``None``.
     """
 
     def __init__(self, time: float, quantity: str, detail: str, partial: object = None) -> None:
         self.time = time
         self.quantity = quantity
         self.partial = partial
+        self.output: Path | None = None
         super().__init__(
             f"simulation diverged at t = {time:.6g} s: {quantity} {detail} "
             "(hint: is dt too large for these gains, or are the gains too high?)"
@@ -207,11 +232,14 @@ class SimulationInterrupted(PinadaptError):  # noqa: N818 - like KeyboardInterru
 
     Attributes:
         partial: The result logged up to the interruption (a ``SimulationResult``).
+        output: The folder the partial results were written to (set by the command line),
+            or ``None``.
     """
 
     def __init__(self, time: float, partial: object = None) -> None:
         self.time = time
         self.partial = partial
+        self.output: Path | None = None
         super().__init__(f"simulation interrupted at t = {time:.6g} s")
 
 

@@ -515,11 +515,14 @@ def view_result(
 # --------------------------------------------------------------------------- helpers
 def _meshcat() -> ModuleType:
     """Import meshcat and the submodules used here, or raise MissingDependencyError."""
+    from ._interrupts import deferred_sigint
+
     try:
-        import meshcat
-        import meshcat.animation
-        import meshcat.geometry
-        import meshcat.visualizer
+        with deferred_sigint():
+            import meshcat
+            import meshcat.animation
+            import meshcat.geometry
+            import meshcat.visualizer
     except ImportError:
         raise MissingDependencyError("meshcat", "viz", "visualisation") from None
     return meshcat

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import signal
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..exceptions import DivergenceError, SimulationInterrupted
+from .._interrupts import check_interrupt
+from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 
 DEFAULT_OUT = Path("pinadapt-runs")
 
@@ -25,20 +28,82 @@ MAX_ROWS = 100_000
 LOG_RATE = 200.0
 
 
-def load_robot(spec: str) -> Any:
+#: The files a run writes in its folder (``payload.png`` only when a payload is estimated).
+RUN_FILES = ("results.csv", "tracking.png", "parameters.png", "payload.png", "summary.json")
+
+
+def load_robot(
+    spec: str,
+    *,
+    package_dirs: Sequence[str | Path] = (),
+    locked_joints: Mapping[str, float | None] | None = None,
+) -> Any:
     """A :class:`~pinadapt.robot.Robot` from a URDF path or an example name.
+
+    Args:
+        spec: URDF path or example name.
+        package_dirs: Extra folders that ``package://`` paths resolve against (tried first).
+        locked_joints: Joints to lock (name to position [rad, m], ``None`` for neutral), on
+            top of an example's own.
 
     Raises:
         UnknownRobotError: Neither an existing file nor a known example name.
     """
     from ..model.robot import Robot
 
+    dirs = [Path(d) for d in package_dirs]
+    locked = dict(locked_joints or {})
     path = Path(spec)
     if _is_example(spec):
-        return Robot.from_example(spec)
+        return Robot.from_example(spec, package_dirs=dirs, locked_joints=locked)
     if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        return Robot.from_urdf(path)
-    return Robot.from_example(spec)  # raises, listing the known names
+        defaults = [path.resolve().parent, *path.resolve().parents]
+        with contextlib.suppress(PinadaptError):
+            defaults.append(_share())
+        return Robot.from_urdf(
+            path,
+            package_dirs=[*dirs, *defaults] if dirs else None,
+            locked_joints=_neutral_positions(locked),
+        )
+    return Robot.from_example(spec)  # raises, listing the known names (and the closest)
+
+
+def _share() -> Path:
+    from ..model.robot import example_robot_data_share
+
+    return example_robot_data_share()
+
+
+def _neutral_positions(locked: dict[str, float | None]) -> Any:
+    """``locked`` as ``Robot.from_urdf`` takes it: names alone when no position is given."""
+    if all(value is None for value in locked.values()):
+        return list(locked)
+    return locked
+
+
+def robot_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``load_robot``'s options from ``--package-dir DIR`` and ``--lock-joint NAME[=VALUE]``."""
+    from ..exceptions import InvalidValueError
+
+    locked: dict[str, float | None] = {}
+    for item in getattr(args, "lock_joint", None) or ():
+        name, sep, value = item.partition("=")
+        if not name:
+            raise InvalidValueError("--lock-joint", f"needs a joint name, got {item!r}")
+        if not sep:
+            locked[name] = None
+            continue
+        try:
+            locked[name] = float(value)
+        except ValueError:
+            raise InvalidValueError(
+                "--lock-joint", f"{item!r}: the position must be a number [rad or m]"
+            ) from None
+    dirs = [Path(d) for d in getattr(args, "package_dir", None) or ()]
+    for folder in dirs:
+        if not folder.is_dir():
+            raise InvalidValueError("--package-dir", f"'{folder}' is not a folder")
+    return {"package_dirs": dirs, "locked_joints": locked}
 
 
 def _is_example(spec: str) -> bool:
@@ -55,6 +120,73 @@ def _robot_spec(spec: str) -> str:
 
 def _slug(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
+
+
+def output_folder(out: Path | None, name: str) -> Path:
+    """The folder a run writes to, checked for writing, holding no other run's files.
+
+    With ``out`` (``--out DIR``) it is that folder, and the files of an earlier run in it
+    (:data:`RUN_FILES`) are removed first. Without, each run gets a new folder
+    ``pinadapt-runs/<name>/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``, ... when taken), and
+    ``pinadapt-runs/<name>/latest`` points at it.
+
+    Raises:
+        OutputError: The folder cannot be created or written.
+    """
+    from ..exceptions import OutputError
+    from .output import prepare_directory
+
+    if out is not None:
+        folder = prepare_directory(out)
+        for file in RUN_FILES:
+            try:
+                (folder / file).unlink(missing_ok=True)
+            except OSError as error:
+                raise OutputError(folder / file, f"cannot remove it ({error.strerror})") from None
+        return folder
+    parent = prepare_directory(DEFAULT_OUT / _slug(name))
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    for attempt in range(1, 1000):
+        folder = parent / (stamp if attempt == 1 else f"{stamp}-{attempt}")
+        try:
+            folder.mkdir()
+            break
+        except FileExistsError:
+            continue
+        except OSError as error:
+            raise OutputError(folder, error.strerror or str(error)) from None
+    prepare_directory(folder)
+    _point_latest(parent, folder.name)
+    return folder
+
+
+def _point_latest(parent: Path, name: str) -> None:
+    """Make ``parent/latest`` a relative symbolic link to ``name`` (atomically; best effort)."""
+    temporary = parent / f".latest-{os.getpid()}"
+    try:
+        temporary.unlink(missing_ok=True)
+        temporary.symlink_to(name, target_is_directory=True)
+        os.replace(temporary, parent / "latest")
+    except OSError:  # no symbolic links here (or `latest` is a real folder): the path is printed
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+
+
+def run_folder(path: Path) -> Path:
+    """``path`` itself if it holds a run, else its ``latest`` run (for ``view``)."""
+    if not (path / "summary.json").exists() and (path / "latest" / "summary.json").exists():
+        return path / "latest"
+    return path
+
+
+def check_viewer(args: argparse.Namespace, robot: Any) -> None:
+    """With ``--html`` or ``--view``: fail now if meshcat is missing or a mesh does not load."""
+    if not (getattr(args, "html", None) or getattr(args, "view", False)):
+        return
+    from .. import visualization
+
+    visualization._meshcat()  # MissingDependencyError
+    visualization.visual_model(robot)  # URDFError naming the mesh (cached for later)
 
 
 def _simulate(
@@ -81,6 +213,7 @@ def _simulate(
     if previous is signal.SIG_IGN:  # e.g. started in the background: let Ctrl-C through
         signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
+        check_interrupt()  # one that some library swallowed while the run was set up
         return setup.run(log_every=log_every, progress=progress)
     except (SimulationInterrupted, DivergenceError) as error:
         partial = error.partial
@@ -88,6 +221,7 @@ def _simulate(
             summary = summarize(partial)
             summary["error"] = str(error)
             _finish(out, setup, partial, summary, lesson_columns=lesson_columns)
+            error.output = out
         raise
     finally:
         if bar is not None:
@@ -96,7 +230,21 @@ def _simulate(
             signal.signal(signal.SIGINT, previous)
 
 
-def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, Any]:
+def _time(value: float | None) -> float | None:
+    """A time [s] without the round-off of ``k·dt`` (1.2, not 1.2000000000000002)."""
+    return None if value is None else round(float(value), 9)
+
+
+def _summary_dict(
+    setup: Any,
+    result: Any,
+    *,
+    robot: str | None,
+    windows: Sequence[tuple[float, float]] = (),
+) -> dict[str, Any]:
+    """summary.json's content. Its keys are documented in the README ("summary.json")."""
+    from ..simulation.statistics import window_statistics
+
     s = result.summary
     data: dict[str, Any] = {
         "experiment": setup.name,
@@ -107,9 +255,9 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "theta_hat_final": s.theta_hat_final,
         "theta_true_final": s.theta_true_final,
         "parameter_names": list(result.parameter_names),
-        "payload_time": s.payload_time,
+        "payload_time": _time(s.payload_time),
         "dt": s.dt,
-        "t_final": s.t_final,
+        "t_final": _time(s.t_final),
         "steps": s.steps,
         "peak_tau": s.peak_tau,
         "lyapunov_max_rise": s.lyapunov_max_rise,
@@ -117,15 +265,39 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "reason": s.reason,
         "wall_time_s": s.wall_time_s,
     }
+    if s.payload_time is None:  # then rms_before covers the whole run: say so
+        data["rms_whole_run"] = s.rms_before
     if setup.payload is not None:
         payload = setup.payload.payload
         data["payload"] = {
             "mass": payload.mass,
             "link": payload.link,
             "com": payload.com,
-            "time": setup.payload.time,
+            "time": _time(setup.payload.time),
         }
+    data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
     return data
+
+
+def robot_summary(options: Mapping[str, Any]) -> dict[str, Any]:
+    """What ``view`` needs besides the robot's name to load it again (summary.json keys)."""
+    return {
+        "package_dirs": [str(Path(d).resolve()) for d in options.get("package_dirs", ())],
+        "locked_joints": dict(options.get("locked_joints", {})),
+    }
+
+
+def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
+    """The run's folder and its payload (link, mass, time), before simulating."""
+    if setup.payload is not None:
+        payload = setup.payload.payload
+        print(
+            f"Payload: {payload.mass:g} kg at '{payload.link}' "
+            f"(centre of mass {[float(c) for c in payload.com]} m) from t = "
+            f"{_time(setup.payload.time):g} s"
+        )
+    if not quiet:
+        print(f"Writing to {out}/")
 
 
 def _finish(
@@ -136,19 +308,23 @@ def _finish(
     *,
     lesson_columns: bool,
     plotter: Any = None,
+    log_error: bool = False,
 ) -> None:
     """Write results.csv, the plots (unless ``plotter`` is ``None``) and summary.json."""
-    from .output import write_json, write_result_csv
+    from .output import PlotInfo, write_json, write_result_csv
 
     # The plots are drawn by the worker process while this one writes the table.
-    wait = plotter.plot(out, result, setup.name) if plotter is not None else None
+    wait = None
+    if plotter is not None:
+        info = PlotInfo.of(setup, log_error=log_error)
+        wait = plotter.plot(out, result, setup.name, info)
     write_result_csv(out / "results.csv", result, lyapunov=not lesson_columns)
     if wait is not None:
         wait()
     write_json(out / "summary.json", summary)
 
 
-def _print_summary(result: Any, *, quiet: bool) -> None:
+def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None = None) -> None:
     s = result.summary
     with np.printoptions(precision=8, suppress=True, linewidth=120):
         if s.rms_after is not None:
@@ -157,19 +333,24 @@ def _print_summary(result: Any, *, quiet: bool) -> None:
         elif s.payload_time is not None:
             print(f"RMS tracking error before payload: {s.rms_before}")
             print(
-                f"RMS tracking error after payload:  (not reached: payload at {s.payload_time:g} s)"
+                "RMS tracking error after payload:  (not reached: payload at "
+                f"{_time(s.payload_time):g} s)"
             )
         else:
-            print(f"RMS tracking error:                {s.rms_before}")
+            print(f"RMS tracking error (whole run):    {s.rms_before}")
+        for window in (summary or {}).get("windows", ()):
+            span = f"[{window['start']:g}, {window['end']:g}] s:"
+            print(f"{'RMS tracking error over ' + span:35s}{np.asarray(window['rms'])}")
+            print(f"{'max |e| over ' + span:35s}{np.asarray(window['max_abs'])}")
         print(f"Final tracking-error norm:         {s.final_error_norm:.10g}")
         if not quiet or len(s.theta_hat_final) <= 10:
             print(f"Final parameter estimate:          {s.theta_hat_final}")
         if not quiet:
-            print(f"Simulated {s.t_final:g} s in {s.wall_time_s:.2f} s wall time")
+            print(f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time")
 
 
 def _print_files(out: Path, quiet: bool) -> None:
-    files = ("results.csv", "tracking.png", "parameters.png", "summary.json")
+    files = [name for name in RUN_FILES if (out / name).exists()]
     print(f"Wrote {', '.join(files)} in {out}/")
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from .common import load_robot
+from .common import load_robot, robot_options
 
 
 def _info(args: argparse.Namespace) -> int:
@@ -17,7 +17,7 @@ def _info(args: argparse.Namespace) -> int:
         for name in sorted(EXAMPLES):
             print(f"  {name:10s} {EXAMPLES[name].description}")
         return 0
-    robot = load_robot(args.robot)
+    robot = load_robot(args.robot, **robot_options(args))
     print(f"{robot.name}: nq = {robot.nq}, nv = {robot.nv}, bodies = {robot.n_bodies}")
     print(f"gravity: {robot.gravity.tolist()} m/s²")
     print("joints:")
@@ -31,6 +31,7 @@ def _info(args: argparse.Namespace) -> int:
         print(f"  {body:24s} {inertia.mass:.6g} kg")
     print(f"total moving mass: {robot.total_mass():.6g} kg")
     print(f"all links and frames: {', '.join(robot.frame_names)}")
+    print(f"payload link by default (end of the serial chain): {robot.end_link}")
     base = BaseParameters.from_robot(robot)
     print(f"base parameters: {base.rank} of {base.n_standard} standard")
     for i, name in enumerate(base.names, start=1):

@@ -6,13 +6,15 @@ Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrup
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import PinadaptError, SimulationInterrupted
+from .._interrupts import interrupted, watch_sigint
+from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 from .common import LOG_RATE
 from .info import _info
 from .replay import _replay
@@ -48,7 +50,12 @@ def build_parser() -> argparse.ArgumentParser:
         "form), or with --physical on robots/planar_2r.urdf through Pinocchio with a physical "
         "0.5 kg payload at the tip.",
     )
-    replay.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/replay)")
+    replay.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, replacing an earlier run's files in it (default a new folder "
+        "pinadapt-runs/replay/<date-time>, pointed at by pinadapt-runs/replay/latest)",
+    )
     replay.add_argument(
         "--physical", action="store_true", help="run on the URDF arm with a physical payload"
     )
@@ -64,21 +71,37 @@ def build_parser() -> argparse.ArgumentParser:
         "payload when --payload-mass is given.",
     )
     run.add_argument("robot", help="URDF path or example name (see 'pinadapt info --list')")
-    run.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/<robot>)")
+    run.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, replacing an earlier run's files in it (default a new folder "
+        "pinadapt-runs/<robot>/<date-time>, pointed at by pinadapt-runs/<robot>/latest)",
+    )
     run.add_argument("--t-final", type=float, help="duration [s] (default 10)")
     run.add_argument("--dt", type=float, help="RK4 step [s] (default 0.001)")
     run.add_argument("--payload-mass", type=float, help="payload mass [kg] (default none)")
-    run.add_argument("--payload-link", help="link or frame carrying it (default the last link)")
+    run.add_argument(
+        "--payload-link", help="link or frame carrying it (default the end of the serial chain)"
+    )
     run.add_argument(
         "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
     )
     run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
+    for flag, text in (
+        ("--initial-scale", "θ̂(0) = this x the URDF's base parameters (default 1)"),
+        ("--bandwidth", "Λ [1/s] (default 5)"),
+        ("--damping-rate", "K_D scaling [1/s] (default 20)"),
+        ("--adaptation-rate", "Γ scaling [1/s] (default 1)"),
+    ):
+        run.add_argument(flag, type=float, help=text)
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
+    _add_robot_options(run)
     _add_common(run)
 
     info = commands.add_parser("info", help="describe a robot: joints, links, base parameters")
     info.add_argument("robot", nargs="?", help="URDF path or example name")
     info.add_argument("--list", action="store_true", help="list the example robots")
+    _add_robot_options(info)
 
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
@@ -106,10 +129,46 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--html", type=Path, help="also write an offline meshcat HTML animation")
     parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
+    parser.add_argument(
+        "--window",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("START", "END"),
+        help="RMS and max |e| over [START, END] [s] in summary.json (repeatable; default the "
+        "last second)",
+    )
+    parser.add_argument(
+        "--log-error", action="store_true", help="plot the tracking error as |e| on a log scale"
+    )
+
+
+def _add_robot_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help="folder that package:// mesh paths resolve against (repeatable; tried first)",
+    )
+    parser.add_argument(
+        "--lock-joint",
+        action="append",
+        metavar="NAME[=VALUE]",
+        help="remove a joint, fixed at VALUE [rad or m] (default its neutral) (repeatable)",
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code."""
+    with watch_sigint():  # Ctrl-C always ends the command, even if some library swallowed it
+        code = _main(argv)
+        if code == 0 and interrupted():
+            print("pinadapt: interrupted", file=sys.stderr)
+            return 130
+        return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     debug = "--debug" in (sys.argv[1:] if argv is None else argv)
     try:
@@ -125,18 +184,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt
-            return handler(args)
+            code = handler(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return code
     except _UsageError as error:
         print(str(error), file=sys.stderr)
         return 2
     except SimulationInterrupted as error:
-        print(f"pinadapt: {error}; partial results were written", file=sys.stderr)
+        print(f"pinadapt: {error}; {_partial_note(error)}", file=sys.stderr)
         return 130
     except KeyboardInterrupt:
         print("pinadapt: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # e.g. piped into `head`: nothing left to tell
-        sys.stderr.close()
+    except BrokenPipeError:  # e.g. piped into `head`, which has read what it wanted
+        _silence_stdout()
+        return 0
+    except DivergenceError as error:
+        if debug:
+            raise
+        print(f"pinadapt: error: {error}; {_partial_note(error)}", file=sys.stderr)
         return 1
     except PinadaptError as error:
         if debug:
@@ -151,6 +217,24 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+
+
+def _partial_note(error: DivergenceError | SimulationInterrupted) -> str:
+    folder = getattr(error, "output", None)
+    if folder is None:
+        return "no partial results were written"
+    return f"partial results were written in {folder}/"
+
+
+def _silence_stdout() -> None:
+    """Point stdout at the null device, so that Python's final flush does not fail again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # not a real file descriptor (e.g. captured in tests)
+        pass
+    finally:
+        os.close(devnull)
 
 
 def _version() -> str:

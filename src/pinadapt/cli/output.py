@@ -6,7 +6,6 @@ target, so an interrupted or failed run never leaves a truncated file that looks
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import multiprocessing
@@ -20,12 +19,25 @@ import numpy as np
 from .._files import atomic_open
 from .._validation import FloatArray
 from ..exceptions import OutputError
+from .plots import PLOT_POINTS, PlotInfo, _thin, plot_parameters, plot_run, plot_tracking
+
+__all__ = [
+    "PLOT_POINTS",
+    "PlotInfo",
+    "PlotWorker",
+    "_thin",
+    "plot_parameters",
+    "plot_tracking",
+    "prepare_directory",
+    "read_result_csv",
+    "write_csv",
+    "write_json",
+    "write_result_csv",
+]
 
 if TYPE_CHECKING:  # not at run time: output must import without Pinocchio (see PlotWorker)
     from ..simulation.loop import SimulationResult
 
-#: Most points per curve in the plots: more than a PNG can show.
-PLOT_POINTS = 2000
 #: Rows formatted at a time when writing a CSV.
 _CSV_CHUNK = 10_000
 
@@ -92,49 +104,6 @@ def read_result_csv(path: str | Path) -> dict[str, FloatArray]:
     return {name: data[:, i] for i, name in enumerate(names)}
 
 
-def plot_tracking(path: str | Path, result: SimulationResult, *, title: str | None = None) -> Path:
-    """The lesson's tracking plot: q and q_d per joint over time, the payload time marked."""
-    figure = _figure()
-    axes = figure.add_subplot()
-    index = _thin(result.t.size)
-    t = result.t[index]
-    for i in range(result.nv):
-        (line,) = axes.plot(t, result.q[index, i], label=f"q{i + 1}")
-        axes.plot(t, result.q_d[index, i], "--", color=line.get_color(), label=f"qd{i + 1}")
-    _mark_events(axes, result, "payload change")
-    axes.set_xlabel("time [s]")
-    axes.set_ylabel("joint position [rad]")
-    axes.set_title(title or "Joint tracking")
-    axes.grid(True)
-    axes.legend(ncol=2 if result.nv > 3 else 1, fontsize="small")
-    return _save(figure, path)
-
-
-def plot_parameters(
-    path: str | Path, result: SimulationResult, *, title: str | None = None
-) -> Path:
-    """The lesson's parameter plot: each estimate over time (true values dotted when known)."""
-    figure = _figure()
-    axes = figure.add_subplot()
-    index = _thin(result.t.size)
-    t = result.t[index]
-    p = result.theta_hat.shape[1]
-    for j in range(p):
-        label = f"thetaHat{j + 1}" if p <= 12 else None
-        (line,) = axes.plot(t, result.theta_hat[index, j], label=label, linewidth=1.0)
-        truth = result.theta_true[index, j]
-        if np.all(np.isfinite(truth)):
-            axes.plot(t, truth, ":", color=line.get_color(), linewidth=0.8)
-    _mark_events(axes, result, None)
-    axes.set_xlabel("time [s]")
-    axes.set_ylabel("parameter estimate")
-    axes.set_title(title or "Parameter estimates (dotted: true values)")
-    axes.grid(True)
-    if p <= 12:
-        axes.legend(fontsize="small", ncol=2)
-    return _save(figure, path)
-
-
 class PlotWorker:
     """Draws the two plots of a run in a forked process.
 
@@ -156,14 +125,21 @@ class PlotWorker:
             )
             self._pool.submit(int)  # start the worker (and its matplotlib import) now
 
-    def plot(self, directory: Path, result: SimulationResult, name: str) -> Callable[[], None]:
-        """Start writing ``tracking.png`` and ``parameters.png`` of ``result`` in ``directory``.
+    def plot(
+        self,
+        directory: Path,
+        result: SimulationResult,
+        name: str,
+        info: PlotInfo | None = None,
+    ) -> Callable[[], None]:
+        """Start writing the plots of ``result`` in ``directory`` (see :mod:`.plots`).
 
-        Returns a function that waits until both are written (and raises what went wrong),
+        Returns a function that waits until all are written (and raises what went wrong),
         so the caller can write its other files meanwhile.
         """
+        info = info or PlotInfo()
         if self._pool is not None:
-            future = self._pool.submit(_plot_run, directory, result, name)
+            future = self._pool.submit(_plot_run, directory, result, name, info)
 
             def wait() -> None:
                 from concurrent.futures.process import BrokenProcessPool
@@ -171,10 +147,10 @@ class PlotWorker:
                 try:
                     future.result()
                 except BrokenProcessPool:  # the worker died: draw here instead
-                    _plot_run(directory, result, name)
+                    _plot_run(directory, result, name, info)
 
             return wait
-        _plot_run(directory, result, name)
+        _plot_run(directory, result, name, info)
         return lambda: None
 
     def close(self) -> None:
@@ -198,42 +174,8 @@ def _worker_start() -> None:
     import matplotlib.figure  # noqa: F401
 
 
-def _plot_run(directory: Path, result: SimulationResult, name: str) -> None:
-    plot_tracking(directory / "tracking.png", result, title=f"Joint tracking ({name})")
-    plot_parameters(directory / "parameters.png", result, title=f"Parameter estimates ({name})")
-
-
-def _figure() -> Any:
-    from matplotlib.figure import Figure  # lazy: matplotlib is slow to import
-
-    figure = Figure(figsize=(8.0, 4.8), dpi=100)
-    # Fixed margins: an automatic (tight) layout would cost a second draw of the figure.
-    figure.subplots_adjust(left=0.09, right=0.98, bottom=0.11, top=0.93)
-    return figure
-
-
-def _save(figure: Any, path: str | Path) -> Path:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    FigureCanvasAgg(figure)
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})  # fast, ~10% larger
-    with atomic_open(path, "wb") as file:
-        file.write(buffer.getvalue())
-    return Path(path)
-
-
-def _thin(size: int) -> np.ndarray:
-    step = max(1, math.ceil(size / PLOT_POINTS))
-    index = np.arange(0, size, step)
-    if size and index[-1] != size - 1:
-        index = np.append(index, size - 1)
-    return index
-
-
-def _mark_events(axes: Any, result: SimulationResult, label: str | None) -> None:
-    for i, event in enumerate(result.event_times):
-        axes.axvline(event, linestyle=":", color="k", label=label if i == 0 else None)
+def _plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
+    plot_run(directory, result, name, info)
 
 
 def _jsonable(value: Any) -> Any:

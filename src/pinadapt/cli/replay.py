@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ..simulation.statistics import check_windows
 from .common import (
-    DEFAULT_OUT,
     _check_html_target,
     _finish,
     _print_files,
@@ -16,6 +16,10 @@ from .common import (
     _simulate,
     _summary_dict,
     _visualize,
+    check_viewer,
+    load_robot,
+    output_folder,
+    print_setup,
 )
 
 
@@ -28,7 +32,6 @@ def _replay(args: argparse.Namespace) -> int:
 
 def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..lesson import experiment as ex
-    from .output import prepare_directory
 
     payload = not args.no_payload
     if args.physical:
@@ -36,11 +39,15 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     else:
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"
-    out = prepare_directory(args.out or DEFAULT_OUT / name)
+    windows = check_windows(args.window or ())
     _check_html_target(args.html)
+    if args.html or args.view:
+        check_viewer(args, setup.robot if setup.robot is not None else load_robot("planar_2r"))
+    out = output_folder(args.out, name)
+    print_setup(setup, out, quiet=args.quiet)
 
     def summarize(result: Any) -> dict[str, Any]:
-        summary = _summary_dict(setup, result, robot="planar_2r")
+        summary = _summary_dict(setup, result, robot="planar_2r", windows=windows)
         if args.physical and result.t.size:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map
@@ -53,8 +60,10 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
 
     result = _simulate(setup, out, quiet=args.quiet, lesson_columns=True, summarize=summarize)
     summary = summarize(result)
-    _finish(out, setup, result, summary, lesson_columns=True, plotter=plotter)
-    _print_summary(result, quiet=args.quiet)
+    _finish(
+        out, setup, result, summary, lesson_columns=True, plotter=plotter, log_error=args.log_error
+    )
+    _print_summary(result, quiet=args.quiet, summary=summary)
     if args.physical and not args.quiet:
         exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
             lyapunov=False

@@ -7,9 +7,9 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ConfigError, InvalidValueError
+from ..exceptions import ConfigError, InvalidValueError, did_you_mean
+from ..simulation.statistics import check_windows
 from .common import (
-    DEFAULT_OUT,
     LOG_RATE,
     MAX_ROWS,
     _check_html_target,
@@ -18,10 +18,14 @@ from .common import (
     _print_summary,
     _robot_spec,
     _simulate,
-    _slug,
     _summary_dict,
     _visualize,
+    check_viewer,
     load_robot,
+    output_folder,
+    print_setup,
+    robot_options,
+    robot_summary,
 )
 
 try:
@@ -79,7 +83,9 @@ def load_config(path: Path) -> dict[str, Any]:
     for key, value in data.items():
         if key not in _RUN_KEYS:
             raise ConfigError(
-                str(path), f"unknown key '{key}'; keys are: {', '.join(sorted(_RUN_KEYS))}"
+                str(path),
+                f"unknown key '{key}'{did_you_mean(key, _RUN_KEYS)}; keys are: "
+                + ", ".join(sorted(_RUN_KEYS)),
             )
         expected = _RUN_KEYS[key]
         wrong_bool = isinstance(value, bool) != (expected is bool)
@@ -106,7 +112,6 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..simulation.experiment import arm_experiment
-    from .output import prepare_directory
 
     config = load_config(args.config) if args.config else {}
 
@@ -120,9 +125,11 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     if given and not pick("payload_mass"):
         names = ", ".join("--" + k.replace("_", "-") for k in given)
         raise InvalidValueError("payload mass", f"is needed with {names} (--payload-mass M)")
-    robot = load_robot(args.robot)
+    windows = check_windows(args.window or ())
+    options = robot_options(args)
+    robot = load_robot(args.robot, **options)
     tuning = {
-        key: config[key]
+        key: pick(key)
         for key in (
             "amplitude",
             "base_frequency",
@@ -133,7 +140,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
             "initial_scale",
             "seed",
         )
-        if key in config
+        if pick(key) is not None
     }
     setup = arm_experiment(
         robot,
@@ -145,11 +152,14 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         payload_time=pick("payload_time"),
         **tuning,
     )
-    # Settings are checked above; the output folder is checked before simulating.
-    out = prepare_directory(Path(pick("out") or DEFAULT_OUT / _slug(robot.name)))
+    # Settings are checked above; the output folder and the viewer are checked before
+    # simulating.
     html = pick("html")
     args.html = Path(html) if html else None
     _check_html_target(args.html)
+    check_viewer(args, robot)
+    out = output_folder(Path(pick("out")) if pick("out") else None, robot.name)
+    print_setup(setup, out, quiet=args.quiet)
     # Log at about LOG_RATE (the plots cannot show more), never more than MAX_ROWS rows; the
     # summary statistics use every step regardless.
     log_every = (
@@ -160,8 +170,9 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     spec = _robot_spec(args.robot)
 
     def summarize(result: Any) -> dict[str, Any]:
-        summary = _summary_dict(setup, result, robot=spec)
+        summary = _summary_dict(setup, result, robot=spec, windows=windows)
         summary["base_parameter_names"] = list(result.parameter_names)
+        summary.update(robot_summary(options))
         return summary
 
     result = _simulate(
@@ -173,8 +184,10 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         log_every=log_every,
     )
     summary = summarize(result)
-    _finish(out, setup, result, summary, lesson_columns=False, plotter=plotter)
-    _print_summary(result, quiet=args.quiet)
+    _finish(
+        out, setup, result, summary, lesson_columns=False, plotter=plotter, log_error=args.log_error
+    )
+    _print_summary(result, quiet=args.quiet, summary=summary)
     _print_files(out, args.quiet)
     _visualize(args, setup, result, args.robot)
     return 0

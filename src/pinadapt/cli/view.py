@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ConfigError
-from .common import _wait_forever, load_robot
+from .common import _wait_forever, load_robot, run_folder
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -17,14 +17,18 @@ def _view(args: argparse.Namespace) -> int:
 
     from .output import read_result_csv
 
-    folder = args.run_dir
+    folder = run_folder(args.run_dir)
     try:
         summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     except (OSError, ValueError) as error:
         raise ConfigError(str(folder / "summary.json"), f"not a run folder ({error})") from None
     columns = read_result_csv(folder / "results.csv")
     result = _result_from_columns(columns, summary)
-    robot = load_robot(str(summary.get("robot", "planar_2r")))
+    robot = load_robot(
+        str(summary.get("robot", "planar_2r")),
+        package_dirs=summary.get("package_dirs") or (),
+        locked_joints=summary.get("locked_joints") or {},
+    )
     from .. import visualization
 
     if args.html:

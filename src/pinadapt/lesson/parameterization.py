@@ -11,6 +11,8 @@ class LessonParameterization:
     """The lesson's closed-form 2R regressor in :math:`\\theta = [\\theta_1 \\dots \\theta_5]`."""
 
     names = lesson.PARAMETER_NAMES
+    #: θ1..θ3 are inertias, θ4 and θ5 gravity torques (they include g).
+    units = ("kg·m²", "kg·m²", "kg·m²", "N·m", "N·m")
     nq = 2
     nv = 2
 

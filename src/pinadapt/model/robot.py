@@ -39,7 +39,12 @@ _CONTINUOUS = {
     "JointModelRevoluteUnboundedUnaligned",
 }
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-_FLOATING = {"JointModelFreeFlyer", "JointModelPlanar", "JointModelSpherical"}
+#: Joints of a floating base, by the name URDF users know them by.
+_FLOATING = {
+    "JointModelFreeFlyer": "floating",
+    "JointModelPlanar": "planar",
+    "JointModelSpherical": "spherical",
+}
 #: Frames that are listed to users: links and operational frames (not joint frames).
 _LISTED_FRAMES = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
 
@@ -185,7 +190,7 @@ class Robot:
         path: str | Path,
         *,
         package_dirs: Iterable[str | Path] | None = None,
-        locked_joints: Iterable[str] | Mapping[str, float] = (),
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
         gravity: ArrayLike | None = None,
         name: str | None = None,
     ) -> Robot:
@@ -200,7 +205,8 @@ class Robot:
                 only for visualisation). Default: the file's folder, its parents, and
                 example-robot-data's share folder.
             locked_joints: Joints to remove, as names (locked at their neutral position) or a
-                mapping from name to position [rad or m], as ``pin.buildReducedModel``.
+                mapping from name to position [rad or m] (``None``: neutral), as
+                ``pin.buildReducedModel``.
             gravity: Gravity vector in the world frame [m/s²]; default (0, 0, -9.81).
             name: Display name; default the URDF's robot name.
 
@@ -232,11 +238,26 @@ class Robot:
         return cls(model, name=name, urdf=text, source=file, package_dirs=dirs)
 
     @classmethod
-    def from_example(cls, name: str, *, gravity: ArrayLike | None = None) -> Robot:
+    def from_example(
+        cls,
+        name: str,
+        *,
+        gravity: ArrayLike | None = None,
+        package_dirs: Iterable[str | Path] = (),
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
+    ) -> Robot:
         """Load an arm by name: ``planar_2r`` (ours) or an arm of example-robot-data.
 
         Known names: see :data:`EXAMPLES` (``panda`` has its fingers locked, ``z1`` and
         ``so101`` their grippers).
+
+        Args:
+            name: The example's name.
+            gravity: Gravity vector in the world frame [m/s²]; default (0, 0, -9.81).
+            package_dirs: Extra folders for ``package://`` paths, tried before the example's.
+            locked_joints: Joints to lock on top of the example's own, as names (at their
+                neutral position) or a mapping from name to position [rad or m] (``None``:
+                neutral).
 
         Raises:
             UnknownRobotError: The name is not known; the message lists the known ones.
@@ -251,8 +272,15 @@ class Robot:
             share = example_robot_data_share()
             path = share / "example-robot-data" / "robots" / example.path
             dirs = [share]
+        extra = dict(locked_joints) if isinstance(locked_joints, Mapping) else None
+        locked: dict[str, float | None] = dict.fromkeys(example.locked)
+        locked.update(extra if extra is not None else dict.fromkeys(locked_joints))
         return cls.from_urdf(
-            path, package_dirs=dirs, locked_joints=example.locked, gravity=gravity, name=name
+            path,
+            package_dirs=[*(Path(d) for d in package_dirs), *dirs],
+            locked_joints=locked,
+            gravity=gravity,
+            name=name,
         )
 
     # ----------------------------------------------------------------- description
@@ -312,6 +340,52 @@ class Robot:
     def payload_frames(self) -> tuple[str, ...]:
         """Links and frames a payload can be fixed to: those that move (not fixed to the base)."""
         return tuple(f.name for f in self._listed_frames() if int(f.parentJoint) != 0)
+
+    @property
+    def end_link(self) -> str:
+        """The link at the end of the serial chain from the base: where a tool holds a payload.
+
+        The joints are followed from the base while each has exactly one child joint; from
+        the link of the last one, fixed joints are followed while exactly one joint hangs
+        from the link and that joint is fixed (not moving, not locked). On the Panda, fingers
+        locked or not, this is ``panda_hand`` (the fingers branch off it); on the UR5
+        ``wrist_3_link`` (``ee_link`` and ``tool0`` branch off it); on the 2R arm ``tip``.
+        """
+        model = self._model
+        children: dict[int, list[int]] = {}
+        for j in range(1, model.njoints):
+            children.setdefault(int(model.parents[j]), []).append(j)
+        joint = children[0][0]
+        while len(children.get(joint, [])) == 1:
+            joint = children[joint][0]
+        frames = list(model.frames)
+        index = {f.name: i for i, f in enumerate(frames) if f.type == pin.FrameType.BODY}
+        urdf_parents = _urdf_joint_parents(self.urdf)
+        below: dict[int, list[int]] = {}
+        locked = set()
+        kinds = (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT, pin.FrameType.BODY)
+        for i, frame in enumerate(frames):
+            if frame.type not in kinds:
+                continue
+            parent = int(frame.parentFrame)
+            if parent == i:  # a locked joint's frame is its own parent in a reduced model
+                parent = index.get(urdf_parents.get(frame.name, ""), -1)
+                locked.add(i)
+            below.setdefault(parent, []).append(i)
+        current = next(
+            i
+            for i, f in enumerate(frames)
+            if f.type == pin.FrameType.BODY and int(f.parentJoint) == joint
+        )
+        while True:
+            hanging = [c for c in below.get(current, []) if frames[c].type != pin.FrameType.BODY]
+            only = hanging[0] if len(hanging) == 1 else -1
+            if only < 0 or only in locked or frames[only].type != pin.FrameType.FIXED_JOINT:
+                return str(frames[current].name)  # branches, ends, or a (locked) joint moves on
+            links = [c for c in below.get(hanging[0], []) if frames[c].type == pin.FrameType.BODY]
+            if len(links) != 1:
+                return str(frames[current].name)
+            current = links[0]
 
     def _listed_frames(self) -> list[pin.Frame]:
         return [f for f in self._model.frames if f.type in _LISTED_FRAMES and f.name]
@@ -469,7 +543,7 @@ def _check_joints(model: pin.Model, source: Path | None) -> None:
     for j in range(1, model.njoints):
         shortname = model.joints[j].shortname()
         if shortname in _FLOATING:
-            kind = shortname.removeprefix("JointModel").lower()
+            kind = _FLOATING[shortname]
             raise FloatingBaseError(
                 source,
                 f"joint '{model.names[j]}' is {kind}; pinadapt supports fixed-base arms only "
@@ -485,7 +559,7 @@ def _check_joints(model: pin.Model, source: Path | None) -> None:
         raise URDFError(source, "the robot has no moving joint")
 
 
-def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float]) -> pin.Model:
+def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float | None]) -> pin.Model:
     positions = dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked)
     if not positions:
         return model
@@ -509,6 +583,24 @@ def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float]) 
                 )
             reference[joint.idx_q : joint.idx_q + joint.nq] = value
     return pin.buildReducedModel(model, ids, reference)
+
+
+def _urdf_joint_parents(text: str | None) -> dict[str, str]:
+    """Each URDF joint's parent link (empty without URDF text)."""
+    if text is None:
+        return {}
+    from lxml import etree
+
+    try:
+        root = etree.fromstring(text.encode("utf-8"), etree.XMLParser(resolve_entities=False))
+    except etree.XMLSyntaxError:
+        return {}
+    parents = {}
+    for joint in root.iter("joint"):
+        parent = joint.find("parent")
+        if parent is not None and joint.get("name"):
+            parents[joint.get("name")] = parent.get("link", "")
+    return parents
 
 
 def _body_name(model: pin.Model, joint: int) -> str:

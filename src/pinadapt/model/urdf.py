@@ -13,13 +13,13 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from lxml import etree
 
 from .._validation import FloatArray
-from ..exceptions import InertiaError, URDFError
+from ..exceptions import InertiaError, URDFError, did_you_mean
 
 if TYPE_CHECKING:  # yourdfpy pulls in trimesh: about a second, so it is imported on use
     import yourdfpy
@@ -100,7 +100,7 @@ def check_urdf_text(raw: bytes | str, path: str | Path | None = None) -> str:
 
 def parse_urdf(text: str, path: str | Path | None = None) -> yourdfpy.URDF:
     """Parse checked URDF text with yourdfpy (no meshes loaded, no scene graph)."""
-    import yourdfpy
+    yourdfpy = _yourdfpy()
 
     # yourdfpy logs parse problems at ERROR level before raising; we report them ourselves.
     logger = logging.getLogger("yourdfpy")
@@ -143,7 +143,8 @@ def check_structure(urdf: yourdfpy.URDF, path: str | Path | None = None) -> None
         if joint.type not in _JOINT_TYPES:
             raise URDFError(
                 path,
-                f"joint '{joint.name}' has type '{joint.type}'; types are: "
+                f"joint '{joint.name}' has type '{joint.type}'"
+                f"{did_you_mean(str(joint.type), _JOINT_TYPES)}; types are: "
                 + ", ".join(_JOINT_TYPES),
             )
         axis = joint.axis
@@ -155,7 +156,9 @@ def check_structure(urdf: yourdfpy.URDF, path: str | Path | None = None) -> None
         for role, link in (("parent", joint.parent), ("child", joint.child)):
             if link not in links:
                 raise URDFError(
-                    path, f"joint '{joint.name}' has {role} link '{link}'; links are: {known}"
+                    path,
+                    f"joint '{joint.name}' has {role} link '{link}'"
+                    f"{did_you_mean(link, links)}; links are: {known}",
                 )
         if joint.child in parents:
             raise URDFError(
@@ -251,9 +254,9 @@ def attach_payload_link(
     Raises:
         UnknownLinkError: ``parent`` is not a link of the URDF.
     """
-    import yourdfpy
-
     from ..exceptions import UnknownLinkError
+
+    yourdfpy = _yourdfpy()
 
     urdf = parse_urdf(text)
     links = [link.name for link in urdf.robot.links]
@@ -303,3 +306,10 @@ def write_urdf_with_payload(
     with atomic_open(destination) as file:
         file.write(text)
     return Path(destination)
+
+
+def _yourdfpy() -> Any:
+    """Import yourdfpy, holding Ctrl-C until done: the trimesh it imports swallows it."""
+    from .._interrupts import import_deferred
+
+    return import_deferred("yourdfpy")

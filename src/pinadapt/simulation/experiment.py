@@ -152,7 +152,8 @@ def arm_experiment(
         t_final: Duration [s].
         dt: RK4 step [s].
         payload_mass: Payload mass [kg]; ``None`` or 0 for none.
-        payload_link: Link or frame carrying it; default the last link.
+        payload_link: Link or frame carrying it; default :attr:`Robot.end_link` (the end of
+            the serial chain, e.g. the Panda's hand, not a finger).
         payload_com: Its centre of mass in that frame [m].
         payload_time: Attachment time [s].
         amplitude: Largest excursion of each joint from the posture [rad, m].
@@ -189,10 +190,12 @@ def arm_experiment(
     nominal = parameterization.true_parameters(robot)
     event = None
     if mass > 0.0:
-        link = payload_link or robot.body_names[-1]
+        link = payload_link or robot.end_link
         robot.frame_placement(link)  # fail early, listing the links
         when = (
-            0.4 * t_final if payload_time is None else as_finite_float("payload time", payload_time)
+            round(0.4 * t_final, 9)  # 1.2, not 1.2000000000000002
+            if payload_time is None
+            else as_finite_float("payload time", payload_time)
         )
         if not 0.0 <= when <= t_final:
             raise InvalidValueError("payload time", f"must be within [0, {t_final}], got {when}")

@@ -1,0 +1,397 @@
+"""The plots of a run, drawn for control engineers.
+
+- ``tracking.png``: per joint, the position and its reference, and the tracking error
+  :math:`e = q - q_d` (or :math:`|e|` on a log scale), in [rad] or [m] by joint type, joints
+  named as in the URDF, the payload event marked and labelled.
+- ``parameters.png``: up to :data:`SMALL_MULTIPLES` parameters, one panel each (estimate,
+  true value dotted, unit); beyond, the relative error
+  :math:`\\|\\hat\\theta - \\theta\\| / \\|\\theta\\|` and the :data:`LARGEST` components that
+  contribute most to it.
+- ``payload.png``: when the run estimates a payload mass, the estimate over time [kg].
+
+Legends sit outside the axes, so they never cover a curve. matplotlib is imported on use.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._files import atomic_open
+
+if TYPE_CHECKING:  # not at run time: plots must import without Pinocchio (see PlotWorker)
+    from ..simulation.loop import SimulationResult
+
+#: Most points per curve in the plots: more than a PNG can show.
+PLOT_POINTS = 2000
+#: Parameters drawn one panel each; more are summarised.
+SMALL_MULTIPLES = 8
+#: Components drawn beside the relative error of a large parameter vector.
+LARGEST = 6
+#: Units of the standard parameters' suffixes (see ``PARAMETER_SUFFIXES``).
+_SUFFIX_UNITS = {"m": "kg", "mx": "kg·m", "my": "kg·m", "mz": "kg·m"}
+
+
+@dataclass(frozen=True)
+class PlotInfo:
+    """What the plots need to know beyond the result (kept small: it is sent to a process).
+
+    Attributes:
+        joint_names: One name per joint (default ``joint 1``, ...).
+        joint_units: ``"rad"`` or ``"m"`` per joint (default ``"rad"``).
+        parameter_units: One unit per parameter, ``""`` where unknown (default: read from
+            standard-parameter names such as ``link2.Izz + 0.5·link3.m``).
+        payload: How to label the payload event, e.g. ``"0.5 kg at 'tip'"``.
+        log_error: Plot :math:`|e|` on a log scale instead of :math:`e`.
+    """
+
+    joint_names: tuple[str, ...] | None = None
+    joint_units: tuple[str, ...] | None = None
+    parameter_units: tuple[str, ...] | None = None
+    payload: str | None = None
+    log_error: bool = False
+
+    @classmethod
+    def of(cls, setup: Any, *, log_error: bool = False) -> PlotInfo:
+        """The plot information of an :class:`~pinadapt.simulation.experiment.Experiment`."""
+        robot = getattr(setup, "robot", None)
+        names = units = None
+        if robot is not None:
+            names = tuple(j.name for j in robot.joints)
+            units = tuple("m" if j.kind == "prismatic" else "rad" for j in robot.joints)
+        parameterization = getattr(getattr(setup, "controller", None), "parameterization", None)
+        parameter_units = getattr(parameterization, "units", None)
+        event = getattr(setup, "payload", None)
+        label = None
+        if event is not None:
+            label = f"{event.payload.mass:g} kg at '{event.payload.link}'"
+        return cls(
+            joint_names=names,
+            joint_units=units,
+            parameter_units=None if parameter_units is None else tuple(parameter_units),
+            payload=label,
+            log_error=log_error,
+        )
+
+
+def parameter_unit(name: str) -> str:
+    """The unit of a standard or base parameter from its name (``""`` when unknown).
+
+    ``link2.m`` is in kg, ``link2.mx`` in kg·m, ``link2.Izz`` in kg·m²; a base parameter has
+    the unit of its leading term.
+    """
+    head = name.strip().split(" ")[0].lstrip("-")
+    suffix = head.rsplit(".", 1)[-1] if "." in head else ""
+    if suffix in _SUFFIX_UNITS:
+        return _SUFFIX_UNITS[suffix]
+    if suffix.startswith("I") and len(suffix) == 3:
+        return "kg·m²"
+    return ""
+
+
+def plot_tracking(
+    path: str | Path,
+    result: SimulationResult,
+    *,
+    title: str | None = None,
+    info: PlotInfo | None = None,
+) -> Path:
+    """Positions and references per joint (top), tracking error (bottom), per unit."""
+    info = info or PlotInfo()
+    n = result.nv
+    names = info.joint_names or tuple(f"joint {i + 1}" for i in range(n))
+    units = info.joint_units or ("rad",) * n
+    groups = [(unit, [i for i in range(n) if units[i] == unit]) for unit in dict.fromkeys(units)]
+    figure = _figure(10.0, 3.0 + 2.4 * len(groups))
+    axes = figure.subplots(2 * len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    index = _thin(result.t.size)
+    t = result.t[index]
+    colors = _colors(n)
+    for g, (unit, joints) in enumerate(groups):
+        top, bottom = axes[2 * g], axes[2 * g + 1]
+        for i in joints:
+            top.plot(t, result.q[index, i], color=colors[i], linewidth=1.2, label=names[i])
+            top.plot(t, result.q_d[index, i], "--", color=colors[i], linewidth=1.0)
+            error = result.e[index, i]
+            if info.log_error:
+                magnitude = np.abs(error)
+                bottom.semilogy(t, np.where(magnitude > 0, magnitude, np.nan), color=colors[i])
+            else:
+                bottom.plot(t, error, color=colors[i], linewidth=1.0)
+        top.set_ylabel(f"position [{unit}]")
+        kind = "|e|" if info.log_error else "e = q − q_d"
+        bottom.set_ylabel(f"{kind} [{unit}]")
+        if not info.log_error:
+            bottom.axhline(0.0, color="0.6", linewidth=0.6)
+    for ax in axes:
+        _mark_events(ax, result)
+        ax.grid(True, which="both" if info.log_error else "major", alpha=0.4)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title or "Joint tracking")
+    handles = [
+        axes[2 * g].get_lines()[2 * k]
+        for g, (_, joints) in enumerate(groups)
+        for k in range(len(joints))
+    ]
+    handles += _style_handles(("-", "actual q"), ("--", "desired q_d"))
+    handles += _event_handles(result, info)
+    figure.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.79, 0.93), fontsize="small")
+    bottom = 0.5 / figure.get_figheight()
+    figure.subplots_adjust(left=0.09, right=0.78, bottom=bottom, top=0.93, hspace=0.12)
+    return _save(figure, path)
+
+
+def plot_parameters(
+    path: str | Path,
+    result: SimulationResult,
+    *,
+    title: str | None = None,
+    info: PlotInfo | None = None,
+) -> Path:
+    """Each estimate with its true value (few parameters), or their relative error (many)."""
+    info = info or PlotInfo()
+    p = result.theta_hat.shape[1]
+    names = result.parameter_names or tuple(f"theta{j + 1}" for j in range(p))
+    units = info.parameter_units or tuple(parameter_unit(name) for name in names)
+    index = _thin(result.t.size)
+    t = result.t[index]
+    hat, truth = result.theta_hat[index], result.theta_true[index]
+    known = bool(truth.size) and bool(np.all(np.isfinite(truth)))
+    if p <= SMALL_MULTIPLES:
+        chosen = list(range(p))
+        columns = 2 if p <= 4 else 3
+        rows = max(1, math.ceil(p / columns))
+        figure = _figure(10.0, 1.6 + 2.4 * rows)
+        grid = figure.add_gridspec(rows, columns, hspace=0.75, wspace=0.3)
+        panels = [figure.add_subplot(grid[k // columns, k % columns]) for k in chosen]
+        summary_axes = None
+        heading = title or "Parameter estimates"
+    else:
+        # Which components carry the error at the end (or changed most, without the truth).
+        gap = np.abs(hat[-1] - truth[-1]) if known else np.abs(hat[-1] - hat[0])
+        chosen = sorted(np.argsort(-gap)[:LARGEST].tolist())
+        figure = _figure(10.0, 9.0)
+        grid = figure.add_gridspec(3, 3, height_ratios=(1.3, 1, 1), hspace=0.75, wspace=0.3)
+        summary_axes = figure.add_subplot(grid[0, :])
+        panels = [figure.add_subplot(grid[1 + k // 3, k % 3]) for k in range(len(chosen))]
+        heading = title or "Parameter estimates"
+        _relative_error(summary_axes, t, hat, truth, known, p, result)
+    for ax, j in zip(panels, chosen, strict=True):
+        ax.plot(t, hat[:, j], color="C0", linewidth=1.2)
+        if known:
+            ax.plot(t, truth[:, j], ":", color="k", linewidth=1.2)
+        _mark_events(ax, result)
+        unit = f" [{units[j]}]" if units[j] else ""
+        label = f"θ{j + 1}{unit}"
+        if names[j] != f"theta{j + 1}":
+            label += f"\n{_short(names[j])}"
+        ax.set_title(label, fontsize="small", loc="left")
+        ax.tick_params(labelsize="small")
+        ax.grid(True, alpha=0.4)
+    for ax in panels[-min(len(panels), 3) :]:
+        ax.set_xlabel("time [s]", fontsize="small")
+    handles = _style_handles(("-", "estimate θ̂"), *([(":", "true value θ")] if known else []))
+    handles[0].set_color("C0")
+    if known:
+        handles[1].set_color("k")
+    handles += _event_handles(result, info)
+    height = figure.get_figheight()
+    figure.suptitle(heading, y=1.0 - 0.12 / height, va="top")
+    figure.legend(
+        handles=handles,
+        loc="upper center",
+        ncol=len(handles),
+        fontsize="small",
+        bbox_to_anchor=(0.5, 1.0 - 0.45 / height),
+        frameon=False,
+    )
+    figure.subplots_adjust(left=0.08, right=0.98, bottom=0.55 / height, top=1.0 - 1.45 / height)
+    return _save(figure, path)
+
+
+def payload_mass_series(result: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(t, mass)`` of an estimated payload, if the run has one, else ``None``.
+
+    Looks for ``payload_estimate`` on the result (one row per logged step, the mass [kg]
+    first), then on its summary (same form).
+    """
+    for owner in (result, getattr(result, "summary", None)):
+        estimate = getattr(owner, "payload_estimate", None)
+        if estimate is None:
+            continue
+        values = np.asarray(estimate, dtype=float)
+        if values.ndim == 2:
+            values = values[:, 0]
+        if values.ndim == 1 and values.shape[0] == result.t.shape[0]:
+            return result.t, values
+    return None
+
+
+def plot_payload(
+    path: str | Path,
+    t: np.ndarray,
+    mass: np.ndarray,
+    *,
+    true_mass: float | None = None,
+    event_time: float | None = None,
+    title: str | None = None,
+) -> Path:
+    """The estimated payload mass over time [kg], with the true mass (dotted) when known."""
+    figure = _figure(8.0, 3.6)
+    ax = figure.add_subplot()
+    index = _thin(t.size)
+    ax.plot(t[index], mass[index], color="C0", label="estimated mass m̂")
+    if true_mass is not None:
+        start = event_time if event_time is not None else float(t[0])
+        truth = np.where(t[index] >= start, true_mass, 0.0)
+        ax.plot(t[index], truth, ":", color="k", label="true mass")
+    if event_time is not None:
+        ax.axvline(event_time, linestyle=":", color="0.4", label=f"attached (t = {event_time:g} s)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("payload mass [kg]")
+    ax.set_title(title or "Payload mass estimate")
+    ax.grid(True, alpha=0.4)
+    figure.legend(loc="upper left", bbox_to_anchor=(0.78, 0.9), fontsize="small")
+    figure.subplots_adjust(left=0.1, right=0.76, bottom=0.14, top=0.9)
+    return _save(figure, path)
+
+
+def plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
+    """All the plots of a run in ``directory``."""
+    plot_tracking(directory / "tracking.png", result, title=f"Joint tracking ({name})", info=info)
+    plot_parameters(
+        directory / "parameters.png", result, title=f"Parameter estimates ({name})", info=info
+    )
+    series = payload_mass_series(result)
+    if series is not None:
+        event = result.event_times[0] if result.event_times else None
+        true_mass = _mass_of(info.payload)
+        plot_payload(
+            directory / "payload.png",
+            *series,
+            true_mass=true_mass,
+            event_time=event,
+            title=f"Payload mass estimate ({name})",
+        )
+
+
+# --------------------------------------------------------------------------- helpers
+def _relative_error(
+    ax: Any, t: np.ndarray, hat: np.ndarray, truth: np.ndarray, known: bool, p: int, result: Any
+) -> None:
+    if known:
+        norm = np.maximum(np.linalg.norm(truth, axis=1), 1e-300)
+        ax.semilogy(t, np.linalg.norm(hat - truth, axis=1) / norm, color="C3")
+        ax.set_ylabel("‖θ̂ − θ‖ / ‖θ‖")
+        ax.set_title(
+            f"Relative error of all {p} parameters; below, the {min(LARGEST, p)} with the "
+            "largest final |θ̂ⱼ − θⱼ|",
+            fontsize="small",
+        )
+    else:
+        norm = max(float(np.linalg.norm(hat[0])), 1e-300)
+        ax.plot(t, np.linalg.norm(hat - hat[0], axis=1) / norm, color="C3")
+        ax.set_ylabel("‖θ̂ − θ̂(0)‖ / ‖θ̂(0)‖")
+        ax.set_title(
+            f"Relative change of all {p} parameters (true values unknown); below, the "
+            f"{min(LARGEST, p)} that changed most",
+            fontsize="small",
+        )
+    _mark_events(ax, result)
+    ax.grid(True, which="both", alpha=0.4)
+    ax.set_xlabel("time [s]", fontsize="small")
+
+
+def _mass_of(label: str | None) -> float | None:
+    if not label:
+        return None
+    try:
+        return float(label.split(" kg", 1)[0])
+    except ValueError:
+        return None
+
+
+def _short(name: str, limit: int = 40) -> str:
+    return name if len(name) <= limit else name[: limit - 1] + "…"
+
+
+def _colors(n: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    if n <= 10:
+        return [f"C{i}" for i in range(n)]
+    cmap = colormaps["tab20"]
+    return [cmap(i % 20) for i in range(n)]
+
+
+def _style_handles(*styles: tuple[str, str]) -> list[Any]:
+    from matplotlib.lines import Line2D
+
+    return [Line2D([], [], linestyle=s, color="0.3", label=label) for s, label in styles]
+
+
+def _event_handles(result: Any, info: PlotInfo) -> list[Any]:
+    from matplotlib.lines import Line2D
+
+    if not result.event_times:
+        return []
+    when = ", ".join(f"{e:g}" for e in result.event_times)
+    what = f"payload {info.payload.replace(' at ', chr(10) + 'at ')}" if info.payload else "payload"
+    label = (
+        f"{what}\nattached at t = {when} s" if info.payload else f"payload change\nat t = {when} s"
+    )
+    return [Line2D([], [], **_EVENT_STYLE, label=label)]
+
+
+#: How the payload event is drawn (true values are black dotted lines).
+_EVENT_STYLE = {"linestyle": "-", "color": "0.55", "linewidth": 1.5, "alpha": 0.7}
+
+
+def _mark_events(axes: Any, result: Any) -> None:
+    for event in result.event_times:
+        axes.axvline(event, **_EVENT_STYLE)
+
+
+def _figure(width: float, height: float) -> Any:
+    from matplotlib.figure import Figure  # lazy: matplotlib is slow to import
+
+    return Figure(figsize=(width, height), dpi=100)
+
+
+def _save(figure: Any, path: str | Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(figure)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})  # fast, ~10% larger
+    with atomic_open(path, "wb") as file:
+        file.write(buffer.getvalue())
+    return Path(path)
+
+
+def _thin(size: int) -> np.ndarray:
+    step = max(1, math.ceil(size / PLOT_POINTS))
+    index = np.arange(0, size, step)
+    if size and index[-1] != size - 1:
+        index = np.append(index, size - 1)
+    return index
+
+
+__all__: Sequence[str] = (
+    "LARGEST",
+    "PLOT_POINTS",
+    "SMALL_MULTIPLES",
+    "PlotInfo",
+    "parameter_unit",
+    "payload_mass_series",
+    "plot_parameters",
+    "plot_payload",
+    "plot_run",
+    "plot_tracking",
+)
