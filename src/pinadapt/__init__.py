@@ -59,6 +59,8 @@ _EXPORTS: dict[str, str] = {
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
+    "UserBasisParameterization": "control.parameterization",
+    "WindowStatistics": "simulation.statistics",
     "ViewerError": "exceptions",
     "arm_experiment": "simulation.experiment",
     "lesson": "",
@@ -67,6 +69,7 @@ _EXPORTS: dict[str, str] = {
     "point_mass": "model.payload",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "window_statistics": "simulation.statistics",
 }
 
 __all__ = [
@@ -114,7 +117,9 @@ __all__ = [
     "UnknownNameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "UserBasisParameterization",
     "ViewerError",
+    "WindowStatistics",
     "__version__",
     "arm_experiment",
     "lesson",
@@ -123,6 +128,7 @@ __all__ = [
     "point_mass",
     "simulate",
     "suggest_gains",
+    "window_statistics",
 ]
 
 
@@ -150,7 +156,9 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         BaseParameterization,
         Parameterization,
         StandardParameterization,
+        UserBasisParameterization,
     )
+    from .simulation.statistics import WindowStatistics, window_statistics
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         ConfigError,

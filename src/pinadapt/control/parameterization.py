@@ -6,7 +6,9 @@ Three are provided:
 - :class:`BaseParameterization`: the Pinocchio base regressor :math:`Y_b` (identifiable,
   minimal; the usual choice),
 - :class:`StandardParameterization`: the full standard regressor (10 per body; redundant),
-- :class:`LessonParameterization`: the lesson's closed-form 5-column 2R regressor.
+- :class:`LessonParameterization`: the lesson's closed-form 5-column 2R regressor,
+- :class:`UserBasisParameterization`: the base regressor in a user's own basis
+  :math:`\theta_u = T \theta_b` (e.g. the published :math:`a_1 \dots a_4` of a 2-link arm).
 
 Each also maps a Pinocchio robot's true inertias to its own coordinates
 (:meth:`~Parameterization.true_parameters`), so that runs can log :math:`\theta_{true}` and the
@@ -15,11 +17,14 @@ Lyapunov function in the coordinates of :math:`\hat\theta`.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import FloatArray
+from ..exceptions import DimensionError, InvalidValueError
 from ..model.base_parameters import BaseParameters
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
@@ -106,3 +111,86 @@ class BaseParameterization:
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta_b = K \\pi` of ``robot``."""
         return self.base.from_standard(robot.standard_parameters().values)
+
+
+class UserBasisParameterization:
+    """The base regressor in a user's basis :math:`\\theta_u = T \\theta_b` of the base parameters.
+
+    With :math:`T` invertible, :math:`Y_b \\theta_b = (Y_b T^{-1}) \\theta_u`, so the
+    controller adapts :math:`\\hat\\theta_u` directly, and :math:`\\Gamma`, the bounds, the
+    logged :math:`\\hat\\theta`, :math:`\\theta_{true}` and the plots are all in the user's
+    coordinates.
+
+    Args:
+        base: The base parameterisation of the arm.
+        basis: Either :math:`T` (``rank`` x ``rank``, invertible), or a linear function of
+            the standard parameters :math:`\\pi` (a vector of ``10·nbodies``) returning the
+            ``rank`` user parameters; it is turned into :math:`T` with
+            :meth:`BaseParameters.express`.
+        names: One name per user parameter (default ``a1``, ``a2``, ...).
+        units: One unit per user parameter, for plots (default unknown).
+
+    Raises:
+        DimensionError: ``T`` or the function's output has the wrong size.
+        InvalidValueError: ``T`` is singular, or the function is not linear.
+        NotIdentifiableError: A user parameter is not a combination of the base parameters.
+    """
+
+    def __init__(
+        self,
+        base: BaseParameterization,
+        basis: ArrayLike | Callable[[FloatArray], ArrayLike],
+        *,
+        names: Sequence[str] | None = None,
+        units: Sequence[str] | None = None,
+    ) -> None:
+        rank = len(base.names)
+        T = _basis_matrix(base.base, basis) if callable(basis) else np.array(basis, dtype=float)
+        if T.shape != (rank, rank):
+            raise DimensionError("basis T", (rank, rank), T.shape)
+        if not np.all(np.isfinite(T)) or np.linalg.cond(T) > 1e12:
+            raise InvalidValueError("basis T", "must be finite and invertible")
+        self.base, self.T = base, T
+        self.T_inv = np.linalg.inv(T)
+        self.names = tuple(names) if names is not None else tuple(f"a{i + 1}" for i in range(rank))
+        if len(self.names) != rank:
+            raise DimensionError("names", (rank,), (len(self.names),))
+        if units is not None and len(units) != rank:
+            raise DimensionError("units", (rank,), (len(units),))
+        self.units = tuple(units) if units is not None else ("",) * rank
+        self.robot = base.robot
+        self.nq, self.nv = base.nq, base.nv
+
+    def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
+        """:math:`Y_b T^{-1}`, ``nv`` x ``rank``."""
+        return self.base(q, qdot, v, a) @ self.T_inv
+
+    def split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
+        """:math:`Y_b T^{-1}` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
+        return self.base.split(q, x, y, a) @ self.T_inv
+
+    def true_parameters(self, robot: Robot) -> FloatArray:
+        """:math:`\\theta_u = T \\theta_b` of ``robot``."""
+        return self.T @ self.base.true_parameters(robot)
+
+    def from_base(self, theta_b: ArrayLike) -> FloatArray:
+        """User parameters of base parameters: :math:`T \\theta_b`."""
+        return self.T @ np.asarray(theta_b, dtype=float)
+
+    def to_base(self, theta_u: ArrayLike) -> FloatArray:
+        """Base parameters of user parameters: :math:`T^{-1} \\theta_u`."""
+        return self.T_inv @ np.asarray(theta_u, dtype=float)
+
+
+def _basis_matrix(base: BaseParameters, function: Callable[[FloatArray], ArrayLike]) -> FloatArray:
+    """:math:`T` with :math:`f(\\pi) = T \\theta_b`, for a linear ``function`` f of :math:`\\pi`."""
+    p = base.n_standard
+    L = np.column_stack([np.asarray(function(column), dtype=float) for column in np.eye(p)])
+    if L.ndim != 2:
+        raise DimensionError("basis function output", (len(base.names),), L.shape[:1])
+    probe = np.random.default_rng(0).standard_normal(p)
+    value = np.asarray(function(probe), dtype=float)
+    scale = float(np.linalg.norm(L)) * float(np.linalg.norm(probe)) + 1e-300
+    if value.shape != L.shape[:1] or float(np.linalg.norm(value - L @ probe)) > 1e-9 * scale:
+        raise InvalidValueError("basis function", "must be linear in the standard parameters")
+    return base.express(L)

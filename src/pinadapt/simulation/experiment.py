@@ -27,7 +27,7 @@ An :class:`Experiment` bundles plant, controller, trajectory, initial estimate a
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
 from ..control.controller import SlotineLi
 from ..control.gains import suggest_gains
-from ..control.parameterization import BaseParameterization
+from ..control.parameterization import BaseParameterization, UserBasisParameterization
 from ..control.trajectory import SumOfSines, Trajectory
 from ..exceptions import InvalidValueError
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
@@ -138,6 +138,8 @@ def arm_experiment(
     adaptation_rate: float = 1.0,
     initial_scale: float = 1.0,
     seed: int = 0,
+    basis: ArrayLike | Callable[[FloatArray], ArrayLike] | None = None,
+    basis_names: Sequence[str] | None = None,
 ) -> Experiment:
     """Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -164,12 +166,21 @@ def arm_experiment(
         adaptation_rate: :math:`\\Gamma` scaling [1/s].
         initial_scale: :math:`\\hat\\theta(0) = ` scale x nominal base parameters.
         seed: Seed of the trajectory's phases.
+        basis: Adapt in a user's basis of the base parameters: a matrix :math:`T`
+            (:math:`\\theta_u = T \\theta_b`) or a linear function of the standard parameters
+            (see :class:`~pinadapt.control.parameterization.UserBasisParameterization`);
+            :math:`\\hat\\theta`, :math:`\\theta_{true}`, :math:`\\Gamma`, the bounds and the
+            plots are then in that basis.
+        basis_names: Names of the user's parameters (default ``a1``, ``a2``, ...).
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
     mass = 0.0 if payload_mass is None else as_nonnegative_float("payload mass", payload_mass)
     scale = as_finite_float("initial_scale", initial_scale)
+    parameterization: BaseParameterization | UserBasisParameterization
     parameterization = BaseParameterization(robot)
+    if basis is not None:
+        parameterization = UserBasisParameterization(parameterization, basis, names=basis_names)
     trajectory = SumOfSines.exciting(
         safe_posture(robot),
         exciting_amplitude(robot, largest=as_positive_float("amplitude", amplitude)),
