@@ -201,7 +201,8 @@ def test_info_into_head_exits_0_quietly() -> None:
         stderr=subprocess.PIPE,
         env={**os.environ, "PYTHONUNBUFFERED": ""},
     )
-    assert process.stdout is not None and process.stderr is not None
+    assert process.stdout is not None
+    assert process.stderr is not None
     first = process.stdout.readline()
     process.stdout.close()  # as `head -1` does after one line
     stderr = process.stderr.read()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -26,23 +27,31 @@ def _sigint_self() -> None:
 
 def test_deferred_sigint_delivers_after_the_block() -> None:
     """A SIGINT inside deferred_sigint raises KeyboardInterrupt only when the block ends."""
-    reached_end_of_block = False
-    with pytest.raises(KeyboardInterrupt):
+    reached_end_of_block = []
+
+    def block() -> None:
         with _interrupts.deferred_sigint():
             _sigint_self()
-            reached_end_of_block = True
-    assert reached_end_of_block
+            reached_end_of_block.append(True)
+
+    with pytest.raises(KeyboardInterrupt):
+        block()
+    assert reached_end_of_block == [True]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_deferred_sigint_survives_code_that_swallows_it() -> None:
     """Code catching BaseException (as trimesh's imports do) cannot swallow a held SIGINT."""
-    with pytest.raises(KeyboardInterrupt):
+
+    def swallowing() -> None:
         with _interrupts.deferred_sigint():
             try:
                 _sigint_self()
-            except BaseException:  # noqa: BLE001 - what the third-party code does
+            except BaseException:  # what the third-party code does
                 pytest.fail("the SIGINT should have been held")
+
+    with pytest.raises(KeyboardInterrupt):
+        swallowing()
 
 
 def test_deferred_sigint_respects_an_ignored_sigint() -> None:
@@ -65,10 +74,8 @@ def test_watch_sigint_counts_swallowed_interrupts() -> None:
     """watch_sigint remembers a SIGINT whose KeyboardInterrupt was swallowed, and restores."""
     with _interrupts.watch_sigint():
         assert not _interrupts.interrupted()
-        try:
+        with contextlib.suppress(KeyboardInterrupt):
             _sigint_self()
-        except KeyboardInterrupt:
-            pass
         assert _interrupts.interrupted()
         with pytest.raises(KeyboardInterrupt):
             _interrupts.check_interrupt()
@@ -150,7 +157,8 @@ def _interrupt_at(moment: str, out: Path) -> tuple[int, str]:
         stderr=subprocess.PIPE,
         text=True,
     )
-    assert process.stdout is not None and process.stdin is not None
+    assert process.stdout is not None
+    assert process.stdin is not None
     seen = []
     for line in process.stdout:  # wait for the marker: no fixed sleep
         seen.append(line)

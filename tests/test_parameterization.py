@@ -97,3 +97,56 @@ def test_lesson_parameterization_rejects_other_arms(panda: Robot) -> None:
     """The lesson's θ describes only a 2-joint arm: other arms raise PinadaptError."""
     with pytest.raises(PinadaptError, match="2-joint"):
         LessonParameterization().true_parameters(panda)
+
+
+def test_user_basis_is_the_published_a1_to_a4(planar_2r: Robot) -> None:
+    """The horizontal 2R in Slotine & Li's a1..a4: same torques, true values, matrix or function."""
+    from pinadapt import BaseParameterization, UserBasisParameterization
+
+    robot = Robot.from_example("planar_2r", gravity=[0.0, 0.0, 0.0])
+    base = BaseParameterization(robot)
+    l1 = float(robot.model.jointPlacements[2].translation[0])
+    names = robot.parameter_names
+
+    def a(pi: np.ndarray) -> list[float]:
+        p = dict(zip(names, pi, strict=True))
+        return [
+            p["link1.Izz"] + p["link2.Izz"] + l1**2 * p["link2.m"],
+            p["link2.Izz"],
+            l1 * p["link2.mx"],
+            l1 * p["link2.my"],
+        ]
+
+    user = UserBasisParameterization(base, a, names=["a1", "a2", "a3", "a4"])
+    theta_u = user.true_parameters(robot)
+    np.testing.assert_allclose(theta_u, a(robot.standard_parameters().values), atol=1e-12)
+    np.testing.assert_allclose(theta_u, [3.0, 0.7, 0.8, 0.0], atol=1e-12)  # the lesson's arm
+    rng = np.random.default_rng(1)
+    q, qdot, v, acc = (rng.standard_normal(2) for _ in range(4))
+    np.testing.assert_allclose(
+        user(q, qdot, v, acc) @ theta_u,
+        base(q, qdot, v, acc) @ base.true_parameters(robot),
+        atol=1e-12,
+    )
+    same = UserBasisParameterization(base, user.T)
+    np.testing.assert_allclose(same.true_parameters(robot), theta_u, atol=1e-12)
+    assert same.names == ("a1", "a2", "a3", "a4")
+
+
+def test_user_basis_rejects_bad_bases(planar_2r: Robot) -> None:
+    """A singular or wrongly sized T, or a non-linear function, is refused with a clear error."""
+    from pinadapt import (
+        BaseParameterization,
+        DimensionError,
+        InvalidValueError,
+        UserBasisParameterization,
+    )
+
+    base = BaseParameterization(planar_2r)
+    r = len(base.names)
+    with pytest.raises(DimensionError):
+        UserBasisParameterization(base, np.eye(r + 1))
+    with pytest.raises(InvalidValueError, match="invertible"):
+        UserBasisParameterization(base, np.zeros((r, r)))
+    with pytest.raises(InvalidValueError, match="linear"):
+        UserBasisParameterization(base, lambda pi: base.base.K @ pi + 1.0)

@@ -440,3 +440,21 @@ def test_frame_placement_of_tip(planar_2r):
     assert joint == 2
     np.testing.assert_allclose(placement.translation, [1.5, 0.0, 0.0])
     np.testing.assert_allclose(placement.rotation, np.eye(3))
+
+
+def test_end_link_is_the_end_of_the_serial_chain(
+    panda: Robot, ur5: Robot, planar_2r: Robot
+) -> None:
+    """end_link: the Panda's hand (fingers locked or free, never a finger), UR5's wrist, 2R tip."""
+    from pinadapt.model.robot import example_robot_data_share
+
+    assert panda.end_link == "panda_hand"
+    assert ur5.end_link == "wrist_3_link"
+    assert planar_2r.end_link == "tip"
+    urdf = (
+        example_robot_data_share() / "example-robot-data/robots/panda_description/urdf/panda.urdf"
+    )
+    free = Robot.from_urdf(urdf)  # 9 DOF: the fingers are joints
+    assert free.nv == 9
+    assert free.body_names[-1] == "panda_rightfinger"
+    assert free.end_link == "panda_hand"

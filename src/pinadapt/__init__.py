@@ -158,7 +158,6 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         StandardParameterization,
         UserBasisParameterization,
     )
-    from .simulation.statistics import WindowStatistics, window_statistics
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         ConfigError,
@@ -191,3 +190,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant
+    from .simulation.statistics import WindowStatistics, window_statistics

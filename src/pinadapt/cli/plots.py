@@ -333,7 +333,7 @@ def _colors(n: int) -> list[Any]:
 def _style_handles(*styles: tuple[str, str]) -> list[Any]:
     from matplotlib.lines import Line2D
 
-    return [Line2D([], [], linestyle=s, color="0.3", label=label) for s, label in styles]
+    return [Line2D([], [], linestyle=s, color="0.3", label=label) for s, label in styles]  # type: ignore[arg-type]
 
 
 def _event_handles(result: Any, info: PlotInfo) -> list[Any]:
@@ -350,7 +350,7 @@ def _event_handles(result: Any, info: PlotInfo) -> list[Any]:
 
 
 #: How the payload event is drawn (true values are black dotted lines).
-_EVENT_STYLE = {"linestyle": "-", "color": "0.55", "linewidth": 1.5, "alpha": 0.7}
+_EVENT_STYLE: dict[str, Any] = {"linestyle": "-", "color": "0.55", "linewidth": 1.5, "alpha": 0.7}
 
 
 def _mark_events(axes: Any, result: Any) -> None:
