@@ -3,22 +3,40 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._interrupts import check_interrupt
-from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
+from ..exceptions import DivergenceError, SimulationInterrupted
+from .folders import DEFAULT_OUT, RUN_FILES, _slug, output_folder, run_folder
+from .robots import (
+    _is_example,
+    _robot_spec,
+    check_viewer,
+    load_robot,
+    robot_options,
+    robot_summary,
+)
 
-DEFAULT_OUT = Path("pinadapt-runs")
-
+__all__ = [
+    "DEFAULT_OUT",
+    "RUN_FILES",
+    "_is_example",
+    "_robot_spec",
+    "_slug",
+    "check_viewer",
+    "load_robot",
+    "output_folder",
+    "robot_options",
+    "robot_summary",
+    "run_folder",
+]
 
 #: Most rows a results CSV gets by default; longer runs are decimated.
 MAX_ROWS = 100_000
@@ -26,167 +44,6 @@ MAX_ROWS = 100_000
 
 #: Logging rate of ``run`` by default [Hz].
 LOG_RATE = 200.0
-
-
-#: The files a run writes in its folder (``payload.png`` only when a payload is estimated).
-RUN_FILES = ("results.csv", "tracking.png", "parameters.png", "payload.png", "summary.json")
-
-
-def load_robot(
-    spec: str,
-    *,
-    package_dirs: Sequence[str | Path] = (),
-    locked_joints: Mapping[str, float | None] | None = None,
-) -> Any:
-    """A :class:`~pinadapt.robot.Robot` from a URDF path or an example name.
-
-    Args:
-        spec: URDF path or example name.
-        package_dirs: Extra folders that ``package://`` paths resolve against (tried first).
-        locked_joints: Joints to lock (name to position [rad, m], ``None`` for neutral), on
-            top of an example's own.
-
-    Raises:
-        UnknownRobotError: Neither an existing file nor a known example name.
-    """
-    from ..model.robot import Robot
-
-    dirs = [Path(d) for d in package_dirs]
-    locked = dict(locked_joints or {})
-    path = Path(spec)
-    if _is_example(spec):
-        return Robot.from_example(spec, package_dirs=dirs, locked_joints=locked)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        defaults = [path.resolve().parent, *path.resolve().parents]
-        with contextlib.suppress(PinadaptError):
-            defaults.append(_share())
-        return Robot.from_urdf(
-            path,
-            package_dirs=[*dirs, *defaults] if dirs else None,
-            locked_joints=_neutral_positions(locked),
-        )
-    return Robot.from_example(spec)  # raises, listing the known names (and the closest)
-
-
-def _share() -> Path:
-    from ..model.robot import example_robot_data_share
-
-    return example_robot_data_share()
-
-
-def _neutral_positions(locked: dict[str, float | None]) -> Any:
-    """``locked`` as ``Robot.from_urdf`` takes it: names alone when no position is given."""
-    if all(value is None for value in locked.values()):
-        return list(locked)
-    return locked
-
-
-def robot_options(args: argparse.Namespace) -> dict[str, Any]:
-    """``load_robot``'s options from ``--package-dir DIR`` and ``--lock-joint NAME[=VALUE]``."""
-    from ..exceptions import InvalidValueError
-
-    locked: dict[str, float | None] = {}
-    for item in getattr(args, "lock_joint", None) or ():
-        name, sep, value = item.partition("=")
-        if not name:
-            raise InvalidValueError("--lock-joint", f"needs a joint name, got {item!r}")
-        if not sep:
-            locked[name] = None
-            continue
-        try:
-            locked[name] = float(value)
-        except ValueError:
-            raise InvalidValueError(
-                "--lock-joint", f"{item!r}: the position must be a number [rad or m]"
-            ) from None
-    dirs = [Path(d) for d in getattr(args, "package_dir", None) or ()]
-    for folder in dirs:
-        if not folder.is_dir():
-            raise InvalidValueError("--package-dir", f"'{folder}' is not a folder")
-    return {"package_dirs": dirs, "locked_joints": locked}
-
-
-def _is_example(spec: str) -> bool:
-    """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.robot import EXAMPLES
-
-    return spec in EXAMPLES and not Path(spec).exists()
-
-
-def _robot_spec(spec: str) -> str:
-    """What ``view`` needs to load the robot again: an example name or an absolute path."""
-    return spec if _is_example(spec) else str(Path(spec).resolve())
-
-
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
-
-
-def output_folder(out: Path | None, name: str) -> Path:
-    """The folder a run writes to, checked for writing, holding no other run's files.
-
-    With ``out`` (``--out DIR``) it is that folder, and the files of an earlier run in it
-    (:data:`RUN_FILES`) are removed first. Without, each run gets a new folder
-    ``pinadapt-runs/<name>/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``, ... when taken), and
-    ``pinadapt-runs/<name>/latest`` points at it.
-
-    Raises:
-        OutputError: The folder cannot be created or written.
-    """
-    from ..exceptions import OutputError
-    from .output import prepare_directory
-
-    if out is not None:
-        folder = prepare_directory(out)
-        for file in RUN_FILES:
-            try:
-                (folder / file).unlink(missing_ok=True)
-            except OSError as error:
-                raise OutputError(folder / file, f"cannot remove it ({error.strerror})") from None
-        return folder
-    parent = prepare_directory(DEFAULT_OUT / _slug(name))
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    for attempt in range(1, 1000):
-        folder = parent / (stamp if attempt == 1 else f"{stamp}-{attempt}")
-        try:
-            folder.mkdir()
-            break
-        except FileExistsError:
-            continue
-        except OSError as error:
-            raise OutputError(folder, error.strerror or str(error)) from None
-    prepare_directory(folder)
-    _point_latest(parent, folder.name)
-    return folder
-
-
-def _point_latest(parent: Path, name: str) -> None:
-    """Make ``parent/latest`` a relative symbolic link to ``name`` (atomically; best effort)."""
-    temporary = parent / f".latest-{os.getpid()}"
-    try:
-        temporary.unlink(missing_ok=True)
-        temporary.symlink_to(name, target_is_directory=True)
-        os.replace(temporary, parent / "latest")
-    except OSError:  # no symbolic links here (or `latest` is a real folder): the path is printed
-        with contextlib.suppress(OSError):
-            temporary.unlink()
-
-
-def run_folder(path: Path) -> Path:
-    """``path`` itself if it holds a run, else its ``latest`` run (for ``view``)."""
-    if not (path / "summary.json").exists() and (path / "latest" / "summary.json").exists():
-        return path / "latest"
-    return path
-
-
-def check_viewer(args: argparse.Namespace, robot: Any) -> None:
-    """With ``--html`` or ``--view``: fail now if meshcat is missing or a mesh does not load."""
-    if not (getattr(args, "html", None) or getattr(args, "view", False)):
-        return
-    from .. import visualization
-
-    visualization._meshcat()  # MissingDependencyError
-    visualization.visual_model(robot)  # URDFError naming the mesh (cached for later)
 
 
 def _simulate(
@@ -277,14 +134,6 @@ def _summary_dict(
         }
     data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
     return data
-
-
-def robot_summary(options: Mapping[str, Any]) -> dict[str, Any]:
-    """What ``view`` needs besides the robot's name to load it again (summary.json keys)."""
-    return {
-        "package_dirs": [str(Path(d).resolve()) for d in options.get("package_dirs", ())],
-        "locked_joints": dict(options.get("locked_joints", {})),
-    }
 
 
 def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:

@@ -1,0 +1,74 @@
+"""Where a run writes: its own folder by default, never mixed with another run's files."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from pathlib import Path
+
+DEFAULT_OUT = Path("pinadapt-runs")
+
+#: The files a run writes in its folder (``payload.png`` only when a payload is estimated).
+RUN_FILES = ("results.csv", "tracking.png", "parameters.png", "payload.png", "summary.json")
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
+
+
+def output_folder(out: Path | None, name: str) -> Path:
+    """The folder a run writes to, checked for writing, holding no other run's files.
+
+    With ``out`` (``--out DIR``) it is that folder, and the files of an earlier run in it
+    (:data:`RUN_FILES`) are removed first. Without, each run gets a new folder
+    ``pinadapt-runs/<name>/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``, ... when taken), and
+    ``pinadapt-runs/<name>/latest`` points at it.
+
+    Raises:
+        OutputError: The folder cannot be created or written.
+    """
+    from ..exceptions import OutputError
+    from .output import prepare_directory
+
+    if out is not None:
+        folder = prepare_directory(out)
+        for file in RUN_FILES:
+            try:
+                (folder / file).unlink(missing_ok=True)
+            except OSError as error:
+                raise OutputError(folder / file, f"cannot remove it ({error.strerror})") from None
+        return folder
+    parent = prepare_directory(DEFAULT_OUT / _slug(name))
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    for attempt in range(1, 1000):
+        folder = parent / (stamp if attempt == 1 else f"{stamp}-{attempt}")
+        try:
+            folder.mkdir()
+            break
+        except FileExistsError:
+            continue
+        except OSError as error:
+            raise OutputError(folder, error.strerror or str(error)) from None
+    prepare_directory(folder)
+    _point_latest(parent, folder.name)
+    return folder
+
+
+def _point_latest(parent: Path, name: str) -> None:
+    """Make ``parent/latest`` a relative symbolic link to ``name`` (atomically; best effort)."""
+    temporary = parent / f".latest-{os.getpid()}"
+    try:
+        temporary.unlink(missing_ok=True)
+        temporary.symlink_to(name, target_is_directory=True)
+        os.replace(temporary, parent / "latest")
+    except OSError:  # no symbolic links here (or `latest` is a real folder): the path is printed
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+
+
+def run_folder(path: Path) -> Path:
+    """``path`` itself if it holds a run, else its ``latest`` run (for ``view``)."""
+    if not (path / "summary.json").exists() and (path / "latest" / "summary.json").exists():
+        return path / "latest"
+    return path
