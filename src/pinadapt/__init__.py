@@ -70,7 +70,9 @@ _EXPORTS: dict[str, str] = {
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
+    "UserBasisParameterization": "control.parameterization",
     "ViewerError": "exceptions",
+    "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
@@ -80,6 +82,7 @@ _EXPORTS: dict[str, str] = {
     "point_mass": "model.payload",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "window_statistics": "simulation.statistics",
 }
 
 __all__ = [
@@ -138,7 +141,9 @@ __all__ = [
     "UnknownNameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "UserBasisParameterization",
     "ViewerError",
+    "WindowStatistics",
     "__version__",
     "arm_experiment",
     "lesson",
@@ -149,6 +154,7 @@ __all__ = [
     "point_mass",
     "simulate",
     "suggest_gains",
+    "window_statistics",
 ]
 
 
@@ -188,6 +194,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         BaseParameterization,
         Parameterization,
         StandardParameterization,
+        UserBasisParameterization,
         make_parameterization,
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
@@ -223,3 +230,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
+    from .simulation.statistics import WindowStatistics, window_statistics

@@ -27,7 +27,7 @@ An :class:`Experiment` bundles plant, controller, trajectory, initial estimate a
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,7 +38,11 @@ from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_
 from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
 from ..control.gains import suggest_gains
-from ..control.parameterization import make_parameterization
+from ..control.parameterization import (
+    BaseParameterization,
+    UserBasisParameterization,
+    make_parameterization,
+)
 from ..control.trajectory import SumOfSines, Trajectory
 from ..exceptions import InvalidValueError
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
@@ -152,6 +156,8 @@ def arm_experiment(
     adapt: str = "base",
     leakage: float = 0.0,
     dead_zone: float = 0.0,
+    basis: ArrayLike | Callable[[FloatArray], ArrayLike] | None = None,
+    basis_names: Sequence[str] | None = None,
 ) -> Experiment:
     """Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -166,7 +172,8 @@ def arm_experiment(
         t_final: Duration [s].
         dt: RK4 step [s].
         payload_mass: Payload mass [kg]; ``None`` or 0 for none.
-        payload_link: Link or frame carrying it; default the last link.
+        payload_link: Link or frame carrying it; default :attr:`Robot.end_link` (the end of
+            the serial chain, e.g. the Panda's hand, not a finger).
         payload_com: Its centre of mass in that frame [m].
         payload_time: Attachment time [s].
         amplitude: Largest excursion of each joint from the posture [rad, m].
@@ -184,17 +191,27 @@ def arm_experiment(
             payload's 10 parameters; needs a payload mass).
         leakage: :math:`\\sigma` of a leakage toward :math:`\\hat\\theta(0)` (0: none).
         dead_zone: Width of a dead zone on :math:`\\|s\\|` (0: none).
+        basis: Adapt in a user's basis of the base parameters: a matrix :math:`T`
+            (:math:`\\theta_u = T \\theta_b`) or a linear function of the standard parameters
+            (see :class:`~pinadapt.control.parameterization.UserBasisParameterization`);
+            :math:`\\hat\\theta`, :math:`\\theta_{true}`, :math:`\\Gamma`, the bounds and the
+            plots are then in that basis.
+        basis_names: Names of the user's parameters (default ``a1``, ``a2``, ...).
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
     mass = 0.0 if payload_mass is None else as_nonnegative_float("payload mass", payload_mass)
     scale = as_finite_float("initial_scale", initial_scale)
-    link = payload_link or robot.body_names[-1]
+    link = payload_link or robot.end_link
     if mass > 0.0:
         robot.frame_placement(link)  # fail early, listing the links
     elif adapt == "payload":
         raise InvalidValueError("adapt", "'payload' needs a payload (give payload_mass > 0)")
     parameterization = make_parameterization(adapt, robot, payload_link=link)
+    if basis is not None:
+        if not isinstance(parameterization, BaseParameterization):
+            raise InvalidValueError("basis", "applies to adapt='base' only")
+        parameterization = UserBasisParameterization(parameterization, basis, names=basis_names)
     trajectory = SumOfSines.exciting(
         safe_posture(robot),
         exciting_amplitude(robot, largest=as_positive_float("amplitude", amplitude)),
@@ -216,7 +233,9 @@ def arm_experiment(
     event = None
     if mass > 0.0:
         when = (
-            0.4 * t_final if payload_time is None else as_finite_float("payload time", payload_time)
+            round(0.4 * t_final, 9)  # 1.2, not 1.2000000000000002
+            if payload_time is None
+            else as_finite_float("payload time", payload_time)
         )
         if not 0.0 <= when <= t_final:
             raise InvalidValueError("payload time", f"must be within [0, {t_final}], got {when}")
