@@ -141,6 +141,7 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "reason": s.reason,
         "wall_time_s": s.wall_time_s,
         "backend": s.backend,
+        "backend_reason": s.backend_reason,
     }
     if setup.payload is not None:
         payload = setup.payload.payload
