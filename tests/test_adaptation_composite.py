@@ -78,8 +78,8 @@ def test_state_layout_and_initial_filter(planar_2r: Robot) -> None:
     np.testing.assert_array_equal(law.gain(np.zeros(p), z0), 2.0 * np.eye(p))
 
 
-def test_least_squares_gain_shrinks_along_excitation(planar_2r: Robot) -> None:
-    """Ṗ = λP − κ P Y_fᵀ Y_f P: without forgetting, P's rate is negative semidefinite."""
+def test_information_grows_along_excitation(planar_2r: Robot) -> None:
+    """Ṙ = κ Y_fᵀ Y_f − λR (R = P⁻¹): without forgetting, R's rate is positive semidefinite."""
     param = StandardParameterization(planar_2r)
     law = Composite(1.0, kappa=2.0, forgetting=0.0)
     law.bind(param)
@@ -90,9 +90,9 @@ def test_least_squares_gain_shrinks_along_excitation(planar_2r: Robot) -> None:
     Y = param(q, qdot, qdot, np.zeros(2))
     inputs = LawInput(0.0, q, qdot, np.ones(2), Y, np.zeros(2), param)
     _, rate = law.rates(inputs, np.zeros(p), z)
-    P_rate = rate[-p * p :].reshape(p, p)
-    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).max() <= 1e-12
-    assert np.linalg.eigvalsh(0.5 * (P_rate + P_rate.T)).min() < 0.0
+    R_rate = rate[-p * p :].reshape(p, p)
+    assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).min() >= -1e-12
+    assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).max() > 0.0
 
 
 @pytest.mark.parametrize(
@@ -102,3 +102,23 @@ def test_bad_options_are_refused(option: str, value: float) -> None:
     """Non-positive κ or λ_f and negative forgetting are refused where the law is built."""
     with pytest.raises(InvalidValueError, match=option):
         Composite(1.0, **{option: value})
+
+
+def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot) -> None:
+    """Blocked components become 0 and R(Δ' − Δ) is nonzero only on them (R-orthogonal)."""
+    param = StandardParameterization(planar_2r)
+    law = Composite(1.0)
+    law.bind(param)
+    p = len(param.names)
+    rng = np.random.default_rng(5)
+    z = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    A = rng.normal(size=(p, p))
+    R = A @ A.T + p * np.eye(p)
+    z[-p * p :] = R.ravel()
+    update = rng.normal(size=p)
+    blocked = np.zeros(p, dtype=bool)
+    blocked[[1, 4, 7]] = True
+    projected = law.project(update, blocked, z)
+    assert np.all(projected[blocked] == 0.0)
+    residual = R @ (projected - update)
+    np.testing.assert_allclose(residual[~blocked], 0.0, atol=1e-10)
