@@ -52,7 +52,7 @@ _NUMERIC = {
     "parameterization": ("__call__", "split"),
     "plant": ("acceleration", "kinetic_energy", "integrate", "angles"),
     "controller": ("__call__", "error", "clip", "_project"),
-    "law": ("rates", "lyapunov", "constrain"),
+    "law": ("rates", "lyapunov", "constrain", "project"),
 }
 
 
