@@ -6,6 +6,8 @@ Robots are shared between tests, so tests must not modify them (``Robot`` method
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,19 @@ from pinadapt import EXAMPLES, Robot
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR_2R_URDF = REPO / "robots" / "planar_2r.urdf"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """Designed trajectories go to a session folder, never the user's cache."""
+    folder = tmp_path_factory.mktemp("pinadapt-cache")
+    previous = os.environ.get("PINADAPT_CACHE_DIR")
+    os.environ["PINADAPT_CACHE_DIR"] = str(folder)
+    yield folder
+    if previous is None:
+        os.environ.pop("PINADAPT_CACHE_DIR", None)
+    else:
+        os.environ["PINADAPT_CACHE_DIR"] = previous
 
 
 @pytest.fixture(scope="session")

@@ -138,6 +138,18 @@ class NotIdentifiableError(PinadaptError, ValueError):
         )
 
 
+class NotExcitingError(PinadaptError, ValueError):
+    """A motion cannot excite every base parameter (e.g. too few harmonics).
+
+    Attributes:
+        reason: What is missing, and what to change.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"not exciting: {reason}")
+
+
 class DivergenceError(PinadaptError):
     """The closed loop blew up: the state or torque became non-finite or exploded.
 

@@ -1,4 +1,5 @@
-"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run.
+"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run,
+design or check an exciting trajectory.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -14,6 +15,8 @@ from typing import Any
 
 from ..exceptions import PinadaptError, SimulationInterrupted
 from .common import LOG_RATE
+from .excite import _excite
+from .excite import add_parser as _add_excite_parser
 from .info import _info
 from .replay import _replay
 from .run import _run
@@ -73,6 +76,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
     )
     run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
+    run.add_argument(
+        "--prior",
+        choices=("perturbed", "true"),
+        help="initial estimate: the URDF's masses 20-40%% off (default) or its true values",
+    )
+    run.add_argument(
+        "--trajectory",
+        help="trajectory TOML from 'pinadapt excite', or 'sines' (default: the arm's designed"
+        " exciting trajectory, cached)",
+    )
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
     _add_common(run)
 
@@ -80,10 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("robot", nargs="?", help="URDF path or example name")
     info.add_argument("--list", action="store_true", help="list the example robots")
 
+    excite = _add_excite_parser(commands)
+
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    for sub_parser in (replay, run, info, view):
+    for sub_parser in (replay, run, info, view, excite):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -122,6 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "run": _run,
             "info": _info,
             "view": _view,
+            "excite": _excite,
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt

@@ -47,6 +47,8 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "adaptation_rate": (int, float),
     "initial_scale": (int, float),
     "seed": int,
+    "prior": str,
+    "trajectory": str,
     "log_every": int,
     "quiet": bool,
     "view": bool,
@@ -135,6 +137,13 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         )
         if key in config
     }
+    for key in ("prior", "trajectory"):
+        if pick(key) is not None:
+            tuning[key] = pick(key)
+    if "trajectory" in tuning and tuning["trajectory"] != "sines" and args.config:
+        # a relative path in the TOML file is relative to that file
+        if "trajectory" in config and getattr(args, "trajectory", None) is None:
+            tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),
@@ -143,6 +152,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         payload_link=pick("payload_link"),
         payload_com=pick("payload_com", (0.0, 0.0, 0.0)),
         payload_time=pick("payload_time"),
+        quiet=args.quiet,
         **tuning,
     )
     # Settings are checked above; the output folder is checked before simulating.
@@ -159,9 +169,15 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     )
     spec = _robot_spec(args.robot)
 
+    excitation: list[Any] = []
+
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot=spec)
         summary["base_parameter_names"] = list(result.parameter_names)
+        measured = _measure_excitation(setup, result)
+        if measured is not None:
+            excitation[:] = [measured]
+            summary["excitation"] = measured.as_dict()
         return summary
 
     result = _simulate(
@@ -174,7 +190,27 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     )
     summary = summarize(result)
     _finish(out, setup, result, summary, lesson_columns=False, plotter=plotter)
+    if excitation:
+        from ..excitation.plot import plot_excitation
+
+        plot_excitation(excitation[0], out / "excitation.png", title=f"{robot.name}: actual motion")
     _print_summary(result, quiet=args.quiet)
     _print_files(out, args.quiet)
+    if excitation and excitation[0].warning():
+        import warnings
+
+        from ..excitation.design import ExcitationWarning
+
+        warnings.warn(excitation[0].warning(), ExcitationWarning, stacklevel=1)
     _visualize(args, setup, result, args.robot)
     return 0
+
+
+def _measure_excitation(setup: Any, result: Any) -> Any:
+    """The excitation of the run's actual motion, or ``None`` (too short, or no arm)."""
+    from ..excitation.diagnostics import result_excitation
+
+    if setup.robot is None or len(result.t) < 3 or result.t[-1] - result.t[0] <= 0:
+        return None
+    parameterization = setup.controller.parameterization
+    return result_excitation(setup.robot, result, parameterization=parameterization)

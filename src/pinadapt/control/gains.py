@@ -10,10 +10,19 @@ The rules (documented so that runs are reproducible):
   wrist joints as far as the step allows: the fastest mode :math:`\kappa(1 + \delta/\mu_{min})`
   stays below :math:`r_{max} = 0.5/\Delta t`, well inside RK4's stability limit
   :math:`2.78/\Delta t`.
-- :math:`\Gamma_{jj} = \rho / \overline{(Y^T K_D^{-1} Y)_{jj}}`, the mean taken along the
-  desired trajectory with :math:`v = \dot q_d, a = \ddot q_d`: for quasi-static :math:`s`,
-  :math:`\dot{\tilde\theta} \approx -\Gamma Y^T K_D^{-1} Y \tilde\theta`, so each parameter
-  adapts at about :math:`\rho` 1/s (default 1) where the motion excites it.
+- :math:`\Gamma = \rho\, S\,(S \bar W_K S + \epsilon\,\lambda_{max} I)^{-1} S`, with
+  :math:`\bar W_K = \frac1T \int Y^T K_D^{-1} Y\, dt` the excitation of the desired trajectory
+  (:mod:`pinadapt.control.information`, :math:`v = \dot q_d, a = \ddot q_d`), :math:`S` the
+  parameters' sizes (:func:`~pinadapt.control.information.parameter_scales`) and
+  :math:`\lambda_{max}` the largest eigenvalue of :math:`S \bar W_K S`. For quasi-static
+  :math:`s \approx -K_D^{-1} Y \tilde\theta`, :math:`\dot{\tilde\theta} \approx -\Gamma \bar
+  W_K \tilde\theta`, so *every* direction the motion excites converges at about :math:`\rho`
+  1/s (default 1), however weakly it is excited; directions excited less than
+  :math:`\epsilon = 10^{-3}` of the best get at most :math:`1/\epsilon` times its gain, so that
+  noise-like, unexcited directions are not driven hard. This is the excitation-scaled rule
+  (a preconditioned gradient law; cf. the normalised least-squares gains of Slotine & Li 1991,
+  *Applied Nonlinear Control*, §8.7): a motion that excites a parameter weakly gets a larger
+  gain for it, not a slower estimate.
 """
 
 from __future__ import annotations
@@ -25,8 +34,13 @@ import numpy as np
 from .._validation import FloatArray, as_positive_float
 from ..exceptions import InvalidValueError
 from ..model.robot import Robot
+from .information import information, parameter_scales, regressor_stack, sample_weights
 from .parameterization import Parameterization
 from .trajectory import Trajectory
+
+
+#: :math:`\epsilon`: directions excited less than this fraction of the best get the floor.
+GAMMA_FLOOR = 1e-3
 
 
 @dataclass(frozen=True)
@@ -53,7 +67,7 @@ def suggest_gains(
     damping_rate: float = 20.0,
     adaptation_rate: float = 1.0,
     duration: float = 10.0,
-    samples: int = 50,
+    samples: int = 200,
     dt: float = 1e-3,
 ) -> Gains:
     """Gains scaled to ``robot`` along ``trajectory`` (rules in the module docstring).
@@ -92,14 +106,24 @@ def suggest_gains(
     delta = min(0.1 * float(np.max(np.diag(M_start))), max(0.0, mu_min * (rate_max / kappa - 1)))
     K_D = kappa * (M_start + delta * np.eye(robot.nv))
     K_D_inv = np.linalg.inv(K_D)
-    p = len(parameterization.names)
-    excitation = np.zeros(p)
-    for t, q in zip(times, configurations, strict=True):
-        point = trajectory(float(t))
-        Y = parameterization(q, point.qdot, point.qdot, point.qddot)
-        excitation += np.einsum("ij,ik,kj->j", Y, K_D_inv, Y)
-    excitation /= times.size
-    # Parameters the motion hardly excites get at most 100x the gain of the best-excited one.
-    floor = 1e-2 * float(np.max(excitation)) if np.max(excitation) > 0 else 1.0
-    Gamma = np.diag(rho / np.maximum(excitation, floor))
+    points = [trajectory(float(t)) for t in times]
+    stack = regressor_stack(
+        robot,
+        parameterization,
+        [p.q for p in points],
+        [p.qdot for p in points],
+        [p.qddot for p in points],
+    )
+    W = information(stack, sample_weights(times), 0.5 * (K_D_inv + K_D_inv.T)) / span
+    scales = parameter_scales(
+        robot, parameterization.true_parameters(robot), tuple(parameterization.names)
+    )
+    scaled = scales[:, None] * W * scales[None, :]
+    scaled = 0.5 * (scaled + scaled.T)
+    top = float(np.linalg.eigvalsh(scaled)[-1])
+    if not top > 0:
+        raise InvalidValueError("trajectory", "excites no parameter (the arm does not move?)")
+    inverse = np.linalg.inv(scaled + GAMMA_FLOOR * top * np.eye(scales.size))
+    Gamma = rho * scales[:, None] * inverse * scales[None, :]
+    Gamma = 0.5 * (Gamma + Gamma.T)
     return Gains(Lambda=lam * np.eye(robot.nv), K_D=K_D, Gamma=Gamma)

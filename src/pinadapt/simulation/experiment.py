@@ -19,9 +19,10 @@ An :class:`Experiment` bundles plant, controller, trajectory, initial estimate a
   * Bounds: the lesson's box mapped to the base parameters it determines
     (:data:`PHYSICAL_LOWER`, :data:`PHYSICAL_UPPER`), ±1 kg·m on the ``my`` terms.
 
-- :func:`arm_experiment`: any arm, with defaults that work: an exciting sum of sines around
-  the middle of the joint limits, gains from :func:`~pinadapt.gains.suggest_gains`, the
-  controller starting from the URDF's nominal base parameters and learning a payload.
+- :func:`arm_experiment`: any arm, with defaults that work: the arm's designed exciting
+  trajectory (:func:`~pinadapt.excitation.excite`, cached per arm), gains from
+  :func:`~pinadapt.control.gains.suggest_gains` scaled to its excitation, and the controller
+  starting from a *wrong* prior (:data:`PRIORS`), learning the arm and a payload.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -38,7 +41,7 @@ from ..control.controller import SlotineLi
 from ..control.gains import suggest_gains
 from ..control.parameterization import BaseParameterization
 from ..control.trajectory import SumOfSines, Trajectory
-from ..exceptions import InvalidValueError
+from ..exceptions import ConfigError, DimensionError, InvalidValueError, UnknownNameError
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
 from .loop import SimulationResult, simulate
@@ -102,6 +105,29 @@ class Experiment:
         return round(self.t_final / self.dt)
 
 
+#: The initial estimates :func:`arm_experiment` knows:
+#:
+#: - ``"perturbed"`` (default): every body's 10 standard parameters (mass, first moments,
+#:   inertia about its frame) scaled by its own factor :math:`1 \pm u_b`, :math:`u_b` uniform
+#:   in [0.2, 0.4] with a random sign (seeded): the nominal URDF's shapes with 20–40 % wrong
+#:   masses, physically consistent and never the truth; then :math:`\hat\theta(0) = K \pi`.
+#: - ``"true"``: the URDF's own values (the true arm before the payload).
+PRIORS = ("perturbed", "true")
+
+#: Length of the designed default trajectory's period [s] (it repeats in longer runs).
+DESIGN_PERIOD = 10.0
+
+
+def perturbed_prior(robot: Robot, seed: int = 0) -> FloatArray:
+    r"""Standard parameters with every body's scaled by :math:`1 \pm U(0.2, 0.4)` (see
+    :data:`PRIORS`)."""
+    rng = np.random.default_rng([seed, 2026])
+    pi = robot.standard_parameters().values.copy()
+    size = rng.uniform(0.2, 0.4, robot.n_bodies)
+    sign = rng.choice([-1.0, 1.0], robot.n_bodies)
+    return pi * np.repeat(1.0 + sign * size, 10)
+
+
 def safe_posture(robot: Robot) -> FloatArray:
     """Middle of each joint's limits (zero where unlimited) [rad, m]."""
     posture = np.zeros(robot.nv)
@@ -130,22 +156,31 @@ def arm_experiment(
     payload_link: str | None = None,
     payload_com: ArrayLike = (0.0, 0.0, 0.0),
     payload_time: float | None = None,
-    amplitude: float = 0.4,
-    base_frequency: float = 0.6,
-    harmonics: int = 3,
+    amplitude: float | None = None,
+    base_frequency: float | None = None,
+    harmonics: int | None = None,
     bandwidth: float = 5.0,
     damping_rate: float = 20.0,
     adaptation_rate: float = 1.0,
-    initial_scale: float = 1.0,
+    initial_scale: float | None = None,
     seed: int = 0,
+    prior: str | None = None,
+    trajectory: Trajectory | str | Path | None = None,
+    quiet: bool = True,
 ) -> Experiment:
-    """Adaptive tracking on any arm, learning a payload when a mass is given.
+    r"""Adaptive tracking on any arm, learning a payload when a mass is given.
 
-    The controller adapts the base parameters, starting from ``initial_scale`` times the
-    URDF's nominal values; the true arm carries the payload from ``payload_time`` on (default
-    40 % of the run). Bounds: :math:`\\hat\\theta_j \\in \\theta_{0,j} \\pm (|\\theta_{0,j}|
-    + 0.1 \\max|\\theta_0| + m_p (1 + r^2))` with :math:`m_p` the payload mass and
+    The controller adapts the base parameters from a wrong prior (``prior``, default
+    ``"perturbed"``: :data:`PRIORS`); the true arm carries the payload from ``payload_time`` on
+    (default 40 % of the run). Bounds: :math:`\hat\theta_j \in \theta_{0,j} \pm (|\theta_{0,j}|
+    + 0.1 \max|\theta_0| + m_p (1 + r^2))` with :math:`m_p` the payload mass and
     :math:`r` [m] the arm's reach at the neutral configuration.
+
+    The desired motion is, by default, the arm's designed exciting trajectory
+    (:func:`~pinadapt.excitation.excite` with a 10 s period, cached per arm: see
+    :mod:`pinadapt.excitation.cache`); giving ``amplitude``, ``base_frequency`` or
+    ``harmonics`` selects the former sum of sines around the middle of the joint limits
+    (``trajectory="sines"`` does too, with its defaults 0.4 rad, 0.6 rad/s, 3).
 
     Args:
         robot: The arm.
@@ -155,37 +190,29 @@ def arm_experiment(
         payload_link: Link or frame carrying it; default the last link.
         payload_com: Its centre of mass in that frame [m].
         payload_time: Attachment time [s].
-        amplitude: Largest excursion of each joint from the posture [rad, m].
-        base_frequency: Lowest frequency of the sines [rad/s].
-        harmonics: Sines per joint.
-        bandwidth: :math:`\\Lambda` [1/s].
-        damping_rate: :math:`K_D` scaling [1/s] (see :mod:`pinadapt.gains`).
-        adaptation_rate: :math:`\\Gamma` scaling [1/s].
-        initial_scale: :math:`\\hat\\theta(0) = ` scale x nominal base parameters.
-        seed: Seed of the trajectory's phases.
+        amplitude: Sum of sines: largest excursion of each joint from the posture [rad, m].
+        base_frequency: Sum of sines: lowest frequency [rad/s].
+        harmonics: Sum of sines: sines per joint.
+        bandwidth: :math:`\Lambda` [1/s].
+        damping_rate: :math:`K_D` scaling [1/s] (see :mod:`pinadapt.control.gains`).
+        adaptation_rate: :math:`\Gamma` scaling [1/s].
+        initial_scale: :math:`\hat\theta(0) = ` scale x the prior; when given without
+            ``prior``, the prior is ``"true"`` (scale x nominal, as before priors existed).
+        seed: Seed of the prior's perturbation (and of the sum of sines' phases).
+        prior: ``"perturbed"`` or ``"true"`` (:data:`PRIORS`).
+        trajectory: A :class:`~pinadapt.control.trajectory.Trajectory`, a trajectory TOML
+            file (written by ``pinadapt excite``), ``"sines"``, or ``None`` (designed).
+        quiet: Say nothing on stderr when the default trajectory must be designed.
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
     mass = 0.0 if payload_mass is None else as_nonnegative_float("payload mass", payload_mass)
-    scale = as_finite_float("initial_scale", initial_scale)
+    scale = 1.0 if initial_scale is None else as_finite_float("initial_scale", initial_scale)
+    chosen_prior = prior if prior is not None else ("true" if initial_scale is not None else None)
+    chosen_prior = chosen_prior or "perturbed"
+    if chosen_prior not in PRIORS:
+        raise UnknownNameError("prior", chosen_prior, PRIORS)
     parameterization = BaseParameterization(robot)
-    trajectory = SumOfSines.exciting(
-        safe_posture(robot),
-        exciting_amplitude(robot, largest=as_positive_float("amplitude", amplitude)),
-        base_frequency=base_frequency,
-        harmonics=harmonics,
-        seed=seed,
-    )
-    gains = suggest_gains(
-        robot,
-        parameterization,
-        trajectory,
-        bandwidth=bandwidth,
-        damping_rate=damping_rate,
-        adaptation_rate=adaptation_rate,
-        duration=max(t_final, 1.0),
-        dt=dt,
-    )
     nominal = parameterization.true_parameters(robot)
     event = None
     if mass > 0.0:
@@ -206,8 +233,25 @@ def arm_experiment(
                 PayloadWarning,
                 stacklevel=2,
             )
+    sines = {"amplitude": amplitude, "base_frequency": base_frequency, "harmonics": harmonics}
+    motion = _trajectory(robot, parameterization, trajectory, sines, seed=seed, quiet=quiet)
+    gains = suggest_gains(
+        robot,
+        parameterization,
+        motion,
+        bandwidth=bandwidth,
+        damping_rate=damping_rate,
+        adaptation_rate=adaptation_rate,
+        duration=max(t_final, 1.0),
+        dt=dt,
+    )
     reach = _reach(robot)
     width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
+    if chosen_prior == "true":
+        theta_hat0 = scale * nominal
+    else:
+        start = parameterization.base.from_standard(perturbed_prior(robot, seed))
+        theta_hat0 = np.clip(scale * start, nominal - width, nominal + width)
     controller = SlotineLi(
         parameterization,
         Lambda=gains.Lambda,
@@ -220,13 +264,54 @@ def arm_experiment(
         name=robot.name,
         plant=PinocchioPlant(robot, [event] if event else []),
         controller=controller,
-        trajectory=trajectory,
-        theta_hat0=scale * nominal,
+        trajectory=motion,
+        theta_hat0=theta_hat0,
         t_final=t_final,
         dt=dt,
         robot=robot,
         payload=event,
     )
+
+
+def _trajectory(
+    robot: Robot,
+    parameterization: BaseParameterization,
+    trajectory: Trajectory | str | Path | None,
+    sines: dict[str, Any],
+    *,
+    seed: int,
+    quiet: bool,
+) -> Trajectory:
+    """The desired motion ``arm_experiment`` was asked for (see its docstring)."""
+    if isinstance(trajectory, Trajectory):
+        if trajectory.nv != robot.nv:
+            raise DimensionError("trajectory", (robot.nv,), (trajectory.nv,))
+        return trajectory
+    given = {k: v for k, v in sines.items() if v is not None}
+    if trajectory == "sines" or (trajectory is None and given):
+        return SumOfSines.exciting(
+            safe_posture(robot),
+            exciting_amplitude(
+                robot, largest=as_positive_float("amplitude", given.get("amplitude", 0.4))
+            ),
+            base_frequency=given.get("base_frequency", 0.6),
+            harmonics=given.get("harmonics", 3),
+            seed=seed,
+        )
+    if trajectory is None:
+        from ..excitation.cache import cached_design
+
+        return cached_design(
+            robot, quiet=quiet, duration=DESIGN_PERIOD, parameterization=parameterization
+        )
+    from ..control.fourier import FourierTrajectory
+
+    loaded = FourierTrajectory.read(trajectory)
+    if loaded.nv != robot.nv:
+        raise ConfigError(
+            str(trajectory), f"has {loaded.nv} joints; {robot.name} has {robot.nv}"
+        )
+    return loaded
 
 
 def _reach(robot: Robot) -> float:

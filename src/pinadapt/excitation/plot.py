@@ -1,0 +1,73 @@
+"""``excitation.png``: the spectrum of the normalised information matrix, and its windows."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .._files import atomic_open
+from .diagnostics import Excitation, _short
+
+
+def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = "") -> Path:
+    """Draw ``excitation`` to ``path`` (PNG): eigenvalues (log scale) and sliding windows.
+
+    Left: every eigen-direction of :math:`\\bar W`, weakest first, labelled with the parameter
+    that dominates it; red below the threshold. Right: the smallest eigenvalue in each
+    sliding window over time (persistent excitation holds where it stays above the line).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ex = excitation
+    n = len(ex.directions)
+    fig, (left, right) = plt.subplots(
+        1, 2, figsize=(max(9.0, 4.0 + 0.22 * n), 4.8), gridspec_kw={"width_ratios": [2.2, 1]}
+    )
+    floor = max(ex.threshold * 1e-4, float(np.min(ex.eigenvalues[ex.eigenvalues > 0]), initial=1.0) / 10)
+    values = np.maximum(ex.eigenvalues, floor)
+    colours = ["tab:blue" if d.excited else "tab:red" for d in ex.directions]
+    base = floor / 10
+    left.bar(np.arange(n), values - base, color=colours, bottom=base)
+    left.set_yscale("log")
+    left.axhline(
+        ex.threshold,
+        color="k",
+        linestyle="--",
+        label=(
+            f"threshold {ex.threshold:g}: a 100 % parameter error along the direction\n"
+            f"changes the torques by {np.sqrt(ex.threshold):.0%} of their RMS (below: unexcited)"
+        ),
+    )
+    left.bar([], [], color="tab:blue", label="excited")
+    left.bar([], [], color="tab:red", label="unexcited")
+    left.set_xticks(np.arange(n))
+    left.set_xticklabels([_short(d.names[0]) for d in ex.directions], rotation=90, fontsize=7)
+    left.set_ylabel("normalised eigenvalue of W (relative torque energy)")
+    left.set_xlabel("eigen-direction, weakest first (labelled by its dominant parameter)")
+    left.set_title(
+        f"condition number {ex.condition_number:.3g}; "
+        f"{len(ex.unexcited)} of {len(ex.names)} base parameters unexcited"
+    )
+    left.legend(loc="upper left", fontsize=8)
+    right.semilogy(
+        ex.window_starts + 0.5 * ex.window_s,
+        np.maximum(ex.window_eigenvalues, floor),
+        marker="o",
+        label=f"smallest eigenvalue in a {ex.window_s:g} s window",
+    )
+    right.axhline(ex.threshold, color="k", linestyle="--", label="threshold")
+    right.set_xlabel("window centre [s]")
+    right.set_title("persistent excitation over time")
+    right.legend(loc="lower right", fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    target = Path(path)
+    with atomic_open(target, "wb") as file:
+        fig.savefig(file, format="png", dpi=110)
+    plt.close(fig)
+    return target
