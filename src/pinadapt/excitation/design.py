@@ -39,8 +39,11 @@ from ..model.robot import Robot
 POSITION_MARGIN = 0.05
 #: Samples per period of the highest harmonic, for the objective and for the constraints.
 _OBJECTIVE_SAMPLES, _CONSTRAINT_SAMPLES = 8, 12
-#: Samples per period in the final limit check.
-_CHECK_SAMPLES = 4000
+#: Samples per period of the highest harmonic in the final limit check: between samples a
+#: peak can exceed the sampled maximum by at most (2π/1000)²/2 = 2e-5 of it, below the
+#: 1e-4 the repair keeps free.
+_CHECK_SAMPLES = 1000
+_CHECK_MARGIN = 1e-4
 #: Optimisation rounds (the torque references are refreshed between them).
 _ROUNDS = 3
 
@@ -286,7 +289,9 @@ class _Limits:
         x = np.array(x, dtype=float)
         n = layout.nv
         x[:n] = np.clip(x[:n], self.lower, self.upper)
-        times = np.linspace(0.0, 2.0 * np.pi / layout.w, _CHECK_SAMPLES, endpoint=False)
+        times = np.linspace(
+            0.0, 2.0 * np.pi / layout.w, _CHECK_SAMPLES * layout.K, endpoint=False
+        )
         q, v, a = layout.motion(x, times)
         swing = q - x[:n]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -299,8 +304,8 @@ class _Limits:
                 ]
             )
         ratios = np.nan_to_num(ratios, nan=0.0, posinf=np.inf)
-        worst = np.max(ratios, axis=0) / fraction
-        shrink = np.where(worst > 1.0, (1.0 - 1e-9) / worst, 1.0)
+        worst = np.max(ratios, axis=0) / (fraction * (1.0 - _CHECK_MARGIN))
+        shrink = np.where(worst > 1.0, 1.0 / worst, 1.0)
         free = x[n:].reshape(n, -1) * shrink[:, None]
         x[n:] = free.ravel()
         return x
