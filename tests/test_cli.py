@@ -29,7 +29,7 @@ LESSON_COLUMNS = [
     "thetaTrue1", "thetaTrue2", "thetaTrue3", "thetaTrue4", "thetaTrue5",
     "tau1", "tau2",
 ]  # fmt: skip
-OUTPUTS = ["parameters.png", "results.csv", "summary.json", "tracking.png"]
+OUTPUTS = ["excitation.png", "parameters.png", "results.csv", "summary.json", "tracking.png"]
 
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
@@ -257,6 +257,52 @@ def test_run_planar_2r_with_payload(tmp_path: Path) -> None:
     assert rows[-1, 0] == pytest.approx(1.0)
     assert summary["rms_after"] is not None
     assert "RMS tracking error after payload" in stdout
+
+
+def test_excite_writes_a_trajectory_that_run_runs(tmp_path: Path) -> None:
+    """`excite` designs a TOML trajectory; `run --trajectory` runs it and reports excitation."""
+    path = tmp_path / "traj.toml"
+    code, stdout, stderr = _call(["excite", "planar_2r", "--out", str(path)])
+    assert code == 0, stderr
+    assert path.is_file()
+    assert "condition number" in stdout
+    assert "unexcited parameters      0 of 6" in stdout
+    out = tmp_path / "run"
+    code, _, stderr = _call(
+        ["run", "planar_2r", "--trajectory", str(path), "--t-final", "1", "--out", str(out),
+         "--quiet", "--prior", "true"]
+    )  # fmt: skip
+    assert code == 0, stderr
+    entry = _summary(out)["excitation"]
+    assert set(entry) >= {"condition_number", "min_eigenvalue", "window_s", "unexcited"}
+    assert entry["window_s"] == pytest.approx(0.2)
+    assert (out / "excitation.png").stat().st_size > 0
+
+
+def test_excite_check_warns_about_unexcited_parameters(tmp_path: Path) -> None:
+    """`excite --check sines` reports and warns on one line, naming what is unexcited."""
+    code, stdout, stderr = _call(["excite", "planar_2r", "--check", "sines"])
+    assert code == 0, stderr
+    assert "directions (weakest first)" in stdout
+    warning = [line for line in stderr.splitlines() if "warning" in line]
+    assert len(warning) == 1
+    assert "unexcited" in warning[0]
+    assert "link" in warning[0]
+
+
+def test_excite_errors(tmp_path: Path) -> None:
+    """Too few harmonics or a missing trajectory file: one error line, exit code 1."""
+    code, _, stderr = _call(
+        ["excite", "planar_2r", "--harmonics", "1", "--out", str(tmp_path / "t")]
+    )
+    assert code == 1
+    assert "at least 2" in stderr
+    code, _, stderr = _call(["excite", "planar_2r", "--check", str(tmp_path / "none.toml")])
+    assert code == 1
+    assert "cannot read" in stderr
+    code, _, stderr = _call(["run", "planar_2r", "--prior", "oracle"])
+    assert code == 2
+    assert "perturbed" in stderr
 
 
 def test_run_ur5(tmp_path: Path) -> None:

@@ -1,5 +1,4 @@
-"""Exciting-trajectory design: limits at every sample, rest, reproducibility, the 10x claim,
-and clear errors (infeasible limits, too few harmonics, an optimiser stopped early)."""
+"""Exciting-trajectory design: limits, rest, reproducibility, the 10x claim, clear errors."""
 
 from __future__ import annotations
 
@@ -13,10 +12,10 @@ from pinadapt import InvalidValueError, Robot
 from pinadapt.control.fourier import FourierTrajectory
 from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.control.trajectory import SumOfSines
+from pinadapt.exceptions import NotExcitingError
 from pinadapt.excitation.cache import cache_dir, cached_design
 from pinadapt.excitation.design import POSITION_MARGIN, ExcitationWarning, excite
 from pinadapt.excitation.diagnostics import trajectory_excitation
-from pinadapt.exceptions import NotExcitingError
 from pinadapt.simulation.experiment import DESIGN_PERIOD, exciting_amplitude, safe_posture
 
 REPO = Path(__file__).resolve().parents[1]
@@ -45,7 +44,8 @@ def _sines(robot: Robot) -> SumOfSines:
 def test_planar_design_is_at_rest_within_limits_and_reproducible(planar_2r: Robot) -> None:
     """The 2R design starts and ends at rest, keeps its limits, and repeats with its seed."""
     trajectory = cached_design(planar_2r, duration=DESIGN_PERIOD)
-    assert trajectory.at_rest and trajectory.design["converged"]
+    assert trajectory.at_rest
+    assert trajectory.design["converged"]
     for t in (0.0, DESIGN_PERIOD):
         point = trajectory(t)
         np.testing.assert_allclose(point.qdot, 0.0, atol=1e-9)
@@ -56,7 +56,9 @@ def test_planar_design_is_at_rest_within_limits_and_reproducible(planar_2r: Robo
     np.testing.assert_array_equal(again.cos, trajectory.cos)
     designed = trajectory_excitation(planar_2r, trajectory, DESIGN_PERIOD)
     assert designed.unexcited == ()
-    assert designed.condition_number == pytest.approx(trajectory.design["condition_number"], rel=0.05)
+    assert designed.condition_number == pytest.approx(
+        trajectory.design["condition_number"], rel=0.05
+    )
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5"])
@@ -109,8 +111,7 @@ def test_whole_number_of_periods_required(planar_2r: Robot) -> None:
 
 
 def test_stopped_optimiser_reports_and_stays_feasible(planar_2r: Robot) -> None:
-    """With one iteration the optimiser stops early: a warning, converged = false, and the
-    best feasible trajectory still within its limits."""
+    """One iteration: a warning, converged = false, and a trajectory within its limits."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         trajectory = excite(planar_2r, max_iterations=1)

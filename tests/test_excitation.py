@@ -28,7 +28,8 @@ def test_information_is_the_weighted_sum(planar_2r: Robot, rng: np.random.Genera
     assert w @ (2 * t + 1) == pytest.approx(2.0)
     P = np.diag([2.0, 0.5])
     expected = sum(
-        w[k] * param(planar_2r.configuration(q[k]), qdot[k], qdot[k], qddot[k]).T
+        w[k]
+        * param(planar_2r.configuration(q[k]), qdot[k], qdot[k], qddot[k]).T
         @ P
         @ param(planar_2r.configuration(q[k]), qdot[k], qdot[k], qddot[k])
         for k in range(5)
@@ -55,7 +56,8 @@ def test_holding_a_posture_excites_only_gravity(planar_2r: Robot) -> None:
     assert set(ex.unexcited) == set(ex.names)
     assert ex.condition_number > 1e3 or ex.condition_number == float("inf")
     message = ex.warning()
-    assert message is not None and "6 of 6" in message
+    assert message is not None
+    assert "6 of 6" in message
 
 
 def test_summary_entry_and_report(planar_2r: Robot) -> None:
@@ -77,8 +79,7 @@ def test_summary_entry_and_report(planar_2r: Robot) -> None:
 
 
 def test_actual_motion_matches_the_desired_one(planar_2r: Robot) -> None:
-    """Tracking a rest-to-rest motion from the true parameters, the logged motion excites
-    what the plan does."""
+    """Tracking a rest-to-rest motion from the truth, the actual motion excites as planned."""
     from pinadapt.excitation.cache import cached_design
     from pinadapt.excitation.diagnostics import result_excitation
     from pinadapt.simulation.experiment import DESIGN_PERIOD

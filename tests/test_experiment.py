@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pinadapt import InvalidValueError, Robot, UnknownLinkError, lesson
+from pinadapt import InvalidValueError, Robot, UnknownLinkError, UnknownNameError, lesson
+from pinadapt.control.fourier import FourierTrajectory
 from pinadapt.lesson.experiment import (
     PHYSICAL_LOWER,
     PHYSICAL_UPPER,
@@ -132,7 +133,7 @@ def test_lyapunov_decreases_on_the_physical_2r() -> None:
 
 def test_lyapunov_decreases_on_the_panda(panda: Robot) -> None:
     """On the Panda (43 base parameters, θ̂(0) = 0.8 × nominal), V never rises (1e-9)."""
-    result = arm_experiment(panda, t_final=1.0, initial_scale=0.8).run()
+    result = arm_experiment(panda, t_final=1.0, initial_scale=0.8, trajectory="sines").run()
     assert np.all(np.isfinite(result.lyapunov))
     assert result.lyapunov[-1] < result.lyapunov[0]
     assert np.max(np.diff(result.lyapunov)) <= 1e-9
@@ -158,8 +159,10 @@ def test_physical_lesson_map(planar_2r: Robot) -> None:
 
 
 def test_panda_learns_a_payload(panda: Robot) -> None:
-    """A 0.5 kg payload at 2 s: the tracking error recovers and θ̂ stays in its box."""
-    ex = arm_experiment(panda, t_final=5.0, payload_mass=0.5, payload_time=2.0)
+    """A 0.5 kg payload at 2 s (from the truth): the error recovers, θ̂ stays in its box."""
+    ex = arm_experiment(
+        panda, t_final=5.0, payload_mass=0.5, payload_time=2.0, prior="true", trajectory="sines"
+    )
     assert ex.payload is not None
     assert ex.payload.payload.link == panda.body_names[-1]
     result = ex.run()
@@ -179,7 +182,7 @@ def test_panda_learns_a_payload(panda: Robot) -> None:
 
 def test_continuous_joints_stay_normalised(kinova: Robot) -> None:
     """A run on the Kinova keeps each continuous joint's (cos, sin) at unit norm."""
-    result = arm_experiment(kinova, t_final=0.5).run()
+    result = arm_experiment(kinova, t_final=0.5, trajectory="sines").run()
     continuous = [joint for joint in kinova.joints if joint.kind == "continuous"]
     assert len(continuous) == 3
     assert result.q_final.shape == (kinova.nq,)
@@ -191,16 +194,24 @@ def test_continuous_joints_stay_normalised(kinova: Robot) -> None:
 
 
 def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
-    """arm_experiment's defaults (payload at 40 % on the last link, θ̂(0) in the box) and checks."""
+    """arm_experiment's defaults (payload, wrong θ̂(0) in the box, designed motion), checks."""
     ex = arm_experiment(ur5, t_final=2.0, payload_mass=1.0)
     assert ex.payload is not None
     assert ex.payload.time == pytest.approx(0.8)
     assert ex.payload.payload.link == ur5.body_names[-1]
     assert np.all(ex.controller.lower < ex.theta_hat0)
     assert np.all(ex.theta_hat0 < ex.controller.upper)
+    nominal = ex.controller.parameterization.true_parameters(ur5)
+    wrong = np.abs(ex.theta_hat0 - nominal) > 0.1 * np.abs(nominal)
+    assert np.mean(wrong[np.abs(nominal) > 1e-6]) > 0.5  # the default prior is not the truth
+    assert isinstance(ex.trajectory, FourierTrajectory)
+    assert ex.trajectory.at_rest
+    truth = arm_experiment(ur5, t_final=1.0, prior="true", trajectory="sines")
+    np.testing.assert_array_equal(truth.theta_hat0, nominal)
+    scaled = arm_experiment(ur5, t_final=1.0, initial_scale=0.8, trajectory="sines")
+    np.testing.assert_allclose(scaled.theta_hat0, 0.8 * nominal)
     posture = safe_posture(ur5)
-    np.testing.assert_allclose(ex.trajectory(0.0).q.shape, (ur5.nv,))
-    assert np.all(np.abs(ex.trajectory(1.234).q - posture) <= 0.4 + 1e-12)
+    assert np.all(np.abs(truth.trajectory(1.234).q - posture) <= 0.4 + 1e-12)
     assert arm_experiment(ur5, t_final=1.0).payload is None
     assert arm_experiment(ur5, t_final=1.0, payload_mass=0.0).payload is None
     with pytest.raises(InvalidValueError):
@@ -211,3 +222,15 @@ def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
         arm_experiment(ur5, t_final=-1.0)
     with pytest.raises(UnknownLinkError):
         arm_experiment(ur5, t_final=1.0, payload_mass=1.0, payload_link="no_such_link")
+    with pytest.raises(UnknownNameError, match="perturbed"):
+        arm_experiment(ur5, t_final=1.0, prior="oracle")
+
+
+def test_default_run_converges_on_planar_2r(planar_2r: Robot) -> None:
+    """All defaults, 1 kg payload: the 2R run is bounded and meets issue 12's numbers."""
+    result = arm_experiment(planar_2r, t_final=10.0, payload_mass=1.0).run(log_every=10)
+    summary = result.summary
+    assert not summary.partial
+    assert summary.rms_after is not None
+    assert np.max(summary.rms_after) <= 0.02
+    assert summary.final_error_norm <= 0.01

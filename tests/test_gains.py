@@ -42,7 +42,7 @@ def test_suggested_gains_are_spd(panda: Robot, panda_gains: tuple) -> None:
     assert gains.Gamma.shape == (len(parameterization.names),) * 2
     for matrix in (gains.Lambda, gains.K_D, gains.Gamma):
         _assert_spd(matrix)
-    np.testing.assert_array_equal(gains.Lambda, 5.0 * np.eye(panda.nv))
+    np.testing.assert_array_equal(gains.Lambda, 10.0 * np.eye(panda.nv))
 
 
 def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
@@ -52,7 +52,7 @@ def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
         panda, parameterization, trajectory, bandwidth=2.0, adaptation_rate=3.0, dt=1e-3
     )
     np.testing.assert_array_equal(faster.Lambda, 2.0 * np.eye(panda.nv))
-    np.testing.assert_allclose(faster.Gamma, 3.0 * gains.Gamma, rtol=1e-12)
+    np.testing.assert_allclose(faster.Gamma, 3.0 / 5.0 * gains.Gamma, rtol=1e-12)  # default ρ = 5
     np.testing.assert_allclose(faster.K_D, gains.K_D, rtol=1e-12)
     for kappa in (20.0, 80.0):
         K_D = suggest_gains(panda, parameterization, trajectory, damping_rate=kappa).K_D
@@ -71,7 +71,8 @@ def test_stiffest_mode_respects_the_step(planar_2r: Robot, panda: Robot) -> None
             M = robot.mass_matrix(robot.configuration(trajectory(0.0).q))
             rates = np.linalg.eigvals(np.linalg.solve(M, gains.K_D)).real
             assert rates.max() <= 0.5 / dt * (1 + 1e-9)
-            assert rates.min() >= 20.0 * (1 - 1e-9)  # every mode at least the damping rate
+            # every mode at least the damping rate (80 1/s, capped at 0.5/dt)
+            assert rates.min() >= min(80.0, 0.5 / dt) * (1 - 1e-9)
 
 
 def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tuple) -> None:
@@ -110,3 +111,25 @@ def test_invalid_rates_rejected(planar_2r: Robot, option: dict[str, float]) -> N
     parameterization, trajectory = _setup(planar_2r)
     with pytest.raises(InvalidValueError):
         suggest_gains(planar_2r, parameterization, trajectory, **option)
+
+
+def test_gamma_equalises_excited_directions(planar_2r: Robot) -> None:
+    """Γ W̄_K ≈ ρ I on the well-excited directions: each converges at about ρ 1/s."""
+    from pinadapt.control.gains import GAMMA_FLOOR
+    from pinadapt.control.information import information, regressor_stack, sample_weights
+
+    parameterization, trajectory = _setup(planar_2r)
+    gains = suggest_gains(planar_2r, parameterization, trajectory, adaptation_rate=2.0)
+    times = np.linspace(0.0, 10.0, 200)
+    points = [trajectory(float(t)) for t in times]
+    stack = regressor_stack(
+        planar_2r,
+        parameterization,
+        [p.q for p in points],
+        [p.qdot for p in points],
+        [p.qddot for p in points],
+    )
+    W = information(stack, sample_weights(times), np.linalg.inv(gains.K_D)) / 10.0
+    rates = np.sort(np.linalg.eigvals(gains.Gamma @ W).real)
+    assert rates.max() <= 2.0 * (1 + 1e-9)
+    assert rates[-2] >= 2.0 / (1 + GAMMA_FLOOR * 1e2)  # the two gravity-like ones at ~ρ

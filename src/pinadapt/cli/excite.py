@@ -21,7 +21,9 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         "(Swevers et al. 1997), or with --check report what a trajectory excites.",
     )
     excite.add_argument("robot", help="URDF path or example name (see 'pinadapt info --list')")
-    excite.add_argument("--out", type=Path, help="trajectory TOML to write (default <robot>-excite.toml)")
+    excite.add_argument(
+        "--out", type=Path, help="trajectory TOML to write (default <robot>-excite.toml)"
+    )
     excite.add_argument(
         "--check",
         metavar="TRAJECTORY",
@@ -33,7 +35,9 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     excite.add_argument(
         "--base-frequency", type=float, help="ω_f [rad/s] (default one period: 2π/duration)"
     )
-    excite.add_argument("--seed", type=int, default=0, help="seed of the starting point (default 0)")
+    excite.add_argument(
+        "--seed", type=int, default=0, help="seed of the starting point (default 0)"
+    )
     excite.add_argument(
         "--velocity-scale",
         type=float,
@@ -108,8 +112,8 @@ def _excite(args: argparse.Namespace) -> int:
 
 def _load_trajectory(robot: Any, spec: str) -> Any:
     if spec == "sines":
-        from ..simulation.experiment import exciting_amplitude, safe_posture
         from ..control.trajectory import SumOfSines
+        from ..simulation.experiment import exciting_amplitude, safe_posture
 
         return SumOfSines.exciting(
             safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6, harmonics=3

@@ -1,5 +1,4 @@
-"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run,
-design or check an exciting trajectory.
+"""The ``pinadapt`` command: replay, run, info, view, and excite (design or check a motion).
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """

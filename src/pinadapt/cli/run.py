@@ -123,7 +123,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         names = ", ".join("--" + k.replace("_", "-") for k in given)
         raise InvalidValueError("payload mass", f"is needed with {names} (--payload-mass M)")
     robot = load_robot(args.robot)
-    tuning = {
+    tuning: dict[str, Any] = {
         key: config[key]
         for key in (
             "amplitude",
@@ -140,10 +140,10 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     for key in ("prior", "trajectory"):
         if pick(key) is not None:
             tuning[key] = pick(key)
-    if "trajectory" in tuning and tuning["trajectory"] != "sines" and args.config:
+    from_file = args.config and "trajectory" in config and getattr(args, "trajectory", None) is None
+    if from_file and tuning["trajectory"] != "sines":
         # a relative path in the TOML file is relative to that file
-        if "trajectory" in config and getattr(args, "trajectory", None) is None:
-            tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
+        tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),

@@ -154,7 +154,9 @@ class FourierTrajectory:
         if not isinstance(table, dict):
             raise ConfigError(source, "needs a [trajectory] table (write one with pinadapt excite)")
         if table.get("kind", "fourier") != "fourier":
-            raise ConfigError(source, f"unknown trajectory kind {table.get('kind')!r}; known: fourier")
+            raise ConfigError(
+                source, f"unknown trajectory kind {table.get('kind')!r}; known: fourier"
+            )
         known = {"kind", "base_frequency", "offset", "sin", "cos"}
         unknown = set(table) - known
         if unknown:
@@ -202,7 +204,7 @@ def _value(v: Any) -> str:
     if isinstance(v, (int, np.integer)):
         return str(int(v))
     if isinstance(v, (float, np.floating)):
-        return _number(float(v)) if np.isfinite(v) else ('inf' if v > 0 else '-inf')
+        return _number(float(v)) if np.isfinite(v) else ("inf" if v > 0 else "-inf")
     if isinstance(v, (list, tuple, np.ndarray)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     text = str(v).replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ")

@@ -2,14 +2,15 @@ r"""Gains scaled to an arm, for runs on robots without hand-tuned values.
 
 The rules (documented so that runs are reproducible):
 
-- :math:`\Lambda = \lambda I` (default :math:`\lambda = 5` 1/s, the lesson's).
+- :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
+  error for the same :math:`s`).
 - :math:`K_D = \kappa\,(M(q^*) + \delta I)` at the trajectory's start :math:`q^*`: every mode
-  of the filtered error decays at about :math:`\kappa` 1/s (default 20) or faster. The floor
+  of the filtered error decays at about :math:`\kappa` 1/s (default 80) or faster. The floor
   :math:`\delta = \min(0.1 \max_i M_{ii},\ \mu_{min}(r_{max}/\kappa - 1))`, with
   :math:`\mu_{min}` the smallest eigenvalue of :math:`M` along the trajectory, stiffens light
   wrist joints as far as the step allows: the fastest mode :math:`\kappa(1 + \delta/\mu_{min})`
   stays below :math:`r_{max} = 0.5/\Delta t`, well inside RK4's stability limit
-  :math:`2.78/\Delta t`.
+  :math:`2.78/\Delta t` (:math:`\kappa` itself is capped at :math:`r_{max}`).
 - :math:`\Gamma = \rho\, S\,(S \bar W_K S + \epsilon\,\lambda_{max} I)^{-1} S`, with
   :math:`\bar W_K = \frac1T \int Y^T K_D^{-1} Y\, dt` the excitation of the desired trajectory
   (:mod:`pinadapt.control.information`, :math:`v = \dot q_d, a = \ddot q_d`), :math:`S` the
@@ -17,8 +18,8 @@ The rules (documented so that runs are reproducible):
   :math:`\lambda_{max}` the largest eigenvalue of :math:`S \bar W_K S`. For quasi-static
   :math:`s \approx -K_D^{-1} Y \tilde\theta`, :math:`\dot{\tilde\theta} \approx -\Gamma \bar
   W_K \tilde\theta`, so *every* direction the motion excites converges at about :math:`\rho`
-  1/s (default 1), however weakly it is excited; directions excited less than
-  :math:`\epsilon = 10^{-3}` of the best get at most :math:`1/\epsilon` times its gain, so that
+  1/s (default 5), however weakly it is excited; directions excited less than
+  :math:`\epsilon = 10^{-2}` of the best get at most :math:`1/\epsilon` times its gain, so that
   noise-like, unexcited directions are not driven hard. This is the excitation-scaled rule
   (a preconditioned gradient law; cf. the normalised least-squares gains of Slotine & Li 1991,
   *Applied Nonlinear Control*, §8.7): a motion that excites a parameter weakly gets a larger
@@ -38,9 +39,8 @@ from .information import information, parameter_scales, regressor_stack, sample_
 from .parameterization import Parameterization
 from .trajectory import Trajectory
 
-
 #: :math:`\epsilon`: directions excited less than this fraction of the best get the floor.
-GAMMA_FLOOR = 1e-3
+GAMMA_FLOOR = 1e-2
 
 
 @dataclass(frozen=True)
@@ -63,9 +63,9 @@ def suggest_gains(
     parameterization: Parameterization,
     trajectory: Trajectory,
     *,
-    bandwidth: float = 5.0,
-    damping_rate: float = 20.0,
-    adaptation_rate: float = 1.0,
+    bandwidth: float = 10.0,
+    damping_rate: float = 80.0,
+    adaptation_rate: float = 5.0,
     duration: float = 10.0,
     samples: int = 200,
     dt: float = 1e-3,
@@ -88,6 +88,7 @@ def suggest_gains(
     rho = as_positive_float("adaptation_rate", adaptation_rate)
     span = as_positive_float("duration", duration)
     rate_max = 0.5 / as_positive_float("dt", dt)
+    kappa = min(kappa, rate_max)  # a coarse step caps the damping rate
     times = np.linspace(0.0, span, max(2, samples))
     configurations = [robot.configuration(trajectory(float(t)).q) for t in times]
     M_start = robot.mass_matrix(configurations[0])

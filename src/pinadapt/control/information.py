@@ -12,7 +12,7 @@ Control*, §8.7) and the one exciting trajectories condition (Swevers et al. 199
 integral is a sum over samples, each weighted by the time step between them (trapezoid rule).
 
 Base parameters mix units (kg, kg·m, kg·m²), so the eigenvalues of :math:`W` are meaningless
-until the parameters are scaled: :func:`parameter_scales` gives each one a size
+until the parameters are scaled: each one gets a size
 :math:`\sigma_j`, and :math:`S W S` (:math:`S = \mathrm{diag}(\sigma)`) is the information
 per *relative* change of each parameter, in N²·m²·s.
 """
@@ -56,8 +56,10 @@ def regressor_stack(
 
 
 def sample_weights(t: ArrayLike) -> FloatArray:
-    """Trapezoid weights [s] of samples at times ``t`` (increasing): :math:`\\int f \\approx
-    \\sum_k w_k f(t_k)`."""
+    """Trapezoid weights [s] of samples at increasing times ``t``.
+
+    :math:`\\int f\\,dt \\approx \\sum_k w_k f(t_k)`.
+    """
     times = np.asarray(t, dtype=float)
     if times.ndim != 1 or times.size < 2 or np.any(np.diff(times) <= 0):
         raise InvalidValueError("t", "must be at least 2 increasing times")
@@ -85,21 +87,30 @@ def parameter_scales(
 ) -> FloatArray:
     r"""A size :math:`\sigma_j` for each parameter, in its own unit.
 
-    .. math:: \sigma_j = |\theta_{0,j}| + \text{floor}\cdot m\, L^{k_j},
+    .. math:: \sigma_j = |\theta_{0,j}| + \text{floor}\cdot \max_{l:\,k_l = k_j}
+       |\theta_{0,l}|,
 
-    with :math:`\theta_0` the nominal values, :math:`m` [kg] the arm's mass, :math:`L` [m] its
-    reach at the neutral configuration and :math:`k_j` = 0, 1, 2 for a mass, a first moment
-    and an inertia (read from the parameter's leading term: ``m``; ``mx, my, mz``; ``I..``).
-    The floor keeps parameters that are nominally zero (a centred link's first moment) at the
-    size a payload of ``floor`` times the arm's mass would give them.
+    with :math:`\theta_0` the nominal values and :math:`k_j` = 0, 1, 2 for a mass, a first
+    moment and an inertia (read from the parameter's leading term: ``m``; ``mx, my, mz``;
+    ``I..``): the floor keeps parameters that are nominally zero (a centred link's first
+    moment) at ``floor`` times the largest parameter of their unit. Where every parameter of
+    a unit is zero, :math:`m L^{k_j}` (the arm's mass [kg] and reach [m]) stands for that
+    largest one.
     """
     theta0 = np.abs(np.asarray(nominal, dtype=float))
     if theta0.shape != (len(names),):
         raise DimensionError("nominal", (len(names),), theta0.shape)
-    mass = max(robot.total_mass(), 1e-6)
-    reach = max(arm_reach(robot), 1e-3)
-    powers = np.array([_length_power(name) for name in names], dtype=float)
-    return theta0 + floor * mass * reach**powers
+    powers = np.array([_length_power(name) for name in names])
+    sizes = np.empty(theta0.size)
+    for power in (0, 1, 2):
+        same = powers == power
+        if not np.any(same):
+            continue
+        largest = float(np.max(theta0[same]))
+        if largest <= 0.0:
+            largest = max(robot.total_mass(), 1e-6) * max(arm_reach(robot), 1e-3) ** power
+        sizes[same] = theta0[same] + floor * largest
+    return sizes
 
 
 def arm_reach(robot: Robot) -> float:

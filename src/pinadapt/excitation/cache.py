@@ -61,8 +61,10 @@ def cached_design(
     parameterization: BaseParameterization | None = None,
     **settings: Any,
 ) -> FourierTrajectory:
-    """The designed trajectory of ``robot`` for ``settings`` (of :func:`excite`), from the
-    cache when there, else designed now and cached."""
+    """The designed trajectory of ``robot`` for ``settings`` (of :func:`excite`).
+
+    Read from the cache when there, else designed now and cached.
+    """
     slug = "".join(c if c.isalnum() or c in "-_" else "_" for c in robot.name) or "robot"
     path = cache_dir() / "trajectories" / f"{slug}-{design_key(robot, settings)}.toml"
     if path.is_file():
@@ -80,7 +82,9 @@ def cached_design(
         except ConfigError:
             pass  # a damaged cache entry: design again
     if not quiet:
-        print(f"pinadapt: designing an exciting trajectory for {robot.name} (once)", file=sys.stderr)
+        print(
+            f"pinadapt: designing an exciting trajectory for {robot.name} (once)", file=sys.stderr
+        )
     trajectory = excite(robot, parameterization=parameterization, **settings)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -2,8 +2,8 @@ r"""Exciting trajectories: Fourier coefficients that minimise the regressor's co
 
 Following Swevers, Ganseman, Tükel, De Schutter & Van Brussel (1997, IEEE T-RA 13(5)), each
 joint moves along a finite Fourier series (:class:`~pinadapt.control.fourier.FourierTrajectory`)
-and the coefficients minimise the condition number of the base regressor stacked along one
-period, here the scale-aware one of :mod:`pinadapt.excitation.diagnostics` (so that kg, kg·m
+and the coefficients minimise the condition number of the base regressor stacked along
+one period, here the scale-aware one of :mod:`pinadapt.excitation.diagnostics` (so that kg, kg·m
 and kg·m² parameters count alike), subject to
 
 - starting and ending (every period) at rest: :math:`\sum_k k a_{ik} = 0`,
@@ -15,9 +15,9 @@ and kg·m² parameters count alike), subject to
 - optionally acceleration limits ``max_acceleration``.
 
 The limits are linear in the coefficients, so they are linear constraints of scipy's SLSQP
-(imposed at 12 samples per period of the highest harmonic); the finished trajectory is then checked on a
-dense grid and, where a sample crosses a limit, that joint's oscillation is shrunk until none
-does. Everything is seeded: the same arguments give the same trajectory.
+(imposed at 12 samples per period of the highest harmonic); the finished trajectory is then
+checked on a dense grid and, where a sample crosses a limit, that joint's oscillation is shrunk
+until none does. Everything is seeded: the same arguments give the same trajectory.
 """
 
 from __future__ import annotations
@@ -100,7 +100,11 @@ def excite(
         raise NotExcitingError(
             f"{harmonics} harmonic(s) cannot start and end at rest and still move; use at least 2"
         )
-    w = 2.0 * np.pi / span if base_frequency is None else as_positive_float("base_frequency", base_frequency)
+    w = (
+        2.0 * np.pi / span
+        if base_frequency is None
+        else as_positive_float("base_frequency", base_frequency)
+    )
     periods = span * w / (2.0 * np.pi)
     if abs(periods - round(periods)) > 1e-6 or round(periods) < 1:
         raise InvalidValueError(
@@ -259,7 +263,7 @@ class _Limits:
             self.acceleration = acc
 
     def linear_constraint(self, layout: _Layout, period: float, samples: int) -> Any:
-        """lb <= A x <= ub at ``samples`` times of one period (positions, velocities, accel.)."""
+        """Lb <= A x <= ub at ``samples`` times of one period (positions, velocities, accel.)."""
         import scipy.optimize
         import scipy.sparse
 
@@ -270,7 +274,9 @@ class _Limits:
         eye = scipy.sparse.eye(n, format="csr")
         ones = np.ones((m, 1))
         # position: o_i + B0 x_i in [lower_i, upper_i]
-        blocks.append(scipy.sparse.hstack([scipy.sparse.kron(eye, ones), scipy.sparse.kron(eye, B0)]))
+        blocks.append(
+            scipy.sparse.hstack([scipy.sparse.kron(eye, ones), scipy.sparse.kron(eye, B0)])
+        )
         lows.append(np.repeat(self.lower, m))
         highs.append(np.repeat(self.upper, m))
         zero = scipy.sparse.csr_matrix((n * m, n))
@@ -284,14 +290,14 @@ class _Limits:
         return scipy.optimize.LinearConstraint(A, np.concatenate(lows), np.concatenate(highs))
 
     def repair(self, layout: _Layout, x: FloatArray, *, fraction: float = 1.0) -> FloatArray:
-        """Clip the offsets into range and shrink each joint's oscillation to meet every limit
-        on a dense grid (to ``fraction`` of them)."""
+        """Clip the offsets into range; shrink each joint's swing to meet every limit.
+
+        The limits are checked on a dense grid, to ``fraction`` of them.
+        """
         x = np.array(x, dtype=float)
         n = layout.nv
         x[:n] = np.clip(x[:n], self.lower, self.upper)
-        times = np.linspace(
-            0.0, 2.0 * np.pi / layout.w, _CHECK_SAMPLES * layout.K, endpoint=False
-        )
+        times = np.linspace(0.0, 2.0 * np.pi / layout.w, _CHECK_SAMPLES * layout.K, endpoint=False)
         q, v, a = layout.motion(x, times)
         swing = q - x[:n]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -377,7 +383,9 @@ class _Objective:
             mean_square = self.weights @ (stack @ self.theta0) ** 2
             top = float(np.max(mean_square))
             self.reference = np.maximum(mean_square, 1e-4 * top) if top > 0 else np.ones(n)
-        rows = stack * (np.sqrt(self.weights)[:, None, None] / np.sqrt(self.reference)[None, :, None])
+        rows = stack * (
+            np.sqrt(self.weights)[:, None, None] / np.sqrt(self.reference)[None, :, None]
+        )
         rows = rows.reshape(-1, self.columns.size) * self.scales[None, :]
         values, vectors = np.linalg.eigh(rows.T @ rows)
         result = (values, vectors, stack, configs, v, a)
@@ -407,7 +415,12 @@ class _Objective:
         )
 
     def _eigen_gradient(
-        self, u: FloatArray, stack: FloatArray, configs: list[FloatArray], v: FloatArray, a: FloatArray
+        self,
+        u: FloatArray,
+        stack: FloatArray,
+        configs: list[FloatArray],
+        v: FloatArray,
+        a: FloatArray,
     ) -> FloatArray:
         """Gradient of :math:`u^T \bar W u` (fixed u) in the free variables."""
         pin = self._pin
@@ -421,7 +434,9 @@ class _Objective:
         shift = max(shift, 1.0)
         shifted = pi + shift * self._nominal
         for j in range(1, self.model.njoints):
-            self._shifted.inertias[j] = pin.Inertia.FromDynamicParameters(shifted[10 * (j - 1) : 10 * j])
+            self._shifted.inertias[j] = pin.Inertia.FromDynamicParameters(
+                shifted[10 * (j - 1) : 10 * j]
+            )
         torques = stack @ theta  # m x n
         weighted = (self.weights[:, None] * torques) / self.reference[None, :]
         cq, cv, ca = np.empty((m, n)), np.empty((m, n)), np.empty((m, n))
@@ -430,7 +445,10 @@ class _Objective:
                 self._shifted, self._shifted_data, configs[k], v[k], a[k]
             )
             nq, nv_, na = pin.computeRNEADerivatives(self.model, self.data, configs[k], v[k], a[k])
-            Jq, Jv = np.asarray(dq) - shift * np.asarray(nq), np.asarray(dv) - shift * np.asarray(nv_)
+            Jq, Jv = (
+                np.asarray(dq) - shift * np.asarray(nq),
+                np.asarray(dv) - shift * np.asarray(nv_),
+            )
             Ja = np.asarray(da) - shift * np.asarray(na)
             Ja = np.triu(Ja) + np.triu(Ja, 1).T  # Pinocchio fills the upper triangle of M
             cq[k], cv[k], ca[k] = Jq.T @ weighted[k], Jv.T @ weighted[k], Ja.T @ weighted[k]

@@ -7,8 +7,8 @@ before a run (:func:`trajectory_excitation`) or from the logged motion after it
 (:func:`result_excitation`, with :math:`\ddot q` from the logged velocities).
 
 **The criterion ("excited"), scale-aware.** With :math:`\sigma_j` the size of each parameter
-(:func:`~pinadapt.control.information.parameter_scales`: its nominal magnitude plus a floor of
-1 % of the arm's mass at its reach) and :math:`\bar\tau_i^2` the mean square of joint
+(:func:`~pinadapt.control.information.parameter_scales`: its nominal magnitude plus 1 % of
+the largest nominal parameter of its unit) and :math:`\bar\tau_i^2` the mean square of joint
 :math:`i`'s nominal torque along the motion (floored at :math:`10^{-4}` of the largest), the
 *normalised* information
 
@@ -160,7 +160,9 @@ class Excitation:
             "directions (weakest first): eigenvalue, excited, dominated by",
         ]
         for d in self.directions:
-            parts = ", ".join(f"{_short(n)} {s:.0%}" for n, s in zip(d.names, d.shares, strict=True))
+            parts = ", ".join(
+                f"{_short(n)} {s:.0%}" for n, s in zip(d.names, d.shares, strict=True)
+            )
             lines.append(f"  {d.eigenvalue:10.3g}  {'yes' if d.excited else 'NO '}  {parts}")
         lines.append("parameters: sensitivity, excited")
         for name, value, ok in zip(self.names, self.sensitivities, self.excited, strict=True):

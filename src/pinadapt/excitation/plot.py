@@ -27,7 +27,8 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
     fig, (left, right) = plt.subplots(
         1, 2, figsize=(max(9.0, 4.0 + 0.22 * n), 4.8), gridspec_kw={"width_ratios": [2.2, 1]}
     )
-    floor = max(ex.threshold * 1e-4, float(np.min(ex.eigenvalues[ex.eigenvalues > 0]), initial=1.0) / 10)
+    positive = ex.eigenvalues[ex.eigenvalues > 0]
+    floor = max(ex.threshold * 1e-4, float(np.min(positive, initial=1.0)) / 10)
     values = np.maximum(ex.eigenvalues, floor)
     colours = ["tab:blue" if d.excited else "tab:red" for d in ex.directions]
     base = floor / 10

@@ -119,8 +119,7 @@ DESIGN_PERIOD = 10.0
 
 
 def perturbed_prior(robot: Robot, seed: int = 0) -> FloatArray:
-    r"""Standard parameters with every body's scaled by :math:`1 \pm U(0.2, 0.4)` (see
-    :data:`PRIORS`)."""
+    r"""Standard parameters, every body's scaled by :math:`1 \pm U(0.2, 0.4)` (:data:`PRIORS`)."""
     rng = np.random.default_rng([seed, 2026])
     pi = robot.standard_parameters().values.copy()
     size = rng.uniform(0.2, 0.4, robot.n_bodies)
@@ -159,9 +158,9 @@ def arm_experiment(
     amplitude: float | None = None,
     base_frequency: float | None = None,
     harmonics: int | None = None,
-    bandwidth: float = 5.0,
-    damping_rate: float = 20.0,
-    adaptation_rate: float = 1.0,
+    bandwidth: float = 10.0,
+    damping_rate: float = 80.0,
+    adaptation_rate: float = 5.0,
     initial_scale: float | None = None,
     seed: int = 0,
     prior: str | None = None,
@@ -308,9 +307,7 @@ def _trajectory(
 
     loaded = FourierTrajectory.read(trajectory)
     if loaded.nv != robot.nv:
-        raise ConfigError(
-            str(trajectory), f"has {loaded.nv} joints; {robot.name} has {robot.nv}"
-        )
+        raise ConfigError(str(trajectory), f"has {loaded.nv} joints; {robot.name} has {robot.nv}")
     return loaded
 
 
