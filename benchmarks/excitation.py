@@ -7,12 +7,8 @@ boundedness, the after-payload RMS per joint and the final error norm.
 
 Foreign arms (written by nobody here):
 
-- ``puma560``: a URDF generated from the PUMA 560's standard DH table and the inertial
-  parameters of Armstrong, Khatib & Burdick (1986), "The explicit dynamic model and inertial
-  parameters of the PUMA 560 arm", IEEE ICRA, as tabulated in Corke's Robotics Toolbox
-  (``mdl_puma560``); link 1's zero mass is given 1 g (a URDF link needs mass) and
-  Ixx = Izz = 0.175 (they cannot act: link 1 only turns about its y axis), and, the paper
-  giving no speeds, every joint a 2 rad/s velocity limit.
+- ``puma560``: generated from the PUMA 560's DH table and the inertial parameters of
+  Armstrong, Khatib & Burdick (1986) (details and sources in ``tests/_foreign.py``).
 - ``kuka_iiwa``: ``kuka_iiwa/model.urdf`` shipped by the ``pybullet`` wheel (pybullet_data),
   when pybullet is installed (``pip install pybullet``); skipped otherwise.
 
@@ -34,63 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-PUMA_DH = [  # a [m], d [m], alpha [rad], q limits [deg]
-    (0.0, 0.0, np.pi / 2, (-160, 160)),
-    (0.4318, 0.0, 0.0, (-45, 225)),
-    (0.0203, 0.15005, -np.pi / 2, (-225, 45)),
-    (0.0, 0.4318, np.pi / 2, (-110, 170)),
-    (0.0, 0.0, -np.pi / 2, (-100, 100)),
-    (0.0, 0.0, 0.0, (-266, 266)),
-]
-PUMA_INERTIA = [  # mass [kg], COM in the DH link frame [m], (Ixx, Iyy, Izz) about the COM
-    (1e-3, (0.0, 0.0, 0.0), (0.0, 0.35, 0.0)),
-    (17.4, (-0.3638, 0.006, 0.2275), (0.13, 0.524, 0.539)),
-    (4.8, (-0.0203, -0.0141, 0.070), (0.066, 0.086, 0.0125)),
-    (0.82, (0.0, 0.019, 0.0), (1.8e-3, 1.3e-3, 1.8e-3)),
-    (0.34, (0.0, 0.0, 0.0), (0.3e-3, 0.4e-3, 0.3e-3)),
-    (0.09, (0.0, 0.0, 0.032), (0.15e-3, 0.15e-3, 0.04e-3)),
-]
 EXAMPLE_ARMS = ["panda", "ur3", "ur5", "ur10", "z1", "xarm7", "so101", "kinova", "planar_2r"]
 
-
-def puma560_urdf(path: Path) -> Path:
-    """Write the PUMA 560 (standard DH) as a URDF.
-
-    Joint i turns about z_{i-1}; a fixed joint then applies d, a, alpha to reach DH frame i,
-    where link i's inertia is given.
-    """
-    parts = ['<robot name="puma560">', '<link name="base"/>']
-    parent = "base"
-    for i, ((a, d, alpha, (lo, hi)), (m, com, inertia)) in enumerate(
-        zip(PUMA_DH, PUMA_INERTIA, strict=True), start=1
-    ):
-        ixx, iyy, izz = inertia if i > 1 else (0.175, 0.35, 0.175)  # only Iyy acts on link 1
-        parts += [
-            f'<link name="turn{i}"/>',
-            f'<joint name="joint{i}" type="revolute"><parent link="{parent}"/>'
-            f'<child link="turn{i}"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>'
-            f'<limit lower="{np.radians(lo)}" upper="{np.radians(hi)}" effort="100"'
-            ' velocity="2"/></joint>',
-            f'<link name="link{i}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"'
-            f' rpy="0 0 0"/><mass value="{m}"/><inertia ixx="{ixx}" iyy="{iyy}"'
-            f' izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial></link>',
-            f'<joint name="dh{i}" type="fixed"><parent link="turn{i}"/><child link="link{i}"/>'
-            f'<origin xyz="{a} 0 {d}" rpy="{alpha} 0 0"/></joint>',
-        ]
-        parent = f"link{i}"
-    parts.append("</robot>")
-    path.write_text("\n".join(parts), encoding="utf-8")
-    return path
-
-
-def kuka_iiwa_urdf() -> Path | None:
-    """pybullet_data's KUKA iiwa URDF, or None without pybullet."""
-    try:
-        import pybullet_data  # type: ignore[import-not-found]
-    except ImportError:
-        return None
-    path = Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf"
-    return path if path.is_file() else None
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from _foreign import kuka_iiwa_urdf, puma560_urdf  # noqa: E402 - the tests' generators
 
 
 def load(name: str, folder: Path):
@@ -161,6 +104,47 @@ def measure(name: str, folder: Path) -> dict[str, object] | None:
     }
 
 
+def convergence_2r() -> list[dict[str, object]]:
+    """The 2R with the gradient law for 20 s from the wrong prior, slow and fast.
+
+    On a slow (0.1 rad/s) and on a designed full-speed motion: per base parameter, excited (by
+    the actual motion) and converged (final error within 5 % of its size σ_j).
+    """
+    from pinadapt import Robot, arm_experiment, excite
+    from pinadapt.control.information import parameter_scales
+    from pinadapt.excitation.diagnostics import result_excitation
+
+    robot = Robot.from_example("planar_2r")
+    rows = []
+    for label, speed in (("slow", 0.1), ("designed", 1.5)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            trajectory = excite(robot, duration=20.0, max_velocity=speed, max_iterations=30)
+        result = arm_experiment(robot, t_final=20.0, trajectory=trajectory).run(log_every=10)
+        truth = result.theta_true[-1]
+        sigma = parameter_scales(robot, truth, result.parameter_names)
+        error = np.abs(result.theta_hat[-1] - truth) / sigma
+        excitation = result_excitation(robot, result)
+        for name, e, ok, sens in zip(
+            result.parameter_names,
+            error,
+            excitation.excited,
+            excitation.sensitivities,
+            strict=True,
+        ):
+            rows.append(
+                {
+                    "motion": label,
+                    "parameter": name,
+                    "excited": bool(ok),
+                    "sensitivity": float(sens),
+                    "final_error_over_sigma": float(e),
+                    "converged_5pct": bool(e <= 0.05),
+                }
+            )
+    return rows
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("arms", nargs="*", default=[*EXAMPLE_ARMS, "puma560", "kuka_iiwa"])
@@ -170,7 +154,14 @@ def main() -> int:
     args = parser.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="pinadapt-bench-"))
     os.environ.setdefault("PINADAPT_CACHE_DIR", str(folder / "cache"))
-    rows = []
+    rows: list[dict[str, object]] = []
+    if args.arms == ["convergence"]:
+        rows = convergence_2r()
+        for row in rows:
+            print(json.dumps(row), flush=True)
+        path = args.out.with_name("excitation-convergence.json")
+        path.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
+        return 0
     for name in args.arms:
         row = measure(name, folder)
         if row is None:

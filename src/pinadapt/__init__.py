@@ -15,7 +15,6 @@ __version__ = "0.1.0"
 
 #: Where each public name lives.
 _EXPORTS: dict[str, str] = {
-    "EXAMPLES": "model.robot",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
     "ConfigError": "exceptions",
@@ -23,8 +22,12 @@ _EXPORTS: dict[str, str] = {
     "ControlOutput": "control.controller",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
+    "EXAMPLES": "model.robot",
+    "Excitation": "excitation.diagnostics",
+    "ExcitationWarning": "excitation.design",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
+    "FourierTrajectory": "control.fourier",
     "Gains": "control.gains",
     "InertiaError": "exceptions",
     "InertiaWarning": "model.urdf",
@@ -34,6 +37,7 @@ _EXPORTS: dict[str, str] = {
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
     "MissingDependencyError": "exceptions",
+    "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
@@ -61,12 +65,15 @@ _EXPORTS: dict[str, str] = {
     "UnsupportedJointError": "exceptions",
     "ViewerError": "exceptions",
     "arm_experiment": "simulation.experiment",
+    "excite": "excitation.design",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "result_excitation": "excitation.diagnostics",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "trajectory_excitation": "excitation.diagnostics",
 }
 
 __all__ = [
@@ -78,8 +85,11 @@ __all__ = [
     "ControlOutput",
     "DimensionError",
     "DivergenceError",
+    "Excitation",
+    "ExcitationWarning",
     "Experiment",
     "FloatingBaseError",
+    "FourierTrajectory",
     "Gains",
     "InertiaError",
     "InertiaWarning",
@@ -89,6 +99,7 @@ __all__ = [
     "LessonPlant",
     "LessonTrajectory",
     "MissingDependencyError",
+    "NotExcitingError",
     "NotIdentifiableError",
     "OutputError",
     "Parameterization",
@@ -117,12 +128,15 @@ __all__ = [
     "ViewerError",
     "__version__",
     "arm_experiment",
+    "excite",
     "lesson",
     "lesson_experiment",
     "physical_lesson_experiment",
     "point_mass",
+    "result_excitation",
     "simulate",
     "suggest_gains",
+    "trajectory_excitation",
 ]
 
 
@@ -145,6 +159,7 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from . import lesson
     from .control.controller import ControlOutput, SlotineLi
+    from .control.fourier import FourierTrajectory
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
         BaseParameterization,
@@ -160,6 +175,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         InertiaError,
         InvalidValueError,
         MissingDependencyError,
+        NotExcitingError,
         NotIdentifiableError,
         OutputError,
         PinadaptError,
@@ -171,6 +187,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         URDFError,
         ViewerError,
     )
+    from .excitation.design import ExcitationWarning, excite
+    from .excitation.diagnostics import Excitation, result_excitation, trajectory_excitation
     from .lesson.experiment import lesson_experiment, physical_lesson_experiment
     from .lesson.parameterization import LessonParameterization
     from .lesson.plant import LessonPlant
