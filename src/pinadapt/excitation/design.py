@@ -44,6 +44,8 @@ _OBJECTIVE_SAMPLES, _CONSTRAINT_SAMPLES = 8, 12
 #: 1e-4 the repair keeps free.
 _CHECK_SAMPLES = 1000
 _CHECK_MARGIN = 1e-4
+#: Relative eigenvalue below which a direction counts as not excited at all (rank).
+_RANK_TOLERANCE = 1e-15
 #: Optimisation rounds (the torque references are refreshed between them).
 _ROUNDS = 3
 
@@ -459,4 +461,5 @@ class _Objective:
 
     def rank(self, x: FloatArray) -> int:
         values = self._evaluate(x)[0]
-        return int(np.sum(values > 1e-10 * max(float(values[-1]), 1e-300)))
+        # The base parameters' own rank test is 1e-8 on |R_ii|, i.e. 1e-16 on eigenvalues of W.
+        return int(np.sum(values > _RANK_TOLERANCE * max(float(values[-1]), 1e-300)))
