@@ -21,6 +21,7 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
     ex = excitation
     n = len(ex.directions)
@@ -43,8 +44,8 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
             f"changes the torques by {np.sqrt(ex.threshold):.0%} of their RMS (below: unexcited)"
         ),
     )
-    left.bar([], [], color="tab:blue", label="excited")
-    left.bar([], [], color="tab:red", label="unexcited")
+    handles, _ = left.get_legend_handles_labels()
+    handles += [Patch(color="tab:blue", label="excited"), Patch(color="tab:red", label="unexcited")]
     left.set_xticks(np.arange(n))
     left.set_xticklabels([_short(d.names[0]) for d in ex.directions], rotation=90, fontsize=7)
     left.set_ylabel("normalised eigenvalue of W (relative torque energy)")
@@ -53,17 +54,19 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
         f"condition number {ex.condition_number:.3g}; "
         f"{len(ex.unexcited)} of {len(ex.names)} base parameters unexcited"
     )
-    left.legend(loc="upper left", fontsize=8)
+    left.legend(handles=handles, loc="upper left", fontsize=8)
+    windows = ex.window_eigenvalues
+    window_floor = max(float(np.min(windows[windows > 0], initial=ex.threshold)) / 2, 1e-300)
     right.semilogy(
         ex.window_starts + 0.5 * ex.window_s,
-        np.maximum(ex.window_eigenvalues, floor),
+        np.maximum(windows, window_floor),
         marker="o",
         label=f"smallest eigenvalue in a {ex.window_s:g} s window",
     )
     right.axhline(ex.threshold, color="k", linestyle="--", label="threshold")
     right.set_xlabel("window centre [s]")
     right.set_title("persistent excitation over time")
-    right.legend(loc="lower right", fontsize=8)
+    right.legend(loc="best", fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
