@@ -29,7 +29,8 @@ LESSON_COLUMNS = [
     "thetaTrue1", "thetaTrue2", "thetaTrue3", "thetaTrue4", "thetaTrue5",
     "tau1", "tau2",
 ]  # fmt: skip
-OUTPUTS = ["excitation.png", "parameters.png", "results.csv", "summary.json", "tracking.png"]
+OUTPUTS = ["parameters.png", "results.csv", "summary.json", "tracking.png"]
+RUN_OUTPUTS = sorted([*OUTPUTS, "excitation.png"])  # run also measures the excitation
 
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
@@ -243,7 +244,7 @@ def test_run_planar_2r_with_payload(tmp_path: Path) -> None:
          "--quiet"]
     )  # fmt: skip
     assert code == 0, stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == OUTPUTS
+    assert sorted(p.name for p in tmp_path.iterdir()) == RUN_OUTPUTS
     summary = _summary(tmp_path)
     assert summary["payload"]["mass"] == 0.2
     assert summary["payload"]["time"] == pytest.approx(0.4)
