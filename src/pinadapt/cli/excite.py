@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import InvalidValueError
-from .common import load_robot
+from .common import _slug, load_robot
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -125,7 +125,3 @@ def _load_trajectory(robot: Any, spec: str) -> Any:
     if trajectory.nv != robot.nv:
         raise ConfigError(spec, f"has {trajectory.nv} joints; {robot.name} has {robot.nv}")
     return trajectory
-
-
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"

@@ -102,6 +102,10 @@ def excite(
         raise NotExcitingError(
             f"{harmonics} harmonic(s) cannot start and end at rest and still move; use at least 2"
         )
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)):
+        raise InvalidValueError("max_iterations", f"must be a whole number, got {max_iterations!r}")
+    if max_iterations < 1:
+        raise InvalidValueError("max_iterations", f"must be >= 1, got {max_iterations}")
     w = (
         2.0 * np.pi / span
         if base_frequency is None
