@@ -28,8 +28,11 @@ _EXPORTS: dict[str, str] = {
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
     "EXAMPLES": "model.robot",
+    "Excitation": "excitation.diagnostics",
+    "ExcitationWarning": "excitation.design",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
+    "FourierTrajectory": "control.fourier",
     "Gains": "control.gains",
     "Gradient": "control.adaptation",
     "InertiaError": "exceptions",
@@ -44,6 +47,7 @@ _EXPORTS: dict[str, str] = {
     "LessonTrajectory": "lesson.trajectory",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
+    "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
@@ -74,14 +78,17 @@ _EXPORTS: dict[str, str] = {
     "ViewerError": "exceptions",
     "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
+    "excite": "excitation.design",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
     "make_law": "control.adaptation",
     "make_parameterization": "control.parameterization",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "result_excitation": "excitation.diagnostics",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "trajectory_excitation": "excitation.diagnostics",
     "window_statistics": "simulation.statistics",
 }
 
@@ -100,8 +107,11 @@ __all__ = [
     "DeadZone",
     "DimensionError",
     "DivergenceError",
+    "Excitation",
+    "ExcitationWarning",
     "Experiment",
     "FloatingBaseError",
+    "FourierTrajectory",
     "Gains",
     "Gradient",
     "InertiaError",
@@ -115,6 +125,7 @@ __all__ = [
     "LessonTrajectory",
     "MissingDependencyError",
     "NoAdaptation",
+    "NotExcitingError",
     "NotIdentifiableError",
     "OutputError",
     "Parameterization",
@@ -146,14 +157,17 @@ __all__ = [
     "WindowStatistics",
     "__version__",
     "arm_experiment",
+    "excite",
     "lesson",
     "lesson_experiment",
     "make_law",
     "make_parameterization",
     "physical_lesson_experiment",
     "point_mass",
+    "result_excitation",
     "simulate",
     "suggest_gains",
+    "trajectory_excitation",
     "window_statistics",
 ]
 
@@ -188,6 +202,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         make_law,
     )
     from .control.controller import ControlOutput, SlotineLi
+    from .control.fourier import FourierTrajectory
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
         ADAPT,
@@ -207,6 +222,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         InertiaError,
         InvalidValueError,
         MissingDependencyError,
+        NotExcitingError,
         NotIdentifiableError,
         OutputError,
         PinadaptError,
@@ -218,6 +234,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         URDFError,
         ViewerError,
     )
+    from .excitation.design import ExcitationWarning, excite
+    from .excitation.diagnostics import Excitation, result_excitation, trajectory_excitation
     from .lesson.experiment import lesson_experiment, physical_lesson_experiment
     from .lesson.parameterization import LessonParameterization
     from .lesson.plant import LessonPlant
