@@ -69,7 +69,7 @@ def test_none_keeps_the_estimate_fixed() -> None:
 
 def test_none_with_the_true_model_has_a_falling_v(planar_2r: object) -> None:
     """PD + exact feedforward: V = ½ sᵀMs never rises (Slotine and Li 1987)."""
-    ex = arm_experiment(planar_2r, t_final=1.0, law="none")  # θ̂(0) = nominal = truth
+    ex = arm_experiment(planar_2r, t_final=1.0, law="none", prior="true", trajectory="sines")
     result = ex.run()
     assert result.summary.lyapunov_max_rise is not None
     assert result.summary.lyapunov_max_rise <= 1e-9
@@ -82,7 +82,13 @@ def test_v_never_rises_on_constant_parameters(
 ) -> None:
     """Every law's V (its own parameter term) never rises without payload events."""
     arm = request.getfixturevalue(robot)
-    ex = arm_experiment(arm, t_final=0.3 if robot == "panda" else 1.0, initial_scale=0.7, law=law)
+    ex = arm_experiment(
+        arm,
+        t_final=0.3 if robot == "panda" else 1.0,
+        initial_scale=0.7,
+        law=law,
+        trajectory="sines",
+    )
     result = ex.run()
     rise = result.summary.lyapunov_max_rise
     assert rise is not None
