@@ -159,25 +159,26 @@ def test_physical_lesson_map(planar_2r: Robot) -> None:
 
 
 def test_panda_learns_a_payload(panda: Robot) -> None:
-    """A 0.5 kg payload at 2 s (from the truth): the error recovers, θ̂ stays in its box."""
-    ex = arm_experiment(
-        panda, t_final=5.0, payload_mass=0.5, payload_time=2.0, prior="true", trajectory="sines"
-    )
+    """A 1 kg offset payload at 2 s (from the truth): adapting tracks it better than not."""
+    settings = {
+        "t_final": 4.0,
+        "payload_mass": 1.0,
+        "payload_com": (0.05, 0.0, 0.08),
+        "payload_time": 2.0,
+        "prior": "true",
+        "trajectory": "sines",
+    }
+    ex = arm_experiment(panda, **settings)  # type: ignore[arg-type]
     assert ex.payload is not None
     assert ex.payload.payload.link == panda.end_link == "panda_hand"
     result = ex.run()
-    t, e = result.t, result.e
-
-    def rms(mask: np.ndarray) -> float:
-        return float(np.sqrt(np.mean(np.sum(e[mask] ** 2, axis=1))))
-
-    right_after = rms((t >= 2.0) & (t < 3.0))
-    last = rms(t >= 4.0)
-    assert last < right_after
-    assert rms(t < 2.0) < right_after  # the payload does disturb the tracking
+    fixed = arm_experiment(panda, law="none", **settings).run()  # type: ignore[arg-type]
+    assert result.summary.rms_after is not None
+    assert fixed.summary.rms_after is not None
+    assert np.max(result.summary.rms_before) < np.max(result.summary.rms_after)  # it disturbs
+    assert np.linalg.norm(result.summary.rms_after) < 0.5 * np.linalg.norm(fixed.summary.rms_after)
     assert np.all(result.theta_hat >= ex.controller.lower)
     assert np.all(result.theta_hat <= ex.controller.upper)
-    assert result.summary.rms_after is not None
 
 
 def test_continuous_joints_stay_normalised(kinova: Robot) -> None:
