@@ -14,43 +14,12 @@ import numpy as np
 
 from ..exceptions import DivergenceError, SimulationInterrupted
 
+# Defined with the scenario settings; imported from here by the commands.
+from ..scenario import LOG_RATE, MAX_ROWS, load_robot  # noqa: F401
+from ..scenario import robot_spec as _robot_spec  # noqa: F401
+from ..scenario import summary_dict as _summary_dict  # noqa: F401
+
 DEFAULT_OUT = Path("pinadapt-runs")
-
-
-#: Most rows a results CSV gets by default; longer runs are decimated.
-MAX_ROWS = 100_000
-
-
-#: Logging rate of ``run`` by default [Hz].
-LOG_RATE = 200.0
-
-
-def load_robot(spec: str) -> Any:
-    """A :class:`~pinadapt.robot.Robot` from a URDF path or an example name.
-
-    Raises:
-        UnknownRobotError: Neither an existing file nor a known example name.
-    """
-    from ..model.robot import Robot
-
-    path = Path(spec)
-    if _is_example(spec):
-        return Robot.from_example(spec)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        return Robot.from_urdf(path)
-    return Robot.from_example(spec)  # raises, listing the known names
-
-
-def _is_example(spec: str) -> bool:
-    """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.robot import EXAMPLES
-
-    return spec in EXAMPLES and not Path(spec).exists()
-
-
-def _robot_spec(spec: str) -> str:
-    """What ``view`` needs to load the robot again: an example name or an absolute path."""
-    return spec if _is_example(spec) else str(Path(spec).resolve())
 
 
 def _slug(name: str) -> str:
@@ -64,9 +33,12 @@ def _simulate(
     quiet: bool,
     lesson_columns: bool,
     summarize: Callable[[Any], dict[str, Any]],
-    log_every: int = 1,
+    **options: Any,
 ) -> Any:
-    """Run ``setup`` with a progress bar; on Ctrl-C or divergence, write what there is."""
+    """Run ``setup`` (with ``options`` of its ``run``) with a progress bar.
+
+    On Ctrl-C or divergence, write what there is.
+    """
     bar = None
     if not quiet and sys.stderr.isatty() and setup.steps > 2000:
         from tqdm import tqdm
@@ -81,7 +53,7 @@ def _simulate(
     if previous is signal.SIG_IGN:  # e.g. started in the background: let Ctrl-C through
         signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        return setup.run(log_every=log_every, progress=progress)
+        return setup.run(progress=progress, **options)
     except (SimulationInterrupted, DivergenceError) as error:
         partial = error.partial
         if partial is not None:
@@ -94,38 +66,6 @@ def _simulate(
             bar.close()
         if previous is signal.SIG_IGN:
             signal.signal(signal.SIGINT, previous)
-
-
-def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, Any]:
-    s = result.summary
-    data: dict[str, Any] = {
-        "experiment": setup.name,
-        "robot": robot,
-        "rms_before": s.rms_before,
-        "rms_after": s.rms_after,
-        "final_error_norm": s.final_error_norm,
-        "theta_hat_final": s.theta_hat_final,
-        "theta_true_final": s.theta_true_final,
-        "parameter_names": list(result.parameter_names),
-        "payload_time": s.payload_time,
-        "dt": s.dt,
-        "t_final": s.t_final,
-        "steps": s.steps,
-        "peak_tau": s.peak_tau,
-        "lyapunov_max_rise": s.lyapunov_max_rise,
-        "partial": s.partial,
-        "reason": s.reason,
-        "wall_time_s": s.wall_time_s,
-    }
-    if setup.payload is not None:
-        payload = setup.payload.payload
-        data["payload"] = {
-            "mass": payload.mass,
-            "link": payload.link,
-            "com": payload.com,
-            "time": setup.payload.time,
-        }
-    return data
 
 
 def _finish(
