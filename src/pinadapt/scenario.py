@@ -142,7 +142,7 @@ def check_value(source: str, key: str, value: Any) -> Any:
         raise ConfigError(source, f"'{key}' must be {kind}, got {value!r}")
     if spec.check is not None and (problem := spec.check(value)) is not None:
         raise ConfigError(source, f"'{key}' {problem}")
-    if spec.kind == NUMBER:
+    if spec.kind == NUMBER and isinstance(value, (int, float)):
         return float(value)
     if isinstance(value, list):
         return [float(x) if isinstance(x, (int, float)) else x for x in value]
