@@ -18,6 +18,7 @@ _EXPORTS: dict[str, str] = {
     "EXAMPLES": "model.robot",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
+    "ClusterError": "exceptions",
     "ConfigError": "exceptions",
     "ConstantPosture": "control.trajectory",
     "ControlOutput": "control.controller",
@@ -46,12 +47,14 @@ _EXPORTS: dict[str, str] = {
     "Robot": "model.robot",
     "SimulationInterrupted": "exceptions",
     "SimulationResult": "simulation.loop",
+    "ScenarioResult": "scenario",
     "SlotineLi": "control.controller",
     "SlotineLiRegressor": "model.regressor",
     "StandardParameterization": "control.parameterization",
     "StandardParameters": "model.robot",
     "SumOfSines": "control.trajectory",
     "Summary": "simulation.loop",
+    "SweepSpec": "sweeps.spec",
     "Trajectory": "control.trajectory",
     "TrajectoryPoint": "control.trajectory",
     "URDFError": "exceptions",
@@ -65,14 +68,17 @@ _EXPORTS: dict[str, str] = {
     "lesson_experiment": "lesson.experiment",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "run_scenario": "scenario",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "sweep": "sweeps.runner",
 }
 
 __all__ = [
     "EXAMPLES",
     "BaseParameterization",
     "BaseParameters",
+    "ClusterError",
     "ConfigError",
     "ConstantPosture",
     "ControlOutput",
@@ -99,6 +105,7 @@ __all__ = [
     "PinocchioPlant",
     "Plant",
     "Robot",
+    "ScenarioResult",
     "SimulationInterrupted",
     "SimulationResult",
     "SlotineLi",
@@ -107,6 +114,7 @@ __all__ = [
     "StandardParameters",
     "SumOfSines",
     "Summary",
+    "SweepSpec",
     "Trajectory",
     "TrajectoryPoint",
     "URDFError",
@@ -121,8 +129,10 @@ __all__ = [
     "lesson_experiment",
     "physical_lesson_experiment",
     "point_mass",
+    "run_scenario",
     "simulate",
     "suggest_gains",
+    "sweep",
 ]
 
 
@@ -153,6 +163,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
+        ClusterError,
         ConfigError,
         DimensionError,
         DivergenceError,
@@ -180,6 +191,9 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .model.regressor import SlotineLiRegressor
     from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning
+    from .scenario import ScenarioResult, run_scenario
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant
+    from .sweeps.runner import sweep
+    from .sweeps.spec import SweepSpec

@@ -202,6 +202,20 @@ class MissingDependencyError(PinadaptError, ImportError):
         )
 
 
+class ClusterError(PinadaptError):
+    """A Dask cluster cannot be reached or has no workers.
+
+    Attributes:
+        address: The scheduler's address.
+        reason: What went wrong.
+    """
+
+    def __init__(self, address: str, reason: str) -> None:
+        self.address = address
+        self.reason = reason
+        super().__init__(f"Dask scheduler {address}: {reason}")
+
+
 class SimulationInterrupted(PinadaptError):  # noqa: N818 - like KeyboardInterrupt
     """A simulation was interrupted (Ctrl-C); the result so far is kept.
 

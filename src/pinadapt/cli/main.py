@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run.
+"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run, sweep.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -17,6 +17,7 @@ from .common import LOG_RATE
 from .info import _info
 from .replay import _replay
 from .run import _run
+from .sweep import _sweep, add_sweep_parser
 from .view import _view
 
 __all__ = ["LOG_RATE", "build_parser", "main"]
@@ -83,7 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    for sub_parser in (replay, run, info, view):
+    sweep = add_sweep_parser(commands)
+    for sub_parser in (replay, run, info, view, sweep):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -122,6 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "run": _run,
             "info": _info,
             "view": _view,
+            "sweep": _sweep,
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt
