@@ -224,7 +224,7 @@ def _distribution(where: str, key: str, value: Any) -> Distribution:
             raise ConfigError(where, f"'{key}': choice needs at least one value")
         return Distribution(kind, tuple(check_value(where, key, arg) for arg in args))
     if KEYS[key].kind != NUMBER:
-        raise ConfigError(where, f"'{key}' is not a real number: draw it with choice")
+        raise ConfigError(where, f"'{key}' is not a real number: use choice to draw it")
     numbers = [a for a in args if isinstance(a, (int, float)) and not isinstance(a, bool)]
     if len(args) != 2 or len(numbers) != 2 or not all(math.isfinite(a) for a in numbers):
         raise ConfigError(
