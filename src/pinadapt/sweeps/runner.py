@@ -266,8 +266,8 @@ def _distributed() -> Any:
 def local_client(workers: int | None = None, *, retries: int = 3) -> Iterator[Any]:
     """A client of a new local cluster, closed on exit.
 
-    The cluster has ``workers`` processes (default: the cores) of one thread each, listens on
-    127.0.0.1 only and has no dashboard.
+    The cluster has ``workers`` processes (default: the cores) of one thread each and listens
+    on 127.0.0.1 only (its dashboard, if bokeh is installed, on a free loopback port).
     """
     distributed = _distributed()
     import dask
@@ -279,7 +279,7 @@ def local_client(workers: int | None = None, *, retries: int = 3) -> Iterator[An
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            dashboard_address="127.0.0.1:0",  # loopback only, a free port
             silence_logs=50,  # logging.CRITICAL: restarts and shutdown noise are not news
         )
     try:
