@@ -81,9 +81,8 @@ def main() -> None:
     n, t_bare = args.count, results["bare_s"]
     print(f"{n} scenarios of the planar 2R, {args.t_final:g} s each at dt = 1 ms")
     print(f"load average {load_start[0]:.1f} at start, {os.getloadavg()[0]:.1f} at end\n")
-    print(
-        "| setup | cluster start [s] | warm-up [s] | sweep [s] | scenarios/s | overhead/scenario [ms] |"
-    )
+    columns = ["setup", "cluster start [s]", "warm-up [s]", "sweep [s]", "scenarios/s"]
+    print("| " + " | ".join([*columns, "overhead/scenario [ms]"]) + " |")
     print("|---|---|---|---|---|---|")
     print(f"| bare loop, one process | - | - | {t_bare:.2f} | {n / t_bare:.1f} | - |")
     for workers in (1, 2):
