@@ -174,6 +174,36 @@ def test_parquet_with_pyarrow(grid_sweep: tuple[Path, Path], client: Any) -> Non
     assert dict(zip(table["id"], table["rms_after"], strict=True)) == by_id
 
 
+def test_dry_run_prints_the_count_and_first_scenarios(tmp_path: Path) -> None:
+    """--dry-run starts no cluster: it prints the count and the first resolved scenarios."""
+    sweep_file = tmp_path / "grid.toml"
+    sweep_file.write_text(GRID, encoding="utf-8")
+    code, stdout, stderr = _call(["sweep", str(sweep_file), "--dry-run", "--out", str(tmp_path)])
+    assert code == 0, stderr
+    lines = stdout.splitlines()
+    assert lines[0].startswith("4 scenarios (grid 2 × 2)")
+    assert lines[1] == "swept: payload_mass, adaptation_rate"
+    spec = SweepSpec.from_file(sweep_file)
+    assert [line.split()[0] for line in lines[2:]] == spec.ids()
+    assert not (tmp_path / "sweep.csv").exists()
+
+
+def test_workers_and_scheduler_exclude_each_other(tmp_path: Path) -> None:
+    """--workers (local cluster) with --scheduler is a usage error, exit 2."""
+    code, _, stderr = _call(
+        ["sweep", "x.toml", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]
+    )
+    assert code == 2
+    assert "not allowed with argument" in stderr
+
+
+def test_without_dask_the_error_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without dask.distributed, a sweep says which extra installs it."""
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now fails
+    with pytest.raises(pinadapt.MissingDependencyError, match=r"pinadapt\[sweep\]"):
+        pinadapt.sweep({"robot": "planar_2r", "t_final": 0.3, "grid": {"seed": [1]}})
+
+
 def _free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
