@@ -169,9 +169,11 @@ def execute(
         by_key[future.key] = item
         return future
 
+    def window() -> int:  # two tasks per worker thread, so that none waits; workers may join
+        return max(4, 2 * sum(client.nthreads().values()))
+
     if todo:
-        threads = sum(client.nthreads().values()) or 1
-        first = [submit_next() for _ in range(min(len(todo), max(4, 2 * threads)))]
+        first = [submit_next() for _ in range(min(len(todo), window()))]
         futures = distributed.as_completed(first, loop=client.loop)
         try:
             for future in futures:
@@ -183,8 +185,10 @@ def execute(
                 future.release()
                 if on_row is not None:
                     on_row(row)
-                following = submit_next()
-                if following is not None:
+                for _ in range(max(1, window() - futures.count())):
+                    following = submit_next()
+                    if following is None:
+                        break
                     futures.add(following)
         except BaseException:  # Ctrl-C or a failed write: stop all, keep the rows so far
             client.cancel(list(futures.futures))
