@@ -3,8 +3,10 @@
 Against a bare loop of the same :func:`pinadapt.scenario.run_scenario` calls in this process
 (robot loaded once), it reports scenarios/s and the overhead per scenario of going through
 Dask and ``sweep.csv``: ``(workers x sweep time - bare time) / N``, the extra worker time
-each scenario costs. Cluster start-up and the first scenario of each worker (importing
-Pinocchio) are timed apart, as a warm-up sweep.
+each scenario costs. Cluster start-up, the first scenario of each worker (importing
+Pinocchio, as a warm-up sweep) and drawing ``sweep.png`` are timed apart. The bare loop runs
+before and after the Dask runs (the load of a shared machine drifts); the reference is the
+mean of the two.
 
     python benchmarks/sweep.py                # 200 scenarios (default)
     python benchmarks/sweep.py --count 40     # quicker
@@ -55,13 +57,16 @@ def on_dask(spec: dict, workers: int) -> dict[str, float]:
         execute(SweepSpec.from_mapping(warm), client)  # each worker imports pinadapt
         warmed = time.perf_counter()
         with tempfile.TemporaryDirectory() as folder:
-            outcome = execute(SweepSpec.from_mapping(spec), client, out=folder)
+            outcome = execute(SweepSpec.from_mapping(spec), client, out=folder, plot=False)
             done = time.perf_counter()
+            execute(SweepSpec.from_mapping(spec), None, out=folder)  # all done: only the plot
+            plotted = time.perf_counter()
         assert outcome.counts() == {"ok": len(outcome.rows)}
     return {
         "cluster_start_s": started - start,
         "warm_up_s": warmed - started,
         "sweep_s": done - warmed,
+        "plot_s": plotted - done,
     }
 
 
@@ -74,9 +79,11 @@ def main() -> None:
     spec = scenarios_spec(args.count, args.t_final)
     load_start = os.getloadavg()
     results: dict = {"count": args.count, "t_final": args.t_final, "cores": os.cpu_count()}
-    results["bare_s"] = bare(spec)
+    results["bare_before_s"] = bare(spec)
     for workers in (1, 2):
         results[f"workers_{workers}"] = on_dask(spec, workers)
+    results["bare_after_s"] = bare(spec)
+    results["bare_s"] = 0.5 * (results["bare_before_s"] + results["bare_after_s"])
     results["load_average"] = [load_start[0], os.getloadavg()[0]]
     n, t_bare = args.count, results["bare_s"]
     print(f"{n} scenarios of the planar 2R, {args.t_final:g} s each at dt = 1 ms")
@@ -84,7 +91,11 @@ def main() -> None:
     columns = ["setup", "cluster start [s]", "warm-up [s]", "sweep [s]", "scenarios/s"]
     print("| " + " | ".join([*columns, "overhead/scenario [ms]"]) + " |")
     print("|---|---|---|---|---|---|")
-    print(f"| bare loop, one process | - | - | {t_bare:.2f} | {n / t_bare:.1f} | - |")
+    before, after = results["bare_before_s"], results["bare_after_s"]
+    print(
+        f"| bare loop, one process (before / after) | - | - | {before:.2f} / {after:.2f} | "
+        f"{n / t_bare:.2f} | - |"
+    )
     for workers in (1, 2):
         r = results[f"workers_{workers}"]
         overhead = (workers * r["sweep_s"] - t_bare) / n * 1e3
@@ -92,9 +103,11 @@ def main() -> None:
         r["overhead_ms"] = overhead
         print(
             f"| Dask, {workers} worker{'s' * (workers > 1)} | {r['cluster_start_s']:.1f} | "
-            f"{r['warm_up_s']:.1f} | {r['sweep_s']:.2f} | {n / r['sweep_s']:.1f} | "
+            f"{r['warm_up_s']:.1f} | {r['sweep_s']:.2f} | {n / r['sweep_s']:.2f} | "
             f"{overhead:.1f} |"
         )
+    plots = ", ".join(f"{results[f'workers_{w}']['plot_s']:.1f}" for w in (1, 2))
+    print(f"\nDrawing sweep.png (once per sweep, not per scenario): {plots} s")
     if args.save:
         args.save.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
 

@@ -115,12 +115,13 @@ def execute(
     on_start: Callable[[int, int], None] | None = None,
     on_row: Callable[[Mapping[str, str]], None] | None = None,
     worker_timeout: float | None = None,
+    plot: bool = True,
 ) -> SweepOutcome:
     """Run the unfinished scenarios of ``spec`` on ``client`` (see :func:`sweep`).
 
     ``on_start(to_run, skipped)`` is called once the work is known, ``on_row(row)`` after
     each row is stored. With ``worker_timeout`` [s], a cluster without workers is an error
-    after that long instead of a wait.
+    after that long instead of a wait. ``plot=False`` skips ``sweep.png``.
 
     Raises:
         ClusterError: No worker joined within ``worker_timeout``.
@@ -198,7 +199,7 @@ def execute(
     if folder is not None and store is not None:
         files.append(store.path)
         typed = typed_columns(ordered, columns)
-        if swept and ordered:
+        if plot and swept and ordered:
             from .plot import plot_sweep
 
             files.append(plot_sweep(folder / "sweep.png", typed, spec))
