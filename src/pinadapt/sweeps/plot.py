@@ -140,8 +140,10 @@ def _heat_maps(
         if grid.size <= 144:
             for (i, j), value in np.ndenumerate(grid):
                 if np.isfinite(value):
+                    dark = float(image.norm(value)) < 0.6  # viridis is dark at the low end
+                    color = "white" if dark else "black"
                     axes.text(j, i, f"{value:.3g}", ha="center", va="center", fontsize=7,
-                              color="white")  # fmt: skip
+                              color=color)  # fmt: skip
         axes.set_xticks(range(len(xs)), [_tick(v) for v in xs], rotation=30)
         axes.set_yticks(range(len(ys)), [_tick(v) for v in ys])
         axes.set_xlabel(axis_label(x_key))

@@ -1,22 +1,8 @@
-"""One scenario: settings → experiment → run → summary figures, shared by ``run`` and sweeps.
-
-A scenario is a flat mapping of settings (the keys of ``pinadapt run``'s TOML config plus
-``robot``). :data:`KEYS` is the one table of those settings: what type each takes, where it
-goes (:func:`~pinadapt.simulation.experiment.arm_experiment` or
-:meth:`~pinadapt.simulation.experiment.Experiment.run`), its unit and label. ``pinadapt run``
-and ``pinadapt sweep`` both read it, so a key added here (one line, plus its parameter in
-``arm_experiment`` or ``Experiment.run``) is a ``run`` setting and sweepable at once.
-
-:func:`run_scenario` runs one scenario to a :class:`ScenarioResult` whose ``status`` is
-``ok``, ``diverged``, ``error`` or ``interrupted``, with scalar summary :data:`FIGURES`.
-"""
+"""Running one scenario: settings → experiment → run → summary and figures."""
 
 from __future__ import annotations
 
-import difflib
 import functools
-import hashlib
-import json
 import math
 import warnings
 from collections.abc import Callable, Mapping
@@ -26,70 +12,18 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .exceptions import ConfigError, DivergenceError, PinadaptError, SimulationInterrupted
+from ..exceptions import ConfigError, DivergenceError, PinadaptError, SimulationInterrupted
+from .settings import KEYS, check_settings
 
 if TYPE_CHECKING:
-    from .model.robot import Robot
-    from .simulation.experiment import Experiment
-    from .simulation.loop import SimulationResult
+    from ..model.robot import Robot
+    from ..simulation.experiment import Experiment
+    from ..simulation.loop import SimulationResult
 
 #: Logging rate of a scenario by default [Hz] (``pinadapt run``'s plots cannot show more).
 LOG_RATE = 200.0
 #: Most logged rows by default; longer runs are decimated.
 MAX_ROWS = 100_000
-
-NUMBER = (int, float)
-
-
-@dataclass(frozen=True)
-class Key:
-    """One scenario setting.
-
-    Attributes:
-        kind: Accepted TOML type(s); ``(int, float)`` for a number.
-        goes_to: ``"robot"``, ``"experiment"`` (an ``arm_experiment`` keyword) or ``"run"``
-            (an ``Experiment.run`` keyword).
-        label: Short name for plots and messages.
-        unit: Unit, for plot axes ("" when none).
-        check: Extra check of a value of the right type: returns what is wrong, or ``None``.
-    """
-
-    kind: type | tuple[type, ...]
-    goes_to: Literal["robot", "experiment", "run"]
-    label: str
-    unit: str = ""
-    check: Callable[[Any], str | None] | None = None
-
-
-def _at_least_one(value: Any) -> str | None:
-    return None if value >= 1 else f"must be >= 1, got {value}"
-
-
-def _three_numbers(value: Any) -> str | None:
-    ok = len(value) == 3 and all(isinstance(x, NUMBER) and not isinstance(x, bool) for x in value)
-    return None if ok else "must be a list of 3 numbers"
-
-
-#: Every scenario setting. Add a key here (one line) and it is a ``pinadapt run`` config key
-#: and sweepable.
-KEYS: dict[str, Key] = {
-    "robot": Key(str, "robot", "robot"),
-    "t_final": Key(NUMBER, "experiment", "duration", "s"),
-    "dt": Key(NUMBER, "experiment", "RK4 step", "s"),
-    "payload_mass": Key(NUMBER, "experiment", "payload mass", "kg"),
-    "payload_link": Key(str, "experiment", "payload link"),
-    "payload_com": Key(list, "experiment", "payload centre of mass", "m", _three_numbers),
-    "payload_time": Key(NUMBER, "experiment", "payload time", "s"),
-    "amplitude": Key(NUMBER, "experiment", "trajectory amplitude", "rad"),
-    "base_frequency": Key(NUMBER, "experiment", "base frequency", "rad/s"),
-    "harmonics": Key(int, "experiment", "harmonics"),
-    "bandwidth": Key(NUMBER, "experiment", "bandwidth Λ", "1/s"),
-    "damping_rate": Key(NUMBER, "experiment", "damping rate", "1/s"),
-    "adaptation_rate": Key(NUMBER, "experiment", "adaptation rate Γ", "1/s"),
-    "initial_scale": Key(NUMBER, "experiment", "initial estimate scale"),
-    "seed": Key(int, "experiment", "trajectory seed"),
-    "log_every": Key(int, "run", "log every", "steps", _at_least_one),
-}
 
 #: Scalar summary figures of a run: name → (label, unit).
 FIGURES: dict[str, tuple[str, str]] = {
@@ -106,71 +40,11 @@ FIGURES: dict[str, tuple[str, str]] = {
 Status = Literal["ok", "diverged", "error", "interrupted"]
 STATUSES: tuple[str, ...] = ("ok", "diverged", "error", "interrupted")
 
-_KIND_NAMES: dict[type | tuple[type, ...], str] = {
-    str: "a string",
-    int: "a whole number",
-    bool: "true or false",
-    list: "a list",
-}
-
-
-def closest(name: str, options: list[str] | tuple[str, ...] | dict[str, Any]) -> str:
-    """`` (did you mean 'x'?)`` for the closest of ``options``, or "" when none is close."""
-    match = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else ""
-
-
-def unknown_key(source: str, key: str, valid: list[str] | dict[str, Any]) -> ConfigError:
-    """The error for an unknown setting: the closest valid key and all of them."""
-    return ConfigError(
-        source, f"unknown key '{key}'{closest(key, valid)}; keys are: {', '.join(sorted(valid))}"
-    )
-
-
-def check_value(source: str, key: str, value: Any) -> Any:
-    """``value`` checked against ``KEYS[key]`` (numbers of number keys become floats).
-
-    Raises:
-        ConfigError: Unknown key, wrong type, or a value its key's check refuses.
-    """
-    spec = KEYS.get(key)
-    if spec is None:
-        raise unknown_key(source, key, KEYS)
-    wrong_bool = isinstance(value, bool) != (spec.kind is bool)
-    if wrong_bool or not isinstance(value, spec.kind):
-        kind = _KIND_NAMES.get(spec.kind, "a number")
-        raise ConfigError(source, f"'{key}' must be {kind}, got {value!r}")
-    if spec.check is not None and (problem := spec.check(value)) is not None:
-        raise ConfigError(source, f"'{key}' {problem}")
-    if spec.kind == NUMBER and isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, list):
-        return [float(x) if isinstance(x, (int, float)) else x for x in value]
-    return value
-
-
-def check_settings(settings: Mapping[str, Any], source: str = "scenario") -> dict[str, Any]:
-    """A checked copy of ``settings`` (see :func:`check_value`), in the order given.
-
-    Raises:
-        ConfigError: An unknown key (listing the valid ones), a wrong type or a bad value.
-    """
-    return {key: check_value(source, key, value) for key, value in settings.items()}
-
-
-def scenario_id(settings: Mapping[str, Any]) -> str:
-    """A stable id of checked settings: 12 hex digits of the SHA-256 of their canonical JSON.
-
-    The order of keys does not matter, nor ``1`` against ``1.0`` for a number setting.
-    """
-    text = json.dumps(check_settings(settings), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
-
 
 # --------------------------------------------------------------------------- robots
 def is_example(spec: str) -> bool:
     """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from .model.robot import EXAMPLES
+    from ..model.robot import EXAMPLES
 
     return spec in EXAMPLES and not Path(spec).exists()
 
@@ -186,7 +60,7 @@ def load_robot(spec: str) -> Robot:
     Raises:
         UnknownRobotError: Neither an existing file nor a known example name.
     """
-    from .model.robot import Robot
+    from ..model.robot import Robot
 
     path = Path(spec)
     if is_example(spec):
@@ -235,7 +109,7 @@ class Scenario:
             ConfigError: Bad settings or no ``robot``.
             PinadaptError: What :func:`~pinadapt.simulation.experiment.arm_experiment` raises.
         """
-        from .simulation.experiment import arm_experiment
+        from ..simulation.experiment import arm_experiment
 
         checked = check_settings(settings, source)
         if "robot" not in checked:
