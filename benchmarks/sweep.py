@@ -2,11 +2,13 @@
 
 Against a bare loop of the same :func:`pinadapt.scenario.run_scenario` calls in this process
 (robot loaded once), it reports scenarios/s and the overhead per scenario of going through
-Dask and ``sweep.csv``: ``(workers x sweep time - bare time) / N``, the extra worker time
-each scenario costs. Cluster start-up, the first scenario of each worker (importing
-Pinocchio, as a warm-up sweep) and drawing ``sweep.png`` are timed apart. The bare loop runs
-before and after the Dask runs (the load of a shared machine drifts); the reference is the
-mean of the two.
+Dask and ``sweep.csv`` two ways: ``(workers x sweep time - bare time) / N`` (the extra
+worker time each scenario costs, at the mercy of a drifting load), and ``(workers x sweep
+time - sum of the tasks' compute times) / N`` with the compute times from Dask's task stream
+(measured during the same sweep, so load drift cancels). Cluster start-up, the first
+scenario of each worker (importing Pinocchio, as a warm-up sweep) and drawing ``sweep.png``
+are timed apart. The bare loop runs before and after the Dask runs (the load of a shared
+machine drifts); the reference is the mean of the two.
 
     python benchmarks/sweep.py                # 200 scenarios (default)
     python benchmarks/sweep.py --count 40     # quicker
@@ -45,6 +47,8 @@ def bare(spec: dict) -> float:
 
 
 def on_dask(spec: dict, workers: int) -> dict[str, float]:
+    from distributed import get_task_stream
+
     from pinadapt.sweeps.runner import execute, local_client
     from pinadapt.sweeps.spec import SweepSpec
 
@@ -57,7 +61,8 @@ def on_dask(spec: dict, workers: int) -> dict[str, float]:
         execute(SweepSpec.from_mapping(warm), client)  # each worker imports pinadapt
         warmed = time.perf_counter()
         with tempfile.TemporaryDirectory() as folder:
-            outcome = execute(SweepSpec.from_mapping(spec), client, out=folder, plot=False)
+            with get_task_stream(client) as stream:
+                outcome = execute(SweepSpec.from_mapping(spec), client, out=folder, plot=False)
             done = time.perf_counter()
             execute(SweepSpec.from_mapping(spec), None, out=folder)  # all done: only the plot
             plotted = time.perf_counter()
@@ -67,6 +72,12 @@ def on_dask(spec: dict, workers: int) -> dict[str, float]:
         "warm_up_s": warmed - started,
         "sweep_s": done - warmed,
         "plot_s": plotted - done,
+        "compute_s": sum(
+            part["stop"] - part["start"]
+            for task in stream.data
+            for part in task["startstops"]
+            if part["action"] == "compute"
+        ),
     }
 
 
@@ -89,22 +100,25 @@ def main() -> None:
     print(f"{n} scenarios of the planar 2R, {args.t_final:g} s each at dt = 1 ms")
     print(f"load average {load_start[0]:.1f} at start, {os.getloadavg()[0]:.1f} at end\n")
     columns = ["setup", "cluster start [s]", "warm-up [s]", "sweep [s]", "scenarios/s"]
-    print("| " + " | ".join([*columns, "overhead/scenario [ms]"]) + " |")
-    print("|---|---|---|---|---|---|")
+    columns += ["overhead/scenario vs bare [ms]", "overhead/scenario vs task compute [ms]"]
+    print("| " + " | ".join(columns) + " |")
+    print("|---|---|---|---|---|---|---|")
     before, after = results["bare_before_s"], results["bare_after_s"]
     print(
         f"| bare loop, one process (before / after) | - | - | {before:.2f} / {after:.2f} | "
-        f"{n / t_bare:.2f} | - |"
+        f"{n / t_bare:.2f} | - | - |"
     )
     for workers in (1, 2):
         r = results[f"workers_{workers}"]
         overhead = (workers * r["sweep_s"] - t_bare) / n * 1e3
+        own = (workers * r["sweep_s"] - r["compute_s"]) / n * 1e3
         r["scenarios_per_s"] = n / r["sweep_s"]
         r["overhead_ms"] = overhead
+        r["overhead_vs_compute_ms"] = own
         print(
             f"| Dask, {workers} worker{'s' * (workers > 1)} | {r['cluster_start_s']:.1f} | "
             f"{r['warm_up_s']:.1f} | {r['sweep_s']:.2f} | {n / r['sweep_s']:.2f} | "
-            f"{overhead:.1f} |"
+            f"{overhead:.1f} | {own:.1f} |"
         )
     plots = ", ".join(f"{results[f'workers_{w}']['plot_s']:.1f}" for w in (1, 2))
     print(f"\nDrawing sweep.png (once per sweep, not per scenario): {plots} s")
