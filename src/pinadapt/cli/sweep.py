@@ -6,7 +6,9 @@ import argparse
 import contextlib
 import json
 import logging
+import signal
 import sys
+import threading
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -84,6 +86,15 @@ def _sweep(args: argparse.Namespace) -> int:
         context = local_client(args.workers, retries=args.retries)
         timeout = None
     progress = _Progress(quiet=args.quiet)
+
+    def interrupt(signum: int, frame: Any) -> None:
+        # Also remembered: should Dask's event-loop plumbing swallow the KeyboardInterrupt,
+        # the next finished row raises it again.
+        progress.stop = True
+        raise KeyboardInterrupt
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, interrupt) if main_thread else None
     try:
         with context as client:
             if client is not None and not args.quiet:
@@ -108,6 +119,9 @@ def _sweep(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGINT, previous)
     progress.close()
     counts = ", ".join(f"{n} {status}" for status, n in sorted(outcome.counts().items()))
     print(f"{outcome.total} scenarios: {counts} ({outcome.skipped} already done before)")
@@ -135,7 +149,7 @@ class _Progress:
     """A tqdm bar counting scenarios (on a terminal, unless quiet)."""
 
     def __init__(self, *, quiet: bool) -> None:
-        self.quiet, self.bar, self.done = quiet, None, 0
+        self.quiet, self.bar, self.done, self.stop = quiet, None, 0, False
         self.counts: dict[str, int] = {}
 
     def start(self, to_run: int, skipped: int) -> None:
@@ -153,6 +167,8 @@ class _Progress:
         if self.bar is not None:
             self.bar.set_postfix(self.counts, refresh=False)
             self.bar.update(1)
+        if self.stop:  # Ctrl-C came while Dask had the main thread
+            raise KeyboardInterrupt
 
     def close(self) -> None:
         if self.bar is not None:
