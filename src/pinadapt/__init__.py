@@ -20,6 +20,7 @@ _EXPORTS: dict[str, str] = {
     "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
+    "ClusterError": "exceptions",
     "Composite": "control.adaptation",
     "ConfigError": "exceptions",
     "ConstantPosture": "control.trajectory",
@@ -58,6 +59,7 @@ _EXPORTS: dict[str, str] = {
     "PinocchioPlant": "simulation.plant",
     "Plant": "simulation.plant",
     "Robot": "model.robot",
+    "ScenarioResult": "scenario",
     "SimulationInterrupted": "exceptions",
     "SimulationResult": "simulation.loop",
     "SlotineLi": "control.controller",
@@ -66,6 +68,7 @@ _EXPORTS: dict[str, str] = {
     "StandardParameters": "model.robot",
     "SumOfSines": "control.trajectory",
     "Summary": "simulation.loop",
+    "SweepSpec": "sweeps.spec",
     "Trajectory": "control.trajectory",
     "TrajectoryPoint": "control.trajectory",
     "TruthWarning": "simulation.plant",
@@ -86,8 +89,10 @@ _EXPORTS: dict[str, str] = {
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
     "result_excitation": "excitation.diagnostics",
+    "run_scenario": "scenario",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "sweep": "sweeps.runner",
     "trajectory_excitation": "excitation.diagnostics",
     "window_statistics": "simulation.statistics",
 }
@@ -100,6 +105,7 @@ __all__ = [
     "BackendError",
     "BaseParameterization",
     "BaseParameters",
+    "ClusterError",
     "Composite",
     "ConfigError",
     "ConstantPosture",
@@ -136,6 +142,7 @@ __all__ = [
     "PinocchioPlant",
     "Plant",
     "Robot",
+    "ScenarioResult",
     "SimulationInterrupted",
     "SimulationResult",
     "SlotineLi",
@@ -144,6 +151,7 @@ __all__ = [
     "StandardParameters",
     "SumOfSines",
     "Summary",
+    "SweepSpec",
     "Trajectory",
     "TrajectoryPoint",
     "TruthWarning",
@@ -165,8 +173,10 @@ __all__ = [
     "physical_lesson_experiment",
     "point_mass",
     "result_excitation",
+    "run_scenario",
     "simulate",
     "suggest_gains",
+    "sweep",
     "trajectory_excitation",
     "window_statistics",
 ]
@@ -215,6 +225,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         BackendError,
+        ClusterError,
         ConfigError,
         DimensionError,
         DivergenceError,
@@ -245,7 +256,10 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .model.regressor import SlotineLiRegressor
     from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning
+    from .scenario import ScenarioResult, run_scenario
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
     from .simulation.statistics import WindowStatistics, window_statistics
+    from .sweeps.runner import sweep
+    from .sweeps.spec import SweepSpec

@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay, run, info, view, and excite (design or check a motion).
+"""The ``pinadapt`` command: replay, run, compare, excite, sweep, info, view.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -24,6 +24,7 @@ from .info import _info
 from .laws import add_law_arguments
 from .replay import _replay
 from .run import _run
+from .sweep import _sweep, add_sweep_parser
 from .view import _view
 
 __all__ = ["LOG_RATE", "build_parser", "main"]
@@ -127,7 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    for sub_parser in (replay, run, compare, info, view, excite):
+    sweep = add_sweep_parser(commands)
+    for sub_parser in (replay, run, compare, info, view, excite, sweep):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -211,6 +213,7 @@ def _main(argv: Sequence[str] | None) -> int:
             "info": _info,
             "view": _view,
             "excite": _excite,
+            "sweep": _sweep,
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt

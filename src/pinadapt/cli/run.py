@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import ConfigError, InvalidValueError, did_you_mean
+from ..scenario import figures
 from ..simulation.statistics import check_windows
 from .common import (
     LOG_RATE,
@@ -190,6 +191,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot=spec, windows=windows)
         summary.update(summary_keys(setup))
+        summary["figures"] = figures(result)
         summary["base_parameter_names"] = list(result.parameter_names)
         summary.update(robot_summary(options))
         measured = _measure_excitation(setup, result)

@@ -1,0 +1,269 @@
+"""Running one scenario: settings → experiment → run → summary and figures."""
+
+from __future__ import annotations
+
+import functools
+import math
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from ..exceptions import ConfigError, DivergenceError, PinadaptError, SimulationInterrupted
+from .settings import KEYS, check_settings
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+    from ..simulation.experiment import Experiment
+    from ..simulation.loop import SimulationResult
+
+#: Logging rate of a scenario by default [Hz] (``pinadapt run``'s plots cannot show more).
+LOG_RATE = 200.0
+#: Most logged rows by default; longer runs are decimated.
+MAX_ROWS = 100_000
+
+#: Scalar summary figures of a run: name → (label, unit).
+FIGURES: dict[str, tuple[str, str]] = {
+    "rms_before": ("RMS tracking error before payload", "rad"),
+    "rms_after": ("RMS tracking error after payload", "rad"),
+    "final_error": ("final tracking-error norm", "rad"),
+    "peak_tau": ("peak torque", "N·m"),
+    "parameter_error": ("relative parameter error", ""),
+    "consistency": ("largest Lyapunov rise", "J"),
+    "t_end": ("simulated time", "s"),
+    "wall_time_s": ("wall time", "s"),
+}
+
+Status = Literal["ok", "diverged", "error", "interrupted"]
+STATUSES: tuple[str, ...] = ("ok", "diverged", "error", "interrupted")
+
+
+# --------------------------------------------------------------------------- robots
+def is_example(spec: str) -> bool:
+    """Whether ``spec`` names an example robot (a file of that name wins)."""
+    from ..model.robot import EXAMPLES
+
+    return spec in EXAMPLES and not Path(spec).exists()
+
+
+def robot_spec(spec: str) -> str:
+    """What loads the robot again elsewhere: an example name or an absolute path."""
+    return spec if is_example(spec) else str(Path(spec).resolve())
+
+
+def load_robot(spec: str) -> Robot:
+    """A :class:`~pinadapt.model.robot.Robot` from a URDF path or an example name.
+
+    Raises:
+        UnknownRobotError: Neither an existing file nor a known example name.
+    """
+    from ..model.robot import Robot
+
+    path = Path(spec)
+    if is_example(spec):
+        return Robot.from_example(spec)
+    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
+        return Robot.from_urdf(path)
+    return Robot.from_example(spec)  # raises, listing the known names
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_robot(spec: str, stamp: int) -> Robot:
+    return load_robot(spec)
+
+
+def _robot(spec: str) -> Robot:
+    """:func:`load_robot`, cached per process (robots are immutable; a changed file reloads)."""
+    try:
+        stamp = 0 if is_example(spec) else Path(spec).stat().st_mtime_ns
+    except OSError:
+        stamp = -1
+    return _cached_robot(spec, stamp)
+
+
+# --------------------------------------------------------------------------- scenarios
+@dataclass(frozen=True)
+class Scenario:
+    """Checked settings with their experiment, ready to run.
+
+    Attributes:
+        settings: The checked settings (with ``robot``).
+        experiment: The experiment they build.
+        run_options: Keywords of :meth:`~pinadapt.simulation.experiment.Experiment.run`.
+    """
+
+    settings: Mapping[str, Any]
+    experiment: Experiment = field(repr=False)
+    run_options: Mapping[str, Any]
+
+    @classmethod
+    def prepare(
+        cls, settings: Mapping[str, Any], *, source: str = "scenario", cache: bool = False
+    ) -> Scenario:
+        """Check ``settings`` and build the experiment (robot loaded, cached if ``cache``).
+
+        Raises:
+            ConfigError: Bad settings or no ``robot``.
+            PinadaptError: What :func:`~pinadapt.simulation.experiment.arm_experiment` raises.
+        """
+        from ..simulation.experiment import arm_experiment
+
+        checked = check_settings(settings, source)
+        if "robot" not in checked:
+            raise ConfigError(source, "no robot: give robot = an example name or a URDF path")
+        robot = (_robot if cache else load_robot)(checked["robot"])
+        targets: dict[str, dict[str, Any]] = {"robot": {}, "experiment": {}, "run": {}}
+        for key, value in checked.items():
+            targets[KEYS[key].goes_to][key] = value
+        experiment = arm_experiment(robot, **targets["experiment"])
+        options = targets["run"]
+        if "log_every" not in options:
+            # About LOG_RATE (the plots cannot show more), never more than MAX_ROWS rows; the
+            # summary statistics use every step regardless.
+            options["log_every"] = max(
+                1,
+                round(1.0 / (LOG_RATE * experiment.dt)),
+                math.ceil(experiment.steps / MAX_ROWS),
+            )
+        return cls(checked, experiment, options)
+
+    def run(self, progress: Callable[[int, int], None] | None = None) -> SimulationResult:
+        """Simulate (raises :class:`DivergenceError`, :class:`SimulationInterrupted`)."""
+        return self.experiment.run(progress=progress, **self.run_options)
+
+    def summary(self, result: SimulationResult) -> dict[str, Any]:
+        """The ``summary.json`` content of ``result``, with its :func:`figures`."""
+        data = summary_dict(self.experiment, result, robot=robot_spec(self.settings["robot"]))
+        data["base_parameter_names"] = list(result.parameter_names)
+        data["figures"] = figures(result)
+        return data
+
+
+def summary_dict(
+    setup: Experiment, result: SimulationResult, *, robot: str | None
+) -> dict[str, Any]:
+    """A run's summary as plain data (``summary.json`` of ``replay`` and ``run``)."""
+    s = result.summary
+    data: dict[str, Any] = {
+        "experiment": setup.name,
+        "robot": robot,
+        "rms_before": s.rms_before,
+        "rms_after": s.rms_after,
+        "final_error_norm": s.final_error_norm,
+        "theta_hat_final": s.theta_hat_final,
+        "theta_true_final": s.theta_true_final,
+        "parameter_names": list(result.parameter_names),
+        "payload_time": s.payload_time,
+        "dt": s.dt,
+        "t_final": s.t_final,
+        "steps": s.steps,
+        "peak_tau": s.peak_tau,
+        "lyapunov_max_rise": s.lyapunov_max_rise,
+        "partial": s.partial,
+        "reason": s.reason,
+        "wall_time_s": s.wall_time_s,
+    }
+    if setup.payload is not None:
+        payload = setup.payload.payload
+        data["payload"] = {
+            "mass": payload.mass,
+            "link": payload.link,
+            "com": payload.com,
+            "time": setup.payload.time,
+        }
+    return data
+
+
+def figures(result: SimulationResult | None) -> dict[str, float]:
+    r"""The scalar :data:`FIGURES` of a (possibly partial) run; NaN where unknown.
+
+    RMS figures are :math:`\sqrt{\sum_i \mathrm{rms}_i^2}` (the RMS of :math:`\|e\|`), the
+    parameter error is :math:`\|\hat\theta - \theta\| / \|\theta\|` at the end, and
+    ``consistency`` is the largest rise of the Lyapunov function :math:`V` while the true
+    parameters are constant (<= 0 up to integration error; Slotine & Li 1987).
+    """
+    nan = math.nan
+    if result is None:
+        return dict.fromkeys(FIGURES, nan)
+    s = result.summary
+    error = nan
+    if s.theta_true_final is not None and s.theta_hat_final.size:
+        truth = float(np.linalg.norm(s.theta_true_final))
+        diff = float(np.linalg.norm(s.theta_hat_final - s.theta_true_final))
+        error = diff / truth if truth > 0 else nan
+    return {
+        "rms_before": float(np.linalg.norm(s.rms_before)),
+        "rms_after": nan if s.rms_after is None else float(np.linalg.norm(s.rms_after)),
+        "final_error": float(s.final_error_norm),
+        "peak_tau": float(np.max(s.peak_tau)) if s.peak_tau.size else nan,
+        "parameter_error": error,
+        "consistency": nan if s.lyapunov_max_rise is None else float(s.lyapunov_max_rise),
+        "t_end": float(s.t_final),
+        "wall_time_s": float(s.wall_time_s),
+    }
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """The outcome of one scenario.
+
+    Attributes:
+        settings: The settings as given.
+        status: ``ok``, ``diverged``, ``error`` or ``interrupted``.
+        message: Why it is not ``ok`` (and any warnings), else "".
+        figures: The :data:`FIGURES` (NaN where unknown; from the partial run when it stopped).
+        result: The full or partial run, if any.
+        scenario: The prepared scenario, if the settings were valid.
+        error: The exception that stopped it, if any.
+    """
+
+    settings: Mapping[str, Any]
+    status: Status
+    message: str
+    figures: Mapping[str, float]
+    result: SimulationResult | None = field(default=None, repr=False, compare=False)
+    scenario: Scenario | None = field(default=None, repr=False, compare=False)
+    error: BaseException | None = field(default=None, repr=False, compare=False)
+
+
+def run_scenario(
+    settings: Mapping[str, Any],
+    *,
+    progress: Callable[[int, int], None] | None = None,
+    cache: bool = True,
+) -> ScenarioResult:
+    """Prepare and run one scenario; every outcome is a :class:`ScenarioResult`.
+
+    Bad settings and errors while building give ``error``, a blown-up loop ``diverged`` and
+    Ctrl-C ``interrupted`` (with the partial run); warnings go into the message.
+    """
+    status: Status = "ok"
+    result: SimulationResult | None = None
+    scenario: Scenario | None = None
+    failure: PinadaptError | None = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            scenario = Scenario.prepare(settings, cache=cache)
+            result = scenario.run(progress)
+        except DivergenceError as error:
+            status, failure, result = "diverged", error, error.partial  # type: ignore[assignment]
+        except SimulationInterrupted as error:
+            status, failure = "interrupted", error
+            result = error.partial  # type: ignore[assignment]
+        except PinadaptError as error:
+            status, failure = "error", error
+    notes = [str(failure)] if failure is not None else []
+    notes += [f"warning: {w.message}" for w in caught]
+    return ScenarioResult(
+        settings=dict(settings),
+        status=status,
+        message="; ".join(notes),
+        figures=figures(result),
+        result=result,
+        scenario=scenario,
+        error=failure,
+    )
