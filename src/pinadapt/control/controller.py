@@ -106,6 +106,7 @@ class SlotineLi:
             )
         law.bind(parameterization)
         self.law = law
+        self._follow = law.follow if law.owns_estimate else None
         self.lower = np.full(p, -np.inf) if lower is None else _bound("lower", lower, p)
         self.upper = np.full(p, np.inf) if upper is None else _bound("upper", upper, p)
         if np.any(self.lower > self.upper):
@@ -190,6 +191,8 @@ class SlotineLi:
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
             update = self._project(theta_hat, update, copy=True)
+        if self._follow is not None:  # a law integrated in its own coordinates
+            state_dot = self._follow(theta_hat, state, update, state_dot)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot)
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:

@@ -37,7 +37,10 @@ class Parameterization(Protocol):
       hot path (see :class:`BaseParameterization`);
     - ``known_torque(q, qdot, v, a)``, the torque of a part of the arm whose inertias are known
       (the parameterisation is then affine, :math:`Y \\theta + b`, e.g. only a payload
-      adapted); the controller adds it to :math:`Y \\hat\\theta`.
+      adapted); the controller adds it to :math:`Y \\hat\\theta`;
+    - ``bodies``, a tuple of ``(name, slice)``: parameterisations whose parameters are whole
+      rigid bodies (10 standard parameters each, Pinocchio's order) name them, so that
+      physically consistent laws (``bregman``) and consistency checks can find them.
 
     ``true_parameters`` is optional at run time: without it (or where it fails) a run logs no
     :math:`\\theta_{true}` and no Lyapunov function, and warns once.
@@ -97,6 +100,10 @@ class StandardParameterization:
         self.robot = robot
         self.names = robot.parameter_names
         self.nq, self.nv = robot.nq, robot.nv
+        #: Each body's name and the slice of its 10 standard parameters.
+        self.bodies: tuple[tuple[str, slice], ...] = tuple(
+            (name, slice(10 * i, 10 * i + 10)) for i, name in enumerate(robot.body_names)
+        )
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y(q, \\dot q, v, a)`, ``nv`` x ``10·nbodies``."""

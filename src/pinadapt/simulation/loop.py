@@ -325,6 +325,7 @@ def _run_generic(
     p = controller.n_params
     th_end = nq + n + p  # theta_hat is x[nq + n : th_end], the law's state x[th_end:]
     stateful = law.state_size() > 0
+    owns_estimate = stateful and law.owns_estimate
     limit_sq = DIVERGENCE_LIMIT**2
     cache: list[Any] = [None, None]  # one-entry cache of the trajectory: stages 2 and 3 share t
 
@@ -374,6 +375,8 @@ def _run_generic(
             np.minimum(estimate, upper, out=estimate)
         if stateful:
             x[th_end:] = law.constrain(x[nq + n : th_end], x[th_end:])
+            if owns_estimate:  # the estimate its state stands for (e.g. bregman's chart)
+                x[nq + n : th_end] = law.estimate(x[nq + n : th_end], x[th_end:])
         run.x, run.step = x, k + 1
         joint_and_estimate = x[:th_end]
         if not float(joint_and_estimate @ joint_and_estimate) < limit_sq:

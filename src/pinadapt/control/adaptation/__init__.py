@@ -3,6 +3,9 @@
 - :class:`Gradient` (``gradient``, the default): Slotine and Li 1987.
 - :class:`Composite` (``composite``): tracking plus filtered prediction error, optionally
   least squares with bounded-gain forgetting; Slotine and Li 1989.
+- :class:`Bregman` (``bregman``): mirror descent on the log-det divergence of each body's
+  pseudo-inertia, physically consistent at every step; Wensing and Slotine 2020, Lee, Kwon
+  and Park 2018.
 - :class:`NoAdaptation` (``none``): a fixed estimate, the baseline.
 - :class:`Leakage`, :class:`DeadZone`: robust modifications of any law.
 
@@ -16,6 +19,7 @@ from typing import Any
 
 from ...exceptions import InvalidValueError, UnknownNameError
 from .base import AdaptationLaw, LawInput
+from .bregman import Bregman
 from .composite import Composite
 from .gradient import Gradient
 from .none import NoAdaptation
@@ -24,6 +28,7 @@ from .robust import DeadZone, Leakage
 __all__ = [
     "LAWS",
     "AdaptationLaw",
+    "Bregman",
     "Composite",
     "DeadZone",
     "Gradient",
@@ -37,6 +42,7 @@ __all__ = [
 LAWS: dict[str, str] = {
     "gradient": "gradient:Gradient",
     "composite": "composite:Composite",
+    "bregman": "bregman:Bregman",
     "none": "none:NoAdaptation",
 }
 

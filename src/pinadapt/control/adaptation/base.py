@@ -61,6 +61,8 @@ class AdaptationLaw(ABC):
     """
 
     name: ClassVar[str]
+    #: Whether the law's state determines the estimate (see :meth:`estimate`, :meth:`follow`).
+    owns_estimate: ClassVar[bool] = False
     #: Options a user may set by name (CLI ``--law-option``, TOML ``[law_options]``).
     options: ClassVar[tuple[str, ...]] = ()
 
@@ -101,6 +103,20 @@ class AdaptationLaw(ABC):
         """The internal state after a step, with any constraint restored (default: as is)."""
         del theta_hat
         return state
+
+    def follow(
+        self, theta_hat: FloatArray, state: FloatArray, update: FloatArray, state_rate: FloatArray
+    ) -> FloatArray:
+        """The state's rate given the final :math:`\\dot{\\hat\\theta}` (after modifications
+        and the box projection), for laws that :attr:`owns_estimate`. Default: ``state_rate``."""
+        del theta_hat, state, update
+        return state_rate
+
+    def estimate(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
+        """The estimate the state stands for, set after each step when :attr:`owns_estimate`
+        (a law integrated in other coordinates). Default: ``theta_hat``."""
+        del state
+        return theta_hat
 
     def settings(self) -> dict[str, Any]:
         """The law's name and options, JSON-ready (for summaries)."""

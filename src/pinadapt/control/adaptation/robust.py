@@ -32,6 +32,7 @@ class _Modified(AdaptationLaw):
             raise TypeError(f"expected an AdaptationLaw, got {type(law).__name__}")
         self.law = law
         self.name = law.name  # type: ignore[misc]
+        self.owns_estimate = law.owns_estimate  # type: ignore[misc]
 
     def bind(self, parameterization: Any) -> None:
         """Bind the inner law."""
@@ -58,6 +59,16 @@ class _Modified(AdaptationLaw):
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The inner law's."""
         return self.law.constrain(theta_hat, state)
+
+    def follow(
+        self, theta_hat: FloatArray, state: FloatArray, update: FloatArray, state_rate: FloatArray
+    ) -> FloatArray:
+        """The inner law's."""
+        return self.law.follow(theta_hat, state, update, state_rate)
+
+    def estimate(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
+        """The inner law's."""
+        return self.law.estimate(theta_hat, state)
 
     def __getattr__(self, name: str) -> Any:  # the inner law's gains and options
         if name == "law":

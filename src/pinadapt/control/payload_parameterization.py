@@ -1,0 +1,158 @@
+r"""Adapting only a payload: the arm's model is known, the 10 parameters of what it carries are not.
+
+The payload is a rigid body fixed to a link or frame :math:`F` (e.g. ``panda_link8``, a frame
+placed in its joint by :math:`{}^{j}T_F = [R, p; 0, 1]`). Its standard parameters
+:math:`\theta = (m, m c, I_O)` are taken in :math:`F`'s coordinates (centre of mass :math:`c`
+[m] and inertia about :math:`F`'s origin [kg·m²] in :math:`F`'s axes). Moved to the joint's
+coordinates they are :math:`\pi_j = A\theta`, with :math:`A` the linear map of the congruence
+:math:`J \mapsto T J T^T` of the pseudo-inertia (:mod:`pinadapt.model.pseudo_inertia`), and
+they add to the joint's body. So the dynamics are affine in :math:`\theta`:
+
+.. math:: \tau = Y_j(q, \dot q, v, a)\, A\, \theta + Y(q, \dot q, v, a)\, \pi_{arm},
+
+:math:`Y_j` the 10 columns of the standard regressor that belong to the joint's body and
+:math:`b = Y \pi_{arm}` (:meth:`PayloadParameterization.known_torque`) the nominal arm's torque.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from .._validation import FloatArray, as_positive_float, as_vector
+from ..exceptions import InvalidValueError
+from ..model.pseudo_inertia import (
+    PSEUDO_INERTIA_BASIS,
+    inertia_matrix,
+    standard_from_pseudo_inertia,
+)
+from ..model.regressor import SlotineLiRegressor
+from ..model.robot import PARAMETER_SUFFIXES, Robot
+
+
+class PayloadEstimate(NamedTuple):
+    """A payload in physical units, in the frame it is fixed to.
+
+    Attributes:
+        mass: Mass [kg].
+        com: Centre of mass [m] (NaN for a zero mass).
+        inertia: Inertia about the centre of mass [kg·m²] (not checked: an estimate of a
+            law that ignores physics need not be positive semidefinite).
+    """
+
+    mass: float
+    com: FloatArray
+    inertia: FloatArray
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready (lists)."""
+        return {"mass": self.mass, "com": self.com.tolist(), "inertia": self.inertia.tolist()}
+
+
+class PayloadParameterization:
+    """The 10 standard parameters of a payload fixed at ``link``; the rest of the arm is known.
+
+    Args:
+        robot: The arm's model (its inertias are the known part).
+        link: The link or frame carrying the payload (see :attr:`Robot.payload_frames`).
+
+    Raises:
+        UnknownLinkError: No such moving link or frame (the message lists them).
+    """
+
+    def __init__(self, robot: Robot, link: str) -> None:
+        joint, placement = robot.frame_placement(link)
+        self.robot, self.link = robot, link
+        self.names = tuple(f"{link}.payload.{suffix}" for suffix in PARAMETER_SUFFIXES)
+        self.nq, self.nv = robot.nq, robot.nv
+        #: The adapted body, for laws that need whole bodies (e.g. ``bregman``).
+        self.bodies: tuple[tuple[str, slice], ...] = ((f"payload at {link}", slice(0, 10)),)
+        self._columns = slice(10 * (joint - 1), 10 * joint)
+        T = placement.homogeneous
+        self.A = standard_from_pseudo_inertia(T @ PSEUDO_INERTIA_BASIS @ T.T).T
+        self._A_inv = np.linalg.inv(self.A)
+        self._nominal = robot.standard_parameters().values
+        self._regressor = SlotineLiRegressor(robot.model)
+        self._model = robot.model
+        self._data = robot.model.createData()
+        self._model0 = pin.Model(robot.model)
+        self._model0.gravity = pin.Motion.Zero()
+        self._data0 = self._model0.createData()
+        self._zero = np.zeros(robot.nv)
+
+    def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
+        """:math:`Y_j A`, ``nv`` x 10."""
+        return np.asarray(self._regressor(q, qdot, v, a)[:, self._columns] @ self.A)
+
+    def split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
+        """:math:`Y_j A` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2` (no checks)."""
+        return np.asarray(self._regressor.split(q, x, y, a)[:, self._columns] @ self.A)
+
+    def known_torque(
+        self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray
+    ) -> FloatArray:
+        """The nominal arm's :math:`M(q) a + C(q, \\dot q) v + g(q)` (two ``pin.rnea`` passes,
+        the construction of :mod:`pinadapt.model.regressor`)."""
+        x, y = 0.5 * (qdot + v), 0.5 * (qdot - v)
+        tau = np.array(pin.rnea(self._model, self._data, q, x, a))
+        return tau - pin.rnea(self._model0, self._data0, q, y, self._zero)
+
+    def to_joint(self, theta: ArrayLike) -> FloatArray:
+        """The payload's parameters in its joint's coordinates, :math:`A \\theta`."""
+        return np.asarray(self.A @ as_vector("payload parameters", theta, 10))
+
+    def true_parameters(self, robot: Robot) -> FloatArray:
+        """The payload ``robot`` carries beyond the nominal arm, in the frame's coordinates.
+
+        Raises:
+            InvalidValueError: ``robot`` differs from the nominal arm elsewhere than in the
+                payload's body (it cannot be expressed by a payload there).
+        """
+        values = robot.standard_parameters().values
+        if values.shape != self._nominal.shape:
+            raise InvalidValueError("robot", "has a different number of bodies than the model")
+        change = values - self._nominal
+        outside = change.copy()
+        outside[self._columns] = 0.0
+        if np.max(np.abs(outside)) > 1e-9 * (1.0 + float(np.max(np.abs(values)))):
+            raise InvalidValueError(
+                "robot", f"differs from the nominal arm elsewhere than at '{self.link}'"
+            )
+        return np.asarray(self._A_inv @ change[self._columns])
+
+    def physical(self, theta: ArrayLike) -> PayloadEstimate:
+        """Mass [kg], centre of mass [m] and inertia about it [kg·m²] of parameters ``theta``."""
+        return physical_body(as_vector("payload parameters", theta, 10))
+
+
+def physical_body(theta: FloatArray) -> PayloadEstimate:
+    """Mass, centre of mass and inertia about it of one body's 10 standard parameters."""
+    mass = float(theta[0])
+    if mass == 0.0:
+        return PayloadEstimate(0.0, np.full(3, np.nan), np.full((3, 3), np.nan))
+    com = theta[1:4] / mass
+    inertia_origin = inertia_matrix(theta)
+    # Parallel axes: I_O = I_C + m (|c|² 1 - c cᵀ).
+    inertia = inertia_origin - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
+    return PayloadEstimate(mass, com, inertia)
+
+
+def sphere(mass: float, radius: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
+    """Standard parameters of a uniform solid sphere (:math:`I_C = \\tfrac25 m r^2 \\mathbf 1`).
+
+    Args:
+        mass: [kg], > 0.
+        radius: [m], > 0.
+        center: Its centre in the frame [m].
+    """
+    m = as_positive_float("mass", mass)
+    r = as_positive_float("radius", radius)
+    c = as_vector("center", center, 3)
+    inertia = 0.4 * m * r * r * np.eye(3) + m * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    return np.array(
+        [m, *(m * c), inertia[0, 0], inertia[0, 1], inertia[1, 1], inertia[0, 2]]
+        + [inertia[1, 2], inertia[2, 2]]
+    )
