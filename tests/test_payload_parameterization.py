@@ -32,7 +32,7 @@ def test_affine_regressor_is_rnea_with_the_payload(panda: Robot, link: str) -> N
     data = carrying.model.createData()
     rng = np.random.default_rng(0)
     for _ in range(3):
-        q, qdot, v, a = rng.uniform(-1, 1, 7), rng.normal(size=7), rng.normal(size=7), rng.normal(size=7)
+        q, (qdot, v, a) = rng.uniform(-1, 1, 7), rng.normal(size=(3, 7))
         tau = param(q, qdot, qdot, a) @ theta + param.known_torque(q, qdot, qdot, a)
         np.testing.assert_allclose(tau, pin.rnea(carrying.model, data, q, qdot, a), atol=1e-10)
         full = carrying.regressor(q, qdot, v, a) @ carrying.standard_parameters().values
@@ -68,7 +68,8 @@ def test_bodies_names_and_unknown_link(panda: Robot) -> None:
     """One body of 10 named parameters; an unknown frame lists the valid ones."""
     param = PayloadParameterization(panda, "panda_link8")
     assert param.bodies == (("payload at panda_link8", slice(0, 10)),)
-    assert param.names[0] == "panda_link8.payload.m" and len(param.names) == 10
+    assert param.names[0] == "panda_link8.payload.m"
+    assert len(param.names) == 10
     with pytest.raises(UnknownLinkError, match="panda_hand"):
         PayloadParameterization(panda, "gripper")
 

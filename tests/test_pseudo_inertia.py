@@ -38,7 +38,7 @@ def _random_bodies(count: int, seed: int = 0) -> np.ndarray:
 
 def test_matches_pinocchio_and_inverts() -> None:
     """J(π) is Pinocchio's pseudo-inertia, batched, and the inverse map gives π back."""
-    np.random.seed(0)  # pin.Inertia.Random draws from numpy's global generator
+    np.random.seed(0)  # noqa: NPY002 - pin.Inertia.Random draws from numpy's global generator
     pis = np.array([pin.Inertia.Random().toDynamicParameters() for _ in range(20)])
     expected = np.array(
         [pin.Inertia.FromDynamicParameters(p).toPseudoInertia().toMatrix() for p in pis]

@@ -88,14 +88,16 @@ class PayloadParameterization:
         return np.asarray(self._regressor(q, qdot, v, a)[:, self._columns] @ self.A)
 
     def split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
-        """:math:`Y_j A` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2` (no checks)."""
+        """:math:`Y_j A` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
         return np.asarray(self._regressor.split(q, x, y, a)[:, self._columns] @ self.A)
 
     def known_torque(
         self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray
     ) -> FloatArray:
-        """The nominal arm's :math:`M(q) a + C(q, \\dot q) v + g(q)` (two ``pin.rnea`` passes,
-        the construction of :mod:`pinadapt.model.regressor`)."""
+        """The nominal arm's :math:`M(q) a + C(q, \\dot q) v + g(q)`.
+
+        Two ``pin.rnea`` passes, the construction of :mod:`pinadapt.model.regressor`.
+        """
         x, y = 0.5 * (qdot + v), 0.5 * (qdot - v)
         tau = np.array(pin.rnea(self._model, self._data, q, x, a))
         return tau - pin.rnea(self._model0, self._data0, q, y, self._zero)
@@ -152,7 +154,5 @@ def sphere(mass: float, radius: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> F
     r = as_positive_float("radius", radius)
     c = as_vector("center", center, 3)
     inertia = 0.4 * m * r * r * np.eye(3) + m * (float(c @ c) * np.eye(3) - np.outer(c, c))
-    return np.array(
-        [m, *(m * c), inertia[0, 0], inertia[0, 1], inertia[1, 1], inertia[0, 2]]
-        + [inertia[1, 2], inertia[2, 2]]
-    )
+    rows, cols = (0, 0, 1, 0, 1, 2), (0, 1, 1, 2, 2, 2)
+    return np.array([m, *(m * c), *inertia[rows, cols]])

@@ -9,8 +9,8 @@ symmetric *pseudo-inertia*
    \Sigma = \tfrac12 \operatorname{tr}(I)\,\mathbf 1 - I
    = \int \rho(x)\, x x^T \,\mathrm dV ,
 
-with inverse :math:`I = \operatorname{tr}(\Sigma)\,\mathbf 1 - \Sigma`. The parameters are those of a
-rigid body with a positive mass density exactly when :math:`J \succeq 0`; :math:`J \succ 0`
+with inverse :math:`I = \operatorname{tr}(\Sigma)\,\mathbf 1 - \Sigma`. The parameters are those
+of a rigid body with a positive mass density exactly when :math:`J \succeq 0`; :math:`J \succ 0`
 (*physically consistent*, as used here) excludes the degenerate bodies (point masses, rods,
 plates) on the boundary (P. M. Wensing, S. Kim and J.-J. E. Slotine, "Linear matrix inequalities
 for physically consistent inertial parameter identification: a statistical perspective on the
@@ -95,15 +95,17 @@ def standard_from_pseudo_inertia(J: ArrayLike) -> FloatArray:
 
 
 def log_det_metric(J_inverse: FloatArray) -> FloatArray:
-    """The Hessian of :math:`-\\log\\det J(\\pi)` in :math:`\\pi`, from :math:`K = J^{-1}`:
-    :math:`H_{ab} = \\operatorname{tr}(K E_a K E_b)` (``... x 10 x 10``)."""
+    """The Hessian of :math:`-\\log\\det J(\\pi)` in :math:`\\pi`, from :math:`K = J^{-1}`.
+
+    :math:`H_{ab} = \\operatorname{tr}(K E_a K E_b)`, ``... x 10 x 10``.
+    """
     K = np.asarray(J_inverse, dtype=float)
     kron = np.einsum("...ij,...kl->...ikjl", K, K).reshape(*K.shape[:-2], 16, 16)
     return np.asarray(_FLAT_BASIS @ kron @ _FLAT_BASIS.T)
 
 
 def smallest_eigenvalue(pi: ArrayLike) -> FloatArray:
-    """Smallest eigenvalue of :math:`J(\\pi)` per body [kg·m², kg·m, kg mixed]: > 0 iff consistent."""
+    """Smallest eigenvalue of :math:`J(\\pi)` per body: > 0 iff physically consistent."""
     return np.asarray(np.linalg.eigvalsh(pseudo_inertia(pi))[..., 0])
 
 
@@ -113,15 +115,18 @@ def is_physically_consistent(pi: ArrayLike) -> bool:
 
 
 def inconsistent_bodies(theta: ArrayLike, bodies: Sequence[tuple[str, slice]]) -> list[str]:
-    """Names of the bodies of ``theta`` (``bodies``: name and slice of its 10 parameters) with
-    :math:`J \\not\\succ 0`."""
+    """Names of the bodies of ``theta`` whose :math:`J` is not positive definite.
+
+    ``bodies`` gives each body's name and the slice of its 10 parameters.
+    """
     vector = np.asarray(theta, dtype=float)
     return [name for name, cut in bodies if not is_physically_consistent(vector[cut])]
 
 
 def consistent_fraction(theta_rows: ArrayLike, bodies: Sequence[tuple[str, slice]]) -> float:
-    """Share of the rows of ``theta_rows`` (one estimate per row) at which every body is
-    physically consistent (:math:`J \\succ 0`); ``nan`` for no rows.
+    """Share of the rows of ``theta_rows`` at which every body is consistent (``nan``: no rows).
+
+    Consistent: :math:`J \\succ 0` (one estimate per row).
 
     Args:
         theta_rows: Estimates, ``rows x p``.
@@ -138,7 +143,7 @@ def consistent_fraction(theta_rows: ArrayLike, bodies: Sequence[tuple[str, slice
 
 # ----------------------------------------------------------------------- log-Cholesky chart
 def log_cholesky(J: ArrayLike) -> FloatArray:
-    """The log-Cholesky coordinates ``... x 10`` of pseudo-inertias ``... x 4 x 4`` (:math:`\\succ 0`).
+    """The log-Cholesky coordinates ``... x 10`` of positive definite ``... x 4 x 4`` matrices.
 
     Raises:
         numpy.linalg.LinAlgError: A matrix is not positive definite.
@@ -185,4 +190,3 @@ def log_cholesky_rate(
     return np.concatenate(
         (phi[..., _DIAGONAL, _DIAGONAL], L_dot[..., _LOWER[0], _LOWER[1]]), axis=-1
     )
-

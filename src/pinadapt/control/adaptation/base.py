@@ -107,14 +107,20 @@ class AdaptationLaw(ABC):
     def follow(
         self, theta_hat: FloatArray, state: FloatArray, update: FloatArray, state_rate: FloatArray
     ) -> FloatArray:
-        """The state's rate given the final :math:`\\dot{\\hat\\theta}` (after modifications
-        and the box projection), for laws that :attr:`owns_estimate`. Default: ``state_rate``."""
+        """The state's rate given the final :math:`\\dot{\\hat\\theta}`.
+
+        Called after the modifications and the box projection, for laws that
+        :attr:`owns_estimate`. Default: ``state_rate``.
+        """
         del theta_hat, state, update
         return state_rate
 
     def estimate(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
-        """The estimate the state stands for, set after each step when :attr:`owns_estimate`
-        (a law integrated in other coordinates). Default: ``theta_hat``."""
+        """The estimate the state stands for (default: ``theta_hat``).
+
+        The simulation sets it after each step for laws that :attr:`owns_estimate` (a law
+        integrated in other coordinates).
+        """
         del state
         return theta_hat
 

@@ -63,6 +63,10 @@ from ...model.pseudo_inertia import (
 )
 from .base import AdaptationLaw, LawInput
 
+#: A true body whose pseudo-inertia has eigenvalues below this fraction of its largest is
+#: degenerate (a point mass, up to round-off), and the divergence to it infinite.
+_DEGENERATE = 1e-12
+
 
 class Bregman(AdaptationLaw):
     """Mirror descent on the log-det Bregman divergence of each body's pseudo-inertia.
@@ -104,7 +108,8 @@ class Bregman(AdaptationLaw):
         p = len(parameterization.names)
         bodies = tuple(getattr(parameterization, "bodies", None) or ())
         covered = sorted(i for _, cut in bodies for i in range(p)[cut])
-        if not bodies or covered != list(range(p)) or any(len(range(p)[c]) != 10 for _, c in bodies):
+        whole = all(len(range(p)[cut]) == 10 for _, cut in bodies)
+        if not bodies or covered != list(range(p)) or not whole:
             raise InvalidValueError(
                 "parameterization",
                 f"bregman needs --adapt standard or payload (parameters that are whole bodies);"
@@ -149,7 +154,7 @@ class Bregman(AdaptationLaw):
     def _factors(self, state: FloatArray) -> tuple[FloatArray, FloatArray]:
         """:math:`L` and :math:`L^{-1}` of every body."""
         L = cholesky_factor(state.reshape(-1, 10))
-        return L, np.linalg.inv(L)
+        return L, np.asarray(np.linalg.inv(L), dtype=float)
 
     def _metric(self, L_inverse: FloatArray) -> FloatArray:
         """:math:`\\tfrac1\\gamma H + \\Gamma^{-1}` at the state's estimate."""
@@ -165,7 +170,7 @@ class Bregman(AdaptationLaw):
     def rates(
         self, inputs: LawInput, theta_hat: FloatArray, state: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
-        """:math:`\\dot{\\hat\\theta} = -(H/\\gamma + \\Gamma^{-1})^{-1} Y^T s` and :math:`\\dot z`."""
+        """:math:`\\dot{\\hat\\theta} = -(H/\\gamma + \\Gamma^{-1})^{-1} Y^T s` and ż."""
         L, L_inverse = self._factors(state)
         update = -np.linalg.solve(self._metric(L_inverse), inputs.Y.T @ inputs.s)
         state_rate = np.asarray(log_cholesky_rate(L, update[self._index], L_inverse).ravel())
@@ -192,12 +197,13 @@ class Bregman(AdaptationLaw):
         return np.asarray(np.linalg.inv(self._metric(self._factors(state)[1])))
 
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
-        """:math:`d_\\psi(\\theta \\| \\hat\\theta)` (``inf`` if a true body is not :math:`J \\succ 0`)."""
+        """:math:`d_\\psi(\\theta \\| \\hat\\theta)` (``inf`` for a degenerate true body)."""
         L, inverse_L = self._factors(state)
         J_true = pseudo_inertia(theta_true[self._index])
-        sign, log_det_true = np.linalg.slogdet(J_true)
-        if np.any(sign <= 0):
-            return math.inf
+        eigenvalues = np.linalg.eigvalsh(J_true)
+        if np.any(eigenvalues[:, 0] <= _DEGENERATE * eigenvalues[:, -1]):
+            return math.inf  # a true point mass, rod or plate: d_φ is infinite
+        log_det_true = np.sum(np.log(eigenvalues), axis=-1)
         K = np.swapaxes(inverse_L, -1, -2) @ inverse_L
         log_det_hat = 2.0 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
         trace = np.einsum("nij,nji->n", K, J_true)

@@ -1,0 +1,150 @@
+"""The bregman law: mirror-descent identities, physical estimates at every step, refusals."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pinadapt import InertiaError, InvalidValueError, Robot
+from pinadapt.control.adaptation import Bregman, DeadZone, LawInput, Leakage, make_law
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.gains import suggest_gains
+from pinadapt.control.parameterization import BaseParameterization, StandardParameterization
+from pinadapt.control.payload_parameterization import PayloadParameterization, sphere
+from pinadapt.control.trajectory import SumOfSines
+from pinadapt.model.payload import Payload
+from pinadapt.model.pseudo_inertia import PSEUDO_INERTIA_BASIS, consistent_fraction, pseudo_inertia
+from pinadapt.simulation.experiment import exciting_amplitude, safe_posture
+from pinadapt.simulation.loop import SimulationResult, simulate
+from pinadapt.simulation.plant import PinocchioPlant
+
+_PAYLOAD = Payload(
+    mass=1.0, link="panda_link8", com=np.array([0.02, 0.01, 0.05]), inertia=4e-4 * np.eye(3)
+)
+
+
+def _run(
+    robot: Robot, param: object, truth: Robot, theta0: np.ndarray, law: object, t_final: float
+) -> SimulationResult:
+    trajectory = SumOfSines.exciting(
+        safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6, seed=0
+    )
+    gains = suggest_gains(robot, param, trajectory, duration=1.0, samples=10)  # type: ignore[arg-type]
+    if isinstance(law, dict):
+        law = make_law("bregman", Gamma=gains.Gamma, options=law)
+    controller = SlotineLi(param, Lambda=gains.Lambda, K_D=gains.K_D, law=law)  # type: ignore[arg-type]
+    return simulate(
+        PinocchioPlant(truth), controller, trajectory, theta_hat0=theta0, t_final=t_final, dt=1e-3
+    )
+
+
+def _assert_physical_and_monotone(result: SimulationResult, bodies: tuple) -> None:
+    assert consistent_fraction(result.theta_hat, bodies) == 1.0
+    assert result.summary.lyapunov_max_rise is not None
+    assert result.summary.lyapunov_max_rise <= 1e-9 * result.lyapunov[0]
+    assert result.lyapunov[-1] < result.lyapunov[0]
+
+
+def test_two_link_standard_run_is_physical_with_falling_v(planar_2r: Robot) -> None:
+    """On the 2R adapting all 20 standard parameters, V never rises and J ≻ 0 at every step."""
+    param = StandardParameterization(planar_2r)
+    truth = planar_2r.standard_parameters().values
+    result = _run(planar_2r, param, planar_2r, 0.6 * truth, {"gamma": 10.0}, 0.5)
+    _assert_physical_and_monotone(result, param.bodies)
+
+
+def test_panda_payload_run_is_physical_with_falling_v(panda: Robot) -> None:
+    """On the Panda adapting a payload from a small sphere, V never rises and J ≻ 0 throughout."""
+    param = PayloadParameterization(panda, "panda_link8")
+    result = _run(panda, param, panda.with_payload(_PAYLOAD), sphere(0.1, 0.1), {}, 0.3)
+    _assert_physical_and_monotone(result, param.bodies)
+    assert result.theta_hat[-1, 0] > 0.1  # the mass is being learned
+
+
+def _bound_law(panda: Robot, **options: object) -> tuple[Bregman, PayloadParameterization]:
+    param = PayloadParameterization(panda, "panda_link8")
+    law = Bregman(np.diag(np.linspace(0.5, 2.0, 10)), **options)  # type: ignore[arg-type]
+    law.bind(param)
+    return law, param
+
+
+@pytest.mark.parametrize("euclidean", [True, False])
+def test_rates_are_mirror_descent_in_the_chart(panda: Robot, euclidean: bool) -> None:
+    """∇²ψ θ̂̇ = -Yᵀs, and ż moves π(L Lᵀ) at exactly θ̂̇ (central difference of the chart)."""
+    law, param = _bound_law(panda, gamma=7.0, euclidean=euclidean)
+    theta = sphere(0.3, 0.08, (0.01, 0.0, 0.02))
+    z = law.initial_state(theta, np.zeros(7), np.zeros(7), param)
+    rng = np.random.default_rng(0)
+    Y, s = rng.normal(size=(7, 10)), rng.normal(size=7)
+    inputs = LawInput(0.0, np.zeros(7), np.zeros(7), s, Y, np.zeros(7), param)
+    update, z_dot = law.rates(inputs, theta, z)
+    K = np.linalg.inv(pseudo_inertia(theta))
+    hessian = np.einsum("ij,ajk,kl,bli->ab", K, PSEUDO_INERTIA_BASIS, K, PSEUDO_INERTIA_BASIS)
+    metric = hessian / 7.0 + (np.linalg.inv(law.Gamma) if euclidean else 0.0)
+    np.testing.assert_allclose(metric @ update, -Y.T @ s, rtol=1e-9, atol=1e-9)
+    h = 1e-6
+    numeric = (law.estimate(theta, z + h * z_dot) - law.estimate(theta, z - h * z_dot)) / (2 * h)
+    np.testing.assert_allclose(numeric, update, rtol=1e-5, atol=1e-8)
+    np.testing.assert_allclose(law.estimate(theta, z), theta, atol=1e-15)
+    np.testing.assert_allclose(law.gain(theta, z), np.linalg.inv(metric), rtol=1e-9)
+
+
+def test_lyapunov_term_is_the_bregman_divergence(panda: Robot) -> None:
+    """V_θ = ψ(θ) - ψ(θ̂) - ∇ψ(θ̂)ᵀ(θ - θ̂), ψ = -log det J/γ + θᵀΓ⁻¹θ/2; infinite at a point mass."""
+    law, param = _bound_law(panda, gamma=3.0)
+    Gamma_inv = np.linalg.inv(law.Gamma)
+
+    def psi(theta: np.ndarray) -> float:
+        return -np.linalg.slogdet(pseudo_inertia(theta))[1] / 3.0 + 0.5 * theta @ Gamma_inv @ theta
+
+    hat, truth = sphere(0.2, 0.1), param.true_parameters(panda.with_payload(_PAYLOAD))
+    K = np.linalg.inv(pseudo_inertia(hat))
+    gradient = -np.einsum("ij,aji->a", K, PSEUDO_INERTIA_BASIS) / 3.0 + Gamma_inv @ hat
+    expected = psi(truth) - psi(hat) - gradient @ (truth - hat)
+    z = law.initial_state(hat, np.zeros(7), np.zeros(7), param)
+    assert law.lyapunov(hat, truth, z) == pytest.approx(expected, rel=1e-10)
+    assert law.lyapunov(
+        truth, truth, law.initial_state(truth, np.zeros(7), np.zeros(7), param)
+    ) == pytest.approx(0.0, abs=1e-12)
+    point = param.true_parameters(panda.with_payload(Payload(mass=1.0, link="panda_link8")))
+    assert law.lyapunov(hat, point, z) == math.inf
+
+
+def test_modifications_move_the_chart_too(panda: Robot) -> None:
+    """Under a dead zone wider than any s the estimate stays put; leakage keeps it physical."""
+    param = PayloadParameterization(panda, "panda_link8")
+    truth = panda.with_payload(_PAYLOAD)
+    prior = sphere(0.1, 0.1)
+    gamma = np.full(10, 1.0)
+    frozen = _run(panda, param, truth, prior, DeadZone(Bregman(gamma), 1e9), 0.05)
+    np.testing.assert_allclose(frozen.theta_hat[-1], prior, atol=1e-15)
+    leaky = _run(panda, param, truth, prior, Leakage(Bregman(gamma), 0.5), 0.05)
+    assert consistent_fraction(leaky.theta_hat, param.bodies) == 1.0
+    assert not np.allclose(leaky.theta_hat[-1], prior)
+
+
+def test_refusals(panda: Robot) -> None:
+    """Base parameters, an inconsistent prior (the link named) and wrong options are refused."""
+    with pytest.raises(InvalidValueError, match="bregman needs --adapt standard or payload"):
+        Bregman(1.0).bind(BaseParameterization(panda))
+    law, param = _bound_law(panda)
+    bad = sphere(0.1, 0.1)
+    bad[0] = -0.1
+    with pytest.raises(InertiaError, match="panda_link8") as caught:
+        law.initial_state(bad, np.zeros(7), np.zeros(7), param)
+    assert caught.value.body == "payload at panda_link8"
+    standard = StandardParameterization(panda)
+    law = Bregman(1.0)
+    law.bind(standard)
+    theta = panda.standard_parameters().values.copy()
+    theta[10 * 3 + 4 : 10 * 3 + 10] = [1.0, 0.0, 1.0, 0.0, 0.0, 3.0]  # link4 violates the triangle
+    with pytest.raises(InertiaError, match="panda_link4"):
+        law.check_prior(theta)
+    with pytest.raises(InvalidValueError, match="kappa"):
+        make_law("bregman", Gamma=1.0, options={"kappa": 1.0})
+    with pytest.raises(InvalidValueError, match="gamma"):
+        Bregman(1.0, gamma=0.0)
+    settings = make_law("bregman", Gamma=2.0, options={"gamma": 5.0}).settings()
+    assert (settings["law"], settings["gamma"], settings["euclidean"]) == ("bregman", 5.0, True)
