@@ -125,7 +125,30 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
             "com": payload.com,
             "time": setup.payload.time,
         }
+    data.update(_physical_keys(setup.controller.parameterization, result))
     return data
+
+
+def _physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
+    """Physical-units keys: the payload estimate and truth, the share of physical estimates.
+
+    ``payload_estimate`` and ``payload_true`` ({mass [kg], com [m], inertia about the COM
+    [kg·m²]}, in the payload frame) where a payload is adapted; ``physically_consistent_fraction``
+    (logged rows at which every adapted body's pseudo-inertia is positive definite) where the
+    parameters are whole bodies.
+    """
+    out: dict[str, Any] = {}
+    bodies = getattr(parameterization, "bodies", None)
+    if bodies:
+        from ..model.pseudo_inertia import consistent_fraction
+
+        out["physically_consistent_fraction"] = consistent_fraction(result.theta_hat, bodies)
+    physical = getattr(parameterization, "physical", None)
+    if physical is not None and result.theta_hat.shape[0]:
+        out["payload_estimate"] = physical(result.theta_hat[-1]).as_dict()
+        truth = result.summary.theta_true_final
+        out["payload_true"] = None if truth is None else physical(truth).as_dict()
+    return out
 
 
 def _finish(

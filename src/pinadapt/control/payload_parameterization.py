@@ -33,6 +33,12 @@ from ..model.regressor import SlotineLiRegressor
 from ..model.robot import PARAMETER_SUFFIXES, Robot
 
 
+#: Mass [kg] of the default prior: a light body, so that the estimate is learned, not given.
+PRIOR_MASS = 0.1
+#: Radius [m] of the default prior's sphere (about a hand-held object).
+PRIOR_RADIUS = 0.1
+
+
 class PayloadEstimate(NamedTuple):
     """A payload in physical units, in the frame it is fixed to.
 
@@ -124,6 +130,11 @@ class PayloadParameterization:
                 "robot", f"differs from the nominal arm elsewhere than at '{self.link}'"
             )
         return np.asarray(self._A_inv @ change[self._columns])
+
+    def default_prior(self) -> FloatArray:
+        """The documented starting estimate: a uniform solid sphere of :data:`PRIOR_MASS` [kg]
+        and :data:`PRIOR_RADIUS` [m] centred on the frame's origin (physically consistent)."""
+        return sphere(PRIOR_MASS, PRIOR_RADIUS)
 
     def physical(self, theta: ArrayLike) -> PayloadEstimate:
         """Mass [kg], centre of mass [m] and inertia about it [kg·m²] of parameters ``theta``."""

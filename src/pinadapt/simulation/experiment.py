@@ -177,7 +177,10 @@ def arm_experiment(
             suggested :math:`\\Gamma`.
         law_options: The law's own options (e.g. ``{"kappa": 1.0}`` for ``composite``).
         adapt: Which parameters adapt: ``"base"``, ``"standard"`` or ``"payload"`` (only the
-            payload's 10 parameters; needs a payload mass).
+            payload's 10 parameters; needs a payload mass; :math:`\\hat\\theta(0)` is
+            ``initial_scale`` x the parameterisation's ``default_prior()``, a 0.1 kg uniform
+            sphere of radius 0.1 m at the frame's origin). Laws that keep their estimate
+            physical themselves (``bregman``) get no box.
         leakage: :math:`\\sigma` of a leakage toward :math:`\\hat\\theta(0)` (0: none).
         dead_zone: Width of a dead zone on :math:`\\|s\\|` (0: none).
     """
@@ -228,22 +231,32 @@ def arm_experiment(
             )
     reach = _reach(robot)
     width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
+    adaptation = make_law(
+        law, Gamma=gains.Gamma, options=law_options, leakage=leakage, dead_zone=dead_zone
+    )
+    theta0 = scale * nominal
+    if adapt == "payload":  # the payload's documented prior (nominal is zero: no payload)
+        theta0 = scale * np.asarray(parameterization.default_prior())  # type: ignore[attr-defined]
+    check_prior = getattr(adaptation, "check_prior", None)
+    if check_prior is not None:
+        adaptation.bind(parameterization)
+        check_prior(theta0)  # e.g. bregman: every body physical, or the link is named
+    # A law integrated in its own coordinates (bregman) keeps its estimate physical: no box.
+    unboxed = adaptation.owns_estimate
     controller = SlotineLi(
         parameterization,
         Lambda=gains.Lambda,
         K_D=gains.K_D,
-        law=make_law(
-            law, Gamma=gains.Gamma, options=law_options, leakage=leakage, dead_zone=dead_zone
-        ),
-        lower=nominal - width,
-        upper=nominal + width,
+        law=adaptation,
+        lower=None if unboxed else nominal - width,
+        upper=None if unboxed else nominal + width,
     )
     return Experiment(
         name=robot.name,
         plant=PinocchioPlant(robot, [event] if event else []),
         controller=controller,
         trajectory=trajectory,
-        theta_hat0=scale * nominal,
+        theta_hat0=theta0,
         t_final=t_final,
         dt=dt,
         robot=robot,
