@@ -32,7 +32,6 @@ from ..model.pseudo_inertia import (
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import PARAMETER_SUFFIXES, Robot
 
-
 #: Mass [kg] of the default prior: a light body, so that the estimate is learned, not given.
 PRIOR_MASS = 0.1
 #: Radius [m] of the default prior's sphere (about a hand-held object).
@@ -132,8 +131,11 @@ class PayloadParameterization:
         return np.asarray(self._A_inv @ change[self._columns])
 
     def default_prior(self) -> FloatArray:
-        """The documented starting estimate: a uniform solid sphere of :data:`PRIOR_MASS` [kg]
-        and :data:`PRIOR_RADIUS` [m] centred on the frame's origin (physically consistent)."""
+        """The documented starting estimate (physically consistent).
+
+        A uniform solid sphere of :data:`PRIOR_MASS` [kg] and :data:`PRIOR_RADIUS` [m] centred
+        on the frame's origin.
+        """
         return sphere(PRIOR_MASS, PRIOR_RADIUS)
 
     def physical(self, theta: ArrayLike) -> PayloadEstimate:
