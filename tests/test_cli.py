@@ -588,3 +588,41 @@ def test_view_needs_no_working_directory(tmp_path: Path, monkeypatch: pytest.Mon
     code, _, _ = _call(["run", "arm.urdf", "--t-final", "0.1", "--out", "out", "--quiet"])
     assert code == 0
     assert Path(_summary(tmp_path / "out")["robot"]).is_absolute()
+
+
+def test_run_reports_the_payload_in_physical_units(tmp_path: Path) -> None:
+    """`--law bregman --adapt payload`: payload estimate and truth in kg and m, all physical."""
+    code, _, stderr = _call(
+        ["run", "planar_2r", "--t-final", "0.3", "--payload-mass", "0.2", "--payload-link",
+         "tip", "--payload-com", "0.05", "0.02", "0", "--payload-time", "0", "--law", "bregman",
+         "--adapt", "payload", "--out", str(tmp_path), "--quiet"]
+    )  # fmt: skip
+    assert code == 0, stderr
+    summary = _summary(tmp_path)
+    assert summary["physically_consistent_fraction"] == 1.0
+    assert set(summary["payload_estimate"]) == {"mass", "com", "inertia"}
+    assert summary["payload_true"]["mass"] == pytest.approx(0.2)
+    assert summary["payload_true"]["com"] == pytest.approx([0.05, 0.02, 0.0])
+    assert 0.1 < summary["payload_estimate"]["mass"] < 0.3
+
+
+def test_consistency_is_reported_where_bodies_adapt(tmp_path: Path) -> None:
+    """`--adapt standard` reports the consistent fraction (any law); base parameters do not."""
+    code, _, stderr = _call(
+        ["run", "planar_2r", "--t-final", "0.2", "--adapt", "standard", "--out",
+         str(tmp_path / "standard"), "--quiet"]
+    )  # fmt: skip
+    assert code == 0, stderr
+    assert 0.0 <= _summary(tmp_path / "standard")["physically_consistent_fraction"] <= 1.0
+    assert "payload_estimate" not in _summary(tmp_path / "standard")
+    code, _, stderr = _call(
+        ["run", "planar_2r", "--t-final", "0.2", "--out", str(tmp_path / "base"), "--quiet"]
+    )  # fmt: skip
+    assert code == 0, stderr
+    assert "physically_consistent_fraction" not in _summary(tmp_path / "base")
+    code, _, stderr = _call(
+        ["run", "planar_2r", "--t-final", "0.2", "--law", "bregman", "--out",
+         str(tmp_path / "refused"), "--quiet"]
+    )  # fmt: skip
+    assert code == 1
+    assert "bregman needs --adapt standard or payload" in stderr

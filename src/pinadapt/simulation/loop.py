@@ -4,8 +4,10 @@ The controller and its adaptation law are evaluated inside every RK4 stage (cont
 adaptation, as the lesson); the law's internal state :math:`z` (filters, a gain matrix) is
 integrated with the rest. Configurations are advanced with the plant's ``integrate``
 (``pin.integrate``, so continuous joints stay on the unit circle), and :math:`\hat\theta` is
-clipped to its box after each step. Logs are preallocated (every ``log_every``-th step), so
-memory stays bounded on long runs; the summary statistics use every step.
+clipped to its box after each step; a law that integrates its estimate in its own coordinates
+(``owns_estimate``, e.g. ``bregman``'s log-Cholesky chart) then sets it from its state. Logs
+are preallocated (every ``log_every``-th step), so memory stays bounded on long runs; the
+summary statistics use every step.
 """
 
 from __future__ import annotations
