@@ -14,9 +14,10 @@ from pinadapt.control.gains import suggest_gains
 from pinadapt.control.parameterization import BaseParameterization, StandardParameterization
 from pinadapt.control.payload_parameterization import PayloadParameterization, sphere
 from pinadapt.control.trajectory import SumOfSines
+from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.model.payload import Payload
 from pinadapt.model.pseudo_inertia import PSEUDO_INERTIA_BASIS, consistent_fraction, pseudo_inertia
-from pinadapt.simulation.experiment import exciting_amplitude, safe_posture
+from pinadapt.simulation.experiment import arm_experiment, exciting_amplitude, safe_posture
 from pinadapt.simulation.loop import SimulationResult, simulate
 from pinadapt.simulation.plant import PinocchioPlant
 
@@ -142,6 +143,10 @@ def test_refusals(panda: Robot) -> None:
     theta[10 * 3 + 4 : 10 * 3 + 10] = [1.0, 0.0, 1.0, 0.0, 0.0, 3.0]  # link4 violates the triangle
     with pytest.raises(InertiaError, match="panda_link4"):
         law.check_prior(theta)
+    with pytest.raises(InertiaError, match="panda_link1"):  # -π is no body
+        arm_experiment(panda, t_final=0.1, law="bregman", adapt="standard", initial_scale=-1.0)
+    with pytest.raises(InertiaError, match="link1"):  # the lesson's K⁺θ̂_b(0) is not physical
+        physical_lesson_experiment(law="bregman", adapt="standard")
     with pytest.raises(InvalidValueError, match="kappa"):
         make_law("bregman", Gamma=1.0, options={"kappa": 1.0})
     with pytest.raises(InvalidValueError, match="gamma"):

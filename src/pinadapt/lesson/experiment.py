@@ -128,6 +128,9 @@ def physical_lesson_experiment(
         lower=lower,
         upper=upper,
     )
+    check_prior = getattr(controller.law, "check_prior", None)
+    if check_prior is not None:
+        check_prior(theta0)  # bregman: a body of the prior that is not physical is named
     event = None
     if payload:
         event = PayloadEvent(lesson.PAYLOAD_TIME, point_mass(payload_mass, "tip"))

@@ -39,6 +39,8 @@ from ..exceptions import DimensionError
 #: Index pairs (row, column) of the strictly lower entries of a 4 x 4 matrix, row by row.
 _LOWER = np.tril_indices(4, -1)
 _DIAGONAL = np.arange(4)
+#: :math:`\Phi(S) = ` ``S * _PHI_MASK``: the strictly lower part and half the diagonal.
+_PHI_MASK = np.tril(np.ones((4, 4)), -1) + 0.5 * np.eye(4)
 #: Positions of Ixx, Ixy, Iyy, Ixz, Iyz, Izz in the 3 x 3 inertia (Pinocchio's order).
 _INERTIA_ROWS = np.array([0, 0, 1, 0, 1, 2])
 _INERTIA_COLS = np.array([0, 1, 1, 2, 2, 2])
@@ -184,8 +186,7 @@ def log_cholesky_rate(
     """
     inverse = np.linalg.inv(L) if L_inverse is None else L_inverse
     S = inverse @ pseudo_inertia(pi_dot) @ np.swapaxes(inverse, -1, -2)
-    phi = np.tril(S, -1)
-    phi[..., _DIAGONAL, _DIAGONAL] = 0.5 * S[..., _DIAGONAL, _DIAGONAL]
+    phi = S * _PHI_MASK
     L_dot = L @ phi
     return np.concatenate(
         (phi[..., _DIAGONAL, _DIAGONAL], L_dot[..., _LOWER[0], _LOWER[1]]), axis=-1

@@ -237,10 +237,6 @@ def arm_experiment(
     theta0 = scale * nominal
     if adapt == "payload":  # the payload's documented prior (nominal is zero: no payload)
         theta0 = scale * np.asarray(parameterization.default_prior())  # type: ignore[attr-defined]
-    check_prior = getattr(adaptation, "check_prior", None)
-    if check_prior is not None:
-        adaptation.bind(parameterization)
-        check_prior(theta0)  # e.g. bregman: every body physical, or the link is named
     # A law integrated in its own coordinates (bregman) keeps its estimate physical: no box.
     unboxed = adaptation.owns_estimate
     controller = SlotineLi(
@@ -251,6 +247,9 @@ def arm_experiment(
         lower=None if unboxed else nominal - width,
         upper=None if unboxed else nominal + width,
     )
+    check_prior = getattr(adaptation, "check_prior", None)
+    if check_prior is not None:
+        check_prior(theta0)  # bregman: a body of the prior that is not physical is named
     return Experiment(
         name=robot.name,
         plant=PinocchioPlant(robot, [event] if event else []),

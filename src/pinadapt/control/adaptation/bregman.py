@@ -36,10 +36,18 @@ term is the barrier. As :math:`\gamma \to \infty` the law tends to the gradient 
 (:func:`~pinadapt.model.pseudo_inertia.log_cholesky_rate`), and sets
 :math:`\hat\theta = \pi(L L^T)` after every step (:meth:`Bregman.estimate`). Every :math:`z`
 is a positive definite :math:`\hat J`, so every step's estimate is a physical rigid body,
-whatever the step size. The continuous law is unchanged; RK4 in :math:`z` follows it to
-:math:`O(\Delta t^4)`, so :math:`V` at the steps rises only by the local error
-(:math:`O(\Delta t^5)` per step, where the dissipation :math:`s^T K_D s` is small); a box
-projection or clipping of :math:`\hat\theta` is overridden by the chart (give no box).
+whatever the step size (up to round-off in forming :math:`L L^T`: a body would have to come
+within ~1e-16 of the boundary, relative to its largest eigenvalue). The continuous law is
+unchanged; RK4 in :math:`z` follows it to :math:`O(\Delta t^4)`, so the discrete :math:`V_k`
+is not exactly monotone: it can rise by the local error (:math:`O(\Delta t^5)` per step),
+where the dissipation :math:`s^T K_D s\,\Delta t` is smaller than that (measured: never
+above 1e-9 V(0) on the 2R and Panda at 1 ms; ``benchmarks/bregman.py``). No box is needed;
+with one, ż follows its projection of :math:`\dot{\hat\theta}`, but its clipping is
+overridden by the chart.
+
+With a degenerate true body (a point mass, as the command line's payloads) the divergence
+:math:`d_\phi(\theta\|\hat\theta)` is infinite, so :math:`V` is (logged ``inf``, no rise
+reported); the estimate still stays physical and converges in the excited directions.
 """
 
 from __future__ import annotations
@@ -77,8 +85,10 @@ class Bregman(AdaptationLaw):
     Args:
         Gamma: :math:`\\Gamma`, the quadratic part's metric (symmetric positive definite; a
             scalar or vector is expanded when bound). Ignored with ``euclidean=False``.
-        gamma: :math:`\\gamma` [1/s scaled], > 0: the weight :math:`1/\\gamma` of the log-det
-            barrier (small: a strong barrier; large: near the gradient law).
+        gamma: :math:`\\gamma`, > 0: the weight :math:`1/\\gamma` of the log-det barrier
+            (small: a strong barrier that ties the rates to the estimate's shape; large: near
+            the gradient law away from the boundary). Default 1000, chosen on the Panda's
+            payload run (``benchmarks/bregman.py``; 10 learns the COM too slowly there).
         euclidean: Keep the quadratic term :math:`\\tfrac12 \\theta^T\\Gamma^{-1}\\theta`
             (``False``: the plain log-det law, one scalar gain :math:`\\gamma`).
     """
@@ -87,7 +97,7 @@ class Bregman(AdaptationLaw):
     owns_estimate: ClassVar[bool] = True
     options: ClassVar[tuple[str, ...]] = ("Gamma", "gamma", "euclidean")
 
-    def __init__(self, Gamma: ArrayLike, *, gamma: float = 10.0, euclidean: bool = True) -> None:
+    def __init__(self, Gamma: ArrayLike, *, gamma: float = 1000.0, euclidean: bool = True) -> None:
         self._given = Gamma
         given = np.asarray(Gamma, dtype=float)
         as_spd_matrix("Gamma", given, given.shape[0] if given.ndim else 1)  # sized by bind()
