@@ -9,7 +9,8 @@ t = 0, the default exciting sum of sines, dt = 1 ms, 20 s. Runs:
 - ``bregman-payload-sphere``: the same with a 1 kg sphere of radius 3.16 cm (inertia
   4e-4 kg·m² about its centre), so that the log-det divergence, hence V, is finite;
 - ``gradient-payload``: the Euclidean gradient law on the same 10 parameters;
-- ``gradient-standard``: the gradient law on all 70 standard parameters (its consistency).
+- ``gradient-standard``: the gradient law on all 70 standard parameters (its consistency);
+- ``bregman-standard`` (only when asked for): bregman on all 70 standard parameters.
 
 Usage::
 
@@ -46,7 +47,9 @@ RUNS: dict[str, tuple[str, str, float]] = {  # law, adapt, payload inertia
     "bregman-payload-sphere": ("bregman", "payload", SPHERE_INERTIA),
     "gradient-payload": ("gradient", "payload", 0.0),
     "gradient-standard": ("gradient", "standard", 0.0),
+    "bregman-standard": ("bregman", "standard", 0.0),  # not in the default set (slow)
 }
+DEFAULT_RUNS = tuple(name for name in RUNS if name != "bregman-standard")
 
 
 def _experiment(law: str, adapt: str, inertia: float, t_final: float) -> Any:
@@ -117,7 +120,9 @@ def _fmt(value: Any, spec: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the selected runs and print one table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", default=",".join(RUNS), help="comma-separated run names")
+    parser.add_argument(
+        "--runs", default=",".join(DEFAULT_RUNS), help=f"comma-separated, of {', '.join(RUNS)}"
+    )
     parser.add_argument("--t-final", type=float, default=20.0, help="duration [s]")
     parser.add_argument("--json", help="write the figures here")
     args = parser.parse_args(argv)
