@@ -126,21 +126,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--t-final", type=float, default=20.0, help="duration [s]")
     parser.add_argument("--json", help="write the figures here")
     args = parser.parse_args(argv)
-    rows = [measure(name, args.t_final) for name in args.runs.split(",")]
     print(
         f"{'run':24s} {'mass@8s':>8s} {'COM@8s':>8s} {'mass':>8s} {'COM [m]':>8s}"
-        f" {'physical':>8s} {'V rise':>10s} {'wall [s]':>8s}"
+        f" {'physical':>8s} {'V rise':>10s} {'wall [s]':>8s}",
+        flush=True,
     )
-    for r in rows:
+    rows = []
+    for name in args.runs.split(","):
+        r = measure(name, args.t_final)
+        rows.append(r)
         print(
             f"{r['run']:24s} {_fmt(r['mass_error_8s'], '8.2%')} {_fmt(r['com_error_8s_m'], '8.4f')}"
             f" {_fmt(r['mass_error_final'], '8.2%')} {_fmt(r['com_error_final_m'], '8.4f')}"
             f" {r['physically_consistent_fraction']:8.4f} {_fmt(r['lyapunov_max_rise'], '10.2e')}"
-            f" {r['wall_time_s']:8.0f}"
+            f" {r['wall_time_s']:8.0f}",
+            flush=True,
         )
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as file:
-            json.dump(rows, file, indent=2)
+        if args.json:  # after every run, so that a long session keeps what it measured
+            with open(args.json, "w", encoding="utf-8") as file:
+                json.dump(rows, file, indent=2)
     return 0
 
 
