@@ -79,6 +79,12 @@ _EXPORTS: dict[str, str] = {
     "point_mass": "model.payload",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "Bregman": "control.adaptation",
+    "PayloadParameterization": "control.payload_parameterization",
+    "PayloadEstimate": "control.payload_parameterization",
+    "is_physically_consistent": "model.pseudo_inertia",
+    "pseudo_inertia": "model.pseudo_inertia",
+    "consistent_fraction": "model.pseudo_inertia",
 }
 
 __all__ = [
@@ -88,6 +94,7 @@ __all__ = [
     "AdaptationLaw",
     "BaseParameterization",
     "BaseParameters",
+    "Bregman",
     "Composite",
     "ConfigError",
     "ConstantPosture",
@@ -114,7 +121,9 @@ __all__ = [
     "OutputError",
     "Parameterization",
     "Payload",
+    "PayloadEstimate",
     "PayloadEvent",
+    "PayloadParameterization",
     "PayloadWarning",
     "PinadaptError",
     "PinocchioPlant",
@@ -139,12 +148,15 @@ __all__ = [
     "ViewerError",
     "__version__",
     "arm_experiment",
+    "consistent_fraction",
+    "is_physically_consistent",
     "lesson",
     "lesson_experiment",
     "make_law",
     "make_parameterization",
     "physical_lesson_experiment",
     "point_mass",
+    "pseudo_inertia",
     "simulate",
     "suggest_gains",
 ]
@@ -171,6 +183,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .control.adaptation import (
         LAWS,
         AdaptationLaw,
+        Bregman,
         Composite,
         DeadZone,
         Gradient,
@@ -188,6 +201,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         StandardParameterization,
         make_parameterization,
     )
+    from .control.payload_parameterization import PayloadEstimate, PayloadParameterization
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         ConfigError,
@@ -214,6 +228,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .lesson.trajectory import LessonTrajectory
     from .model.base_parameters import BaseParameters
     from .model.payload import Payload, PayloadEvent, PayloadWarning, point_mass
+    from .model.pseudo_inertia import consistent_fraction, is_physically_consistent, pseudo_inertia
     from .model.regressor import SlotineLiRegressor
     from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning
