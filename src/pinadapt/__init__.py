@@ -70,7 +70,9 @@ _EXPORTS: dict[str, str] = {
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
+    "UserBasisParameterization": "control.parameterization",
     "ViewerError": "exceptions",
+    "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
@@ -86,6 +88,7 @@ _EXPORTS: dict[str, str] = {
     "is_physically_consistent": "model.pseudo_inertia",
     "pseudo_inertia": "model.pseudo_inertia",
     "consistent_fraction": "model.pseudo_inertia",
+    "window_statistics": "simulation.statistics",
 }
 
 __all__ = [
@@ -147,7 +150,9 @@ __all__ = [
     "UnknownNameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "UserBasisParameterization",
     "ViewerError",
+    "WindowStatistics",
     "__version__",
     "arm_experiment",
     "consistent_fraction",
@@ -161,6 +166,7 @@ __all__ = [
     "pseudo_inertia",
     "simulate",
     "suggest_gains",
+    "window_statistics",
 ]
 
 
@@ -201,6 +207,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         BaseParameterization,
         Parameterization,
         StandardParameterization,
+        UserBasisParameterization,
         make_parameterization,
     )
     from .control.payload_parameterization import PayloadEstimate, PayloadParameterization
@@ -238,3 +245,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
+    from .simulation.statistics import WindowStatistics, window_statistics

@@ -6,16 +6,37 @@ import argparse
 import signal
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._interrupts import check_interrupt
 from ..exceptions import DivergenceError, SimulationInterrupted
+from .folders import DEFAULT_OUT, RUN_FILES, _slug, output_folder, run_folder
+from .robots import (
+    _is_example,
+    _robot_spec,
+    check_viewer,
+    load_robot,
+    robot_options,
+    robot_summary,
+)
 
-DEFAULT_OUT = Path("pinadapt-runs")
-
+__all__ = [
+    "DEFAULT_OUT",
+    "RUN_FILES",
+    "_is_example",
+    "_robot_spec",
+    "_slug",
+    "check_viewer",
+    "load_robot",
+    "output_folder",
+    "robot_options",
+    "robot_summary",
+    "run_folder",
+]
 
 #: Most rows a results CSV gets by default; longer runs are decimated.
 MAX_ROWS = 100_000
@@ -23,38 +44,6 @@ MAX_ROWS = 100_000
 
 #: Logging rate of ``run`` by default [Hz].
 LOG_RATE = 200.0
-
-
-def load_robot(spec: str) -> Any:
-    """A :class:`~pinadapt.robot.Robot` from a URDF path or an example name.
-
-    Raises:
-        UnknownRobotError: Neither an existing file nor a known example name.
-    """
-    from ..model.robot import Robot
-
-    path = Path(spec)
-    if _is_example(spec):
-        return Robot.from_example(spec)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        return Robot.from_urdf(path)
-    return Robot.from_example(spec)  # raises, listing the known names
-
-
-def _is_example(spec: str) -> bool:
-    """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.robot import EXAMPLES
-
-    return spec in EXAMPLES and not Path(spec).exists()
-
-
-def _robot_spec(spec: str) -> str:
-    """What ``view`` needs to load the robot again: an example name or an absolute path."""
-    return spec if _is_example(spec) else str(Path(spec).resolve())
-
-
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
 
 
 def _simulate(
@@ -91,6 +80,7 @@ def _simulate(
         print(f"pinadapt: {message}", file=sys.stderr, flush=True)
 
     try:
+        check_interrupt()  # one that some library swallowed while the run was set up
         result = setup.run(log_every=log_every, progress=progress, backend=backend, status=status)
         _print_backend(result, quiet)
         return result
@@ -101,6 +91,7 @@ def _simulate(
             summary = summarize(partial)
             summary["error"] = str(error)
             _finish(out, setup, partial, summary, lesson_columns=lesson_columns)
+            error.output = out
         raise
     finally:
         if bar is not None:
@@ -120,7 +111,21 @@ def _print_backend(result: Any, quiet: bool) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
-def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, Any]:
+def _time(value: float | None) -> float | None:
+    """A time [s] without the round-off of ``k·dt`` (1.2, not 1.2000000000000002)."""
+    return None if value is None else round(float(value), 9)
+
+
+def _summary_dict(
+    setup: Any,
+    result: Any,
+    *,
+    robot: str | None,
+    windows: Sequence[tuple[float, float]] = (),
+) -> dict[str, Any]:
+    """summary.json's content. Its keys are documented in the README ("summary.json")."""
+    from ..simulation.statistics import window_statistics
+
     s = result.summary
     data: dict[str, Any] = {
         "experiment": setup.name,
@@ -131,9 +136,9 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "theta_hat_final": s.theta_hat_final,
         "theta_true_final": s.theta_true_final,
         "parameter_names": list(result.parameter_names),
-        "payload_time": s.payload_time,
+        "payload_time": _time(s.payload_time),
         "dt": s.dt,
-        "t_final": s.t_final,
+        "t_final": _time(s.t_final),
         "steps": s.steps,
         "peak_tau": s.peak_tau,
         "lyapunov_max_rise": s.lyapunov_max_rise,
@@ -142,16 +147,32 @@ def _summary_dict(setup: Any, result: Any, *, robot: str | None) -> dict[str, An
         "wall_time_s": s.wall_time_s,
         "backend": s.backend,
     }
+    if s.payload_time is None:  # then rms_before covers the whole run: say so
+        data["rms_whole_run"] = s.rms_before
     if setup.payload is not None:
         payload = setup.payload.payload
         data["payload"] = {
             "mass": payload.mass,
             "link": payload.link,
             "com": payload.com,
-            "time": setup.payload.time,
+            "time": _time(setup.payload.time),
         }
+    data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
     data.update(_physical_keys(setup.controller.parameterization, result))
     return data
+
+
+def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
+    """The run's folder and its payload (link, mass, time), before simulating."""
+    if setup.payload is not None:
+        payload = setup.payload.payload
+        print(
+            f"Payload: {payload.mass:g} kg at '{payload.link}' "
+            f"(centre of mass {[float(c) for c in payload.com]} m) from t = "
+            f"{_time(setup.payload.time):g} s"
+        )
+    if not quiet:
+        print(f"Writing to {out}/")
 
 
 def _physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
@@ -184,19 +205,23 @@ def _finish(
     *,
     lesson_columns: bool,
     plotter: Any = None,
+    log_error: bool = False,
 ) -> None:
     """Write results.csv, the plots (unless ``plotter`` is ``None``) and summary.json."""
-    from .output import write_json, write_result_csv
+    from .output import PlotInfo, write_json, write_result_csv
 
     # The plots are drawn by the worker process while this one writes the table.
-    wait = plotter.plot(out, result, setup.name) if plotter is not None else None
+    wait = None
+    if plotter is not None:
+        info = PlotInfo.of(setup, log_error=log_error)
+        wait = plotter.plot(out, result, setup.name, info)
     write_result_csv(out / "results.csv", result, lyapunov=not lesson_columns)
     if wait is not None:
         wait()
     write_json(out / "summary.json", summary)
 
 
-def _print_summary(result: Any, *, quiet: bool) -> None:
+def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None = None) -> None:
     s = result.summary
     with np.printoptions(precision=8, suppress=True, linewidth=120):
         if s.rms_after is not None:
@@ -205,19 +230,24 @@ def _print_summary(result: Any, *, quiet: bool) -> None:
         elif s.payload_time is not None:
             print(f"RMS tracking error before payload: {s.rms_before}")
             print(
-                f"RMS tracking error after payload:  (not reached: payload at {s.payload_time:g} s)"
+                "RMS tracking error after payload:  (not reached: payload at "
+                f"{_time(s.payload_time):g} s)"
             )
         else:
-            print(f"RMS tracking error:                {s.rms_before}")
+            print(f"RMS tracking error (whole run):    {s.rms_before}")
+        for window in (summary or {}).get("windows", ()):
+            span = f"[{window['start']:g}, {window['end']:g}] s:"
+            print(f"{'RMS tracking error over ' + span:35s}{np.asarray(window['rms'])}")
+            print(f"{'max |e| over ' + span:35s}{np.asarray(window['max_abs'])}")
         print(f"Final tracking-error norm:         {s.final_error_norm:.10g}")
         if not quiet or len(s.theta_hat_final) <= 10:
             print(f"Final parameter estimate:          {s.theta_hat_final}")
         if not quiet:
-            print(f"Simulated {s.t_final:g} s in {s.wall_time_s:.2f} s wall time")
+            print(f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time")
 
 
 def _print_files(out: Path, quiet: bool) -> None:
-    files = ("results.csv", "tracking.png", "parameters.png", "summary.json")
+    files = [name for name in RUN_FILES if (out / name).exists()]
     print(f"Wrote {', '.join(files)} in {out}/")
 
 

@@ -23,6 +23,7 @@ from ..exceptions import (
     UnsupportedJointError,
     URDFError,
 )
+from .chain import end_of_chain
 from .payload import Payload
 from .regressor import SlotineLiRegressor
 from .urdf import check_inertial, check_structure, link_inertials, parse_urdf, read_urdf_text
@@ -39,7 +40,12 @@ _CONTINUOUS = {
     "JointModelRevoluteUnboundedUnaligned",
 }
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-_FLOATING = {"JointModelFreeFlyer", "JointModelPlanar", "JointModelSpherical"}
+#: Joints of a floating base, by the name URDF users know them by.
+_FLOATING = {
+    "JointModelFreeFlyer": "floating",
+    "JointModelPlanar": "planar",
+    "JointModelSpherical": "spherical",
+}
 #: Frames that are listed to users: links and operational frames (not joint frames).
 _LISTED_FRAMES = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
 
@@ -185,7 +191,7 @@ class Robot:
         path: str | Path,
         *,
         package_dirs: Iterable[str | Path] | None = None,
-        locked_joints: Iterable[str] | Mapping[str, float] = (),
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
         gravity: ArrayLike | None = None,
         name: str | None = None,
     ) -> Robot:
@@ -200,7 +206,8 @@ class Robot:
                 only for visualisation). Default: the file's folder, its parents, and
                 example-robot-data's share folder.
             locked_joints: Joints to remove, as names (locked at their neutral position) or a
-                mapping from name to position [rad or m], as ``pin.buildReducedModel``.
+                mapping from name to position [rad or m] (``None``: neutral), as
+                ``pin.buildReducedModel``.
             gravity: Gravity vector in the world frame [m/s²]; default (0, 0, -9.81).
             name: Display name; default the URDF's robot name.
 
@@ -232,11 +239,26 @@ class Robot:
         return cls(model, name=name, urdf=text, source=file, package_dirs=dirs)
 
     @classmethod
-    def from_example(cls, name: str, *, gravity: ArrayLike | None = None) -> Robot:
+    def from_example(
+        cls,
+        name: str,
+        *,
+        gravity: ArrayLike | None = None,
+        package_dirs: Iterable[str | Path] = (),
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
+    ) -> Robot:
         """Load an arm by name: ``planar_2r`` (ours) or an arm of example-robot-data.
 
         Known names: see :data:`EXAMPLES` (``panda`` has its fingers locked, ``z1`` and
         ``so101`` their grippers).
+
+        Args:
+            name: The example's name.
+            gravity: Gravity vector in the world frame [m/s²]; default (0, 0, -9.81).
+            package_dirs: Extra folders for ``package://`` paths, tried before the example's.
+            locked_joints: Joints to lock on top of the example's own, as names (at their
+                neutral position) or a mapping from name to position [rad or m] (``None``:
+                neutral).
 
         Raises:
             UnknownRobotError: The name is not known; the message lists the known ones.
@@ -251,8 +273,15 @@ class Robot:
             share = example_robot_data_share()
             path = share / "example-robot-data" / "robots" / example.path
             dirs = [share]
+        extra = dict(locked_joints) if isinstance(locked_joints, Mapping) else None
+        locked: dict[str, float | None] = dict.fromkeys(example.locked)
+        locked.update(extra if extra is not None else dict.fromkeys(locked_joints))
         return cls.from_urdf(
-            path, package_dirs=dirs, locked_joints=example.locked, gravity=gravity, name=name
+            path,
+            package_dirs=[*(Path(d) for d in package_dirs), *dirs],
+            locked_joints=locked,
+            gravity=gravity,
+            name=name,
         )
 
     # ----------------------------------------------------------------- description
@@ -312,6 +341,18 @@ class Robot:
     def payload_frames(self) -> tuple[str, ...]:
         """Links and frames a payload can be fixed to: those that move (not fixed to the base)."""
         return tuple(f.name for f in self._listed_frames() if int(f.parentJoint) != 0)
+
+    @property
+    def end_link(self) -> str:
+        """The link at the end of the serial chain from the base: where a tool holds a payload.
+
+        The joints are followed from the base while each has exactly one child joint; from
+        the link of the last one, fixed joints are followed while exactly one joint hangs
+        from the link and that joint is fixed (not moving, not locked). On the Panda, fingers
+        locked or not, this is ``panda_hand`` (the fingers branch off it); on the UR5
+        ``wrist_3_link`` (``ee_link`` and ``tool0`` branch off it); on the 2R arm ``tip``.
+        """
+        return end_of_chain(self._model, self.urdf)
 
     def _listed_frames(self) -> list[pin.Frame]:
         return [f for f in self._model.frames if f.type in _LISTED_FRAMES and f.name]
@@ -469,7 +510,7 @@ def _check_joints(model: pin.Model, source: Path | None) -> None:
     for j in range(1, model.njoints):
         shortname = model.joints[j].shortname()
         if shortname in _FLOATING:
-            kind = shortname.removeprefix("JointModel").lower()
+            kind = _FLOATING[shortname]
             raise FloatingBaseError(
                 source,
                 f"joint '{model.names[j]}' is {kind}; pinadapt supports fixed-base arms only "
@@ -485,7 +526,7 @@ def _check_joints(model: pin.Model, source: Path | None) -> None:
         raise URDFError(source, "the robot has no moving joint")
 
 
-def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float]) -> pin.Model:
+def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float | None]) -> pin.Model:
     positions = dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked)
     if not positions:
         return model
