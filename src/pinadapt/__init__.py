@@ -28,8 +28,11 @@ _EXPORTS: dict[str, str] = {
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
     "EXAMPLES": "model.robot",
+    "Excitation": "excitation.diagnostics",
+    "ExcitationWarning": "excitation.design",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
+    "FourierTrajectory": "control.fourier",
     "Gains": "control.gains",
     "Gradient": "control.adaptation",
     "InertiaError": "exceptions",
@@ -44,6 +47,7 @@ _EXPORTS: dict[str, str] = {
     "LessonTrajectory": "lesson.trajectory",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
+    "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
@@ -74,12 +78,14 @@ _EXPORTS: dict[str, str] = {
     "ViewerError": "exceptions",
     "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
+    "excite": "excitation.design",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
     "make_law": "control.adaptation",
     "make_parameterization": "control.parameterization",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "result_excitation": "excitation.diagnostics",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
     "Bregman": "control.adaptation",
@@ -88,6 +94,7 @@ _EXPORTS: dict[str, str] = {
     "is_physically_consistent": "model.pseudo_inertia",
     "pseudo_inertia": "model.pseudo_inertia",
     "consistent_fraction": "model.pseudo_inertia",
+    "trajectory_excitation": "excitation.diagnostics",
     "window_statistics": "simulation.statistics",
 }
 
@@ -107,8 +114,11 @@ __all__ = [
     "DeadZone",
     "DimensionError",
     "DivergenceError",
+    "Excitation",
+    "ExcitationWarning",
     "Experiment",
     "FloatingBaseError",
+    "FourierTrajectory",
     "Gains",
     "Gradient",
     "InertiaError",
@@ -122,6 +132,7 @@ __all__ = [
     "LessonTrajectory",
     "MissingDependencyError",
     "NoAdaptation",
+    "NotExcitingError",
     "NotIdentifiableError",
     "OutputError",
     "Parameterization",
@@ -156,6 +167,7 @@ __all__ = [
     "__version__",
     "arm_experiment",
     "consistent_fraction",
+    "excite",
     "is_physically_consistent",
     "lesson",
     "lesson_experiment",
@@ -164,8 +176,10 @@ __all__ = [
     "physical_lesson_experiment",
     "point_mass",
     "pseudo_inertia",
+    "result_excitation",
     "simulate",
     "suggest_gains",
+    "trajectory_excitation",
     "window_statistics",
 ]
 
@@ -201,6 +215,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         make_law,
     )
     from .control.controller import ControlOutput, SlotineLi
+    from .control.fourier import FourierTrajectory
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
         ADAPT,
@@ -221,6 +236,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         InertiaError,
         InvalidValueError,
         MissingDependencyError,
+        NotExcitingError,
         NotIdentifiableError,
         OutputError,
         PinadaptError,
@@ -232,6 +248,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         URDFError,
         ViewerError,
     )
+    from .excitation.design import ExcitationWarning, excite
+    from .excitation.diagnostics import Excitation, result_excitation, trajectory_excitation
     from .lesson.experiment import lesson_experiment, physical_lesson_experiment
     from .lesson.parameterization import LessonParameterization
     from .lesson.plant import LessonPlant

@@ -146,6 +146,7 @@ def _summary_dict(
         "reason": s.reason,
         "wall_time_s": s.wall_time_s,
         "backend": s.backend,
+        "backend_reason": s.backend_reason,
     }
     if s.payload_time is None:  # then rms_before covers the whole run: say so
         data["rms_whole_run"] = s.rms_before

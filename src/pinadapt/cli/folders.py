@@ -10,7 +10,14 @@ from pathlib import Path
 DEFAULT_OUT = Path("pinadapt-runs")
 
 #: The files a run writes in its folder (``payload.png`` only when a payload is estimated).
-RUN_FILES = ("results.csv", "tracking.png", "parameters.png", "payload.png", "summary.json")
+RUN_FILES = (
+    "results.csv",
+    "tracking.png",
+    "parameters.png",
+    "payload.png",
+    "excitation.png",
+    "summary.json",
+)
 
 
 def _slug(name: str) -> str:

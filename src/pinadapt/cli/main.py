@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay the lesson, run any arm, inspect a robot, view a run.
+"""The ``pinadapt`` command: replay, run, info, view, and excite (design or check a motion).
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -18,6 +18,8 @@ from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 from .common import LOG_RATE
 from .compare import _compare
 from .compare import add_parser as add_compare_parser
+from .excite import _excite
+from .excite import add_parser as _add_excite_parser
 from .info import _info
 from .laws import add_law_arguments
 from .replay import _replay
@@ -92,12 +94,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
     for flag, text in (
-        ("--initial-scale", "θ̂(0) = this x the URDF's base parameters (default 1)"),
-        ("--bandwidth", "Λ [1/s] (default 5)"),
-        ("--damping-rate", "K_D scaling [1/s] (default 20)"),
-        ("--adaptation-rate", "Γ scaling [1/s] (default 1)"),
+        ("--initial-scale", "θ̂(0) = this x the URDF's base parameters (default: --prior)"),
+        ("--bandwidth", "Λ [1/s] (default 10)"),
+        ("--damping-rate", "K_D scaling [1/s] (default 80, at most 0.5/dt)"),
+        ("--adaptation-rate", "Γ scaling [1/s] (default 5)"),
     ):
         run.add_argument(flag, type=float, help=text)
+    run.add_argument(
+        "--prior",
+        choices=("perturbed", "true"),
+        help="initial estimate: the URDF's masses 20-40%% off (default) or its true values",
+    )
+    run.add_argument(
+        "--trajectory",
+        help="trajectory TOML from 'pinadapt excite', or 'sines' (default: the arm's designed"
+        " exciting trajectory, cached)",
+    )
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
     add_law_arguments(run)
     _add_robot_options(run)
@@ -110,10 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("--list", action="store_true", help="list the example robots")
     _add_robot_options(info)
 
+    excite = _add_excite_parser(commands)
+
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    for sub_parser in (replay, run, compare, info, view):
+    for sub_parser in (replay, run, compare, info, view, excite):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -196,6 +210,7 @@ def _main(argv: Sequence[str] | None) -> int:
             "compare": _compare,
             "info": _info,
             "view": _view,
+            "excite": _excite,
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt
