@@ -63,6 +63,13 @@ def _experiment(law: str, adapt: str, inertia: float, t_final: float) -> Any:
         payload_time=0.0,
         law=law,
         adapt=adapt,
+        # The scenario as measured (issue 10: the former defaults): sum of sines, nominal
+        # prior for base/standard, gains λ = 5, κ = 20, ρ = 1.
+        trajectory="sines",
+        prior="true",
+        bandwidth=5.0,
+        damping_rate=20.0,
+        adaptation_rate=1.0,
     )
     if inertia:
         payload = Payload(mass=MASS, link=LINK, com=np.array(COM), inertia=inertia * np.eye(3))
