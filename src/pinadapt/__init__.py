@@ -20,6 +20,7 @@ _EXPORTS: dict[str, str] = {
     "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
+    "Bregman": "control.adaptation",
     "ClusterError": "exceptions",
     "Composite": "control.adaptation",
     "ConfigError": "exceptions",
@@ -53,7 +54,9 @@ _EXPORTS: dict[str, str] = {
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
     "Payload": "model.payload",
+    "PayloadEstimate": "control.payload_parameterization",
     "PayloadEvent": "model.payload",
+    "PayloadParameterization": "control.payload_parameterization",
     "PayloadWarning": "model.payload",
     "PinadaptError": "exceptions",
     "PinocchioPlant": "simulation.plant",
@@ -81,13 +84,16 @@ _EXPORTS: dict[str, str] = {
     "ViewerError": "exceptions",
     "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
+    "consistent_fraction": "model.pseudo_inertia",
     "excite": "excitation.design",
+    "is_physically_consistent": "model.pseudo_inertia",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
     "make_law": "control.adaptation",
     "make_parameterization": "control.parameterization",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "pseudo_inertia": "model.pseudo_inertia",
     "result_excitation": "excitation.diagnostics",
     "run_scenario": "scenario",
     "simulate": "simulation.loop",
@@ -105,6 +111,7 @@ __all__ = [
     "BackendError",
     "BaseParameterization",
     "BaseParameters",
+    "Bregman",
     "ClusterError",
     "Composite",
     "ConfigError",
@@ -136,7 +143,9 @@ __all__ = [
     "OutputError",
     "Parameterization",
     "Payload",
+    "PayloadEstimate",
     "PayloadEvent",
+    "PayloadParameterization",
     "PayloadWarning",
     "PinadaptError",
     "PinocchioPlant",
@@ -165,13 +174,16 @@ __all__ = [
     "WindowStatistics",
     "__version__",
     "arm_experiment",
+    "consistent_fraction",
     "excite",
+    "is_physically_consistent",
     "lesson",
     "lesson_experiment",
     "make_law",
     "make_parameterization",
     "physical_lesson_experiment",
     "point_mass",
+    "pseudo_inertia",
     "result_excitation",
     "run_scenario",
     "simulate",
@@ -203,6 +215,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .control.adaptation import (
         LAWS,
         AdaptationLaw,
+        Bregman,
         Composite,
         DeadZone,
         Gradient,
@@ -222,6 +235,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         UserBasisParameterization,
         make_parameterization,
     )
+    from .control.payload_parameterization import PayloadEstimate, PayloadParameterization
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .exceptions import (
         BackendError,
@@ -253,6 +267,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .lesson.trajectory import LessonTrajectory
     from .model.base_parameters import BaseParameters
     from .model.payload import Payload, PayloadEvent, PayloadWarning, point_mass
+    from .model.pseudo_inertia import consistent_fraction, is_physically_consistent, pseudo_inertia
     from .model.regressor import SlotineLiRegressor
     from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning

@@ -108,6 +108,7 @@ class SlotineLi:
             )
         law.bind(parameterization)
         self.law = law
+        self._follow = law.follow if law.owns_estimate else None
         self.lower = np.full(p, -np.inf) if lower is None else _bound("lower", lower, p)
         self.upper = np.full(p, np.inf) if upper is None else _bound("upper", upper, p)
         if np.any(self.lower > self.upper):
@@ -196,6 +197,8 @@ class SlotineLi:
                 blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
                 if blocked.any():
                     update = self.law.project(update, blocked, state)
+        if self._follow is not None:  # a law integrated in its own coordinates
+            state_dot = self._follow(theta_hat, state, update, state_dot)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot)
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:

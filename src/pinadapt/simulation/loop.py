@@ -4,8 +4,10 @@ The controller and its adaptation law are evaluated inside every RK4 stage (cont
 adaptation, as the lesson); the law's internal state :math:`z` (filters, a gain matrix) is
 integrated with the rest. Configurations are advanced with the plant's ``integrate``
 (``pin.integrate``, so continuous joints stay on the unit circle), and :math:`\hat\theta` is
-clipped to its box after each step. Logs are preallocated (every ``log_every``-th step), so
-memory stays bounded on long runs; the summary statistics use every step.
+clipped to its box after each step; a law that integrates its estimate in its own coordinates
+(``owns_estimate``, e.g. ``bregman``'s log-Cholesky chart) then sets it from its state. Logs
+are preallocated (every ``log_every``-th step), so memory stays bounded on long runs; the
+summary statistics use every step.
 """
 
 from __future__ import annotations
@@ -370,6 +372,7 @@ def _run_generic(
     p = controller.n_params
     th_end = nq + n + p  # theta_hat is x[nq + n : th_end], the law's state x[th_end:]
     stateful = law.state_size() > 0
+    owns_estimate = stateful and law.owns_estimate
     limit_sq = DIVERGENCE_LIMIT**2
     cache: list[Any] = [None, None]  # one-entry cache of the trajectory: stages 2 and 3 share t
 
@@ -419,6 +422,8 @@ def _run_generic(
             np.minimum(estimate, upper, out=estimate)
         if stateful:
             x[th_end:] = law.constrain(x[nq + n : th_end], x[th_end:])
+            if owns_estimate:  # the estimate its state stands for (e.g. bregman's chart)
+                x[nq + n : th_end] = law.estimate(x[nq + n : th_end], x[th_end:])
         run.x, run.step = x, k + 1
         joint_and_estimate = x[:th_end]
         if not float(joint_and_estimate @ joint_and_estimate) < limit_sq:
