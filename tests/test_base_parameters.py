@@ -101,11 +101,33 @@ def test_rank_is_stable_across_seeds_and_samples(name):
     assert len(ranks) == 1
 
 
-def test_rank_gap_is_clear(panda):
-    """The pivots drop by many orders of magnitude right after the rank (no borderline pivot)."""
-    base = BaseParameters.from_robot(panda)
-    assert base.pivots[base.rank - 1] > 1e-6
-    assert base.pivots[base.rank] < 1e-12
+def test_rank_gap_is_clear(example_robot):
+    """On every example arm the kept pivots are >= 1e-7 and the dropped ones <= 1e-11.
+
+    The tolerance (1e-8) sits inside that gap with room on both sides: so101's smallest kept
+    pivot is about 1.3e-6, kinova's largest dropped one about 1.2e-13.
+    """
+    base = BaseParameters.from_robot(example_robot)
+    assert base.pivots[base.rank - 1] >= 1e-7
+    if base.rank < base.n_standard:
+        assert base.pivots[base.rank] <= 1e-11
+    assert np.all(base.pivots[: base.rank] >= base.pivots[base.rank - 1])
+
+
+def test_rank_is_the_singular_value_gap(example_robot):
+    """The rank equals the position of the largest gap in W's singular values (own samples)."""
+    base = BaseParameters.from_robot(example_robot)
+    rng = np.random.default_rng(2024)
+    W = np.vstack(
+        [example_robot.regressor(*random_state(example_robot, rng)) for _ in range(base.rank)]
+    )
+    sv = np.linalg.svd(W, compute_uv=False)
+    sv = np.maximum(sv / sv[0], 1e-18)  # round-off sits near 1e-16; exact zeros are floored
+    gaps = -np.diff(np.log10(sv))
+    if sv[-1] > 1e-11:  # full column rank
+        assert base.rank == base.n_standard
+    else:
+        assert base.rank == int(np.argmax(gaps)) + 1
 
 
 def test_selection_structure(planar_base):

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
+from _chains import assert_relative_close, load_example
 from pinadapt import DimensionError, InvalidValueError, Robot, lesson
 from pinadapt.control.controller import ControlOutput, SlotineLi
 from pinadapt.control.parameterization import BaseParameterization
@@ -226,3 +228,77 @@ def test_error_is_plain_difference_without_continuous_joints(planar_2r: Robot) -
     controller = SlotineLi(BaseParameterization(planar_2r), Lambda=1.0, K_D=1.0, Gamma=1.0)
     q, q_d = np.array([3.0, -3.0]), np.array([-3.0, 3.0])
     np.testing.assert_array_equal(controller.error(q, q_d), [6.0, -6.0])
+
+
+# --------------------------------------------------------------------------- against Pinocchio
+def _random_model(robot: Robot, rng: np.random.Generator) -> pin.Model:
+    """A copy of the robot's model with random inertial parameters (mass 0.5–2 kg per body)."""
+    model = pin.Model(robot.model)
+    for j in range(1, model.njoints):
+        mass = rng.uniform(0.5, 2.0)
+        com = rng.uniform(-0.2, 0.2, size=3)
+        inertia = np.diag(rng.uniform(1e-3, 1e-1, size=3))
+        model.inertias[j] = pin.Inertia(mass, com, inertia)
+    return model
+
+
+def _inverse_dynamics(
+    model: pin.Model, q: np.ndarray, qdot: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> np.ndarray:
+    """M(q) a + C(q, q̇) v + g(q) from Pinocchio's crba, computeCoriolisMatrix and gravity."""
+    data = model.createData()
+    M = np.array(pin.crba(model, data, q))
+    M = np.triu(M) + np.triu(M, 1).T
+    C = np.array(pin.computeCoriolisMatrix(model, data, q, qdot))
+    g = np.array(pin.computeGeneralizedGravity(model, data, q))
+    return M @ a + C @ v + g
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
+@pytest.mark.parametrize("full_gains", [False, True], ids=["diagonal", "full"])
+def test_control_law_against_pinocchio_dynamics(name: str, full_gains: bool) -> None:
+    """On BaseParameterization, τ = M q̈r + C(q, q̇) q̇r + g − K_D s and θ̂' = −Γ Y_bᵀ s.
+
+    M, C and g come from Pinocchio's own functions on models with random inertias π; the
+    estimate is θ̂ = K π. The update is checked through sᵀ Y_b K π' = sᵀ (M' q̈r + C' q̇r + g')
+    for enough random models π' to span every base direction. A regressor evaluated with
+    C(q, q̇r) q̇r (the velocity entering twice) fails both checks.
+    """
+    robot = load_example(name)
+    parameterization = BaseParameterization(robot)
+    base = parameterization.base
+    n, r = robot.nv, base.rank
+    rng = np.random.default_rng(11)
+    if full_gains:
+        A = rng.standard_normal((n, n))
+        Lambda, K_D = 3.0 * np.eye(n) + 0.3 * (A + A.T), 10.0 * np.eye(n) + A @ A.T
+        B = rng.standard_normal((r, r))
+        Gamma = np.eye(r) + 0.1 * B @ B.T
+    else:
+        Lambda, K_D = np.diag(rng.uniform(2, 6, n)), np.diag(rng.uniform(5, 30, n))
+        Gamma = np.diag(rng.uniform(0.1, 2.0, r))
+    controller = SlotineLi(parameterization, Lambda=Lambda, K_D=K_D, Gamma=Gamma)
+    models = [_random_model(robot, rng) for _ in range(r + 5)]
+    pis = [Robot(model).standard_parameters().values for model in models]
+    span = np.column_stack([base.K @ pi for pi in pis])  # r x (r + 5), full row rank
+    assert np.linalg.matrix_rank(span) == r
+    for _ in range(3):
+        q = robot.configuration(rng.uniform(-np.pi, np.pi, n))
+        qdot = rng.standard_normal(n)
+        desired = TrajectoryPoint(*(rng.uniform(-np.pi, np.pi, n), *rng.standard_normal((2, n))))
+        # Reference quantities computed here, from the manifold difference.
+        e = np.array(pin.difference(robot.model, robot.configuration(desired.q), q))
+        edot = qdot - desired.qdot
+        qdot_r = desired.qdot - Lambda @ e
+        qddot_r = desired.qddot - Lambda @ edot
+        s = qdot - qdot_r
+        np.testing.assert_allclose(controller.error(q, desired.q), e, atol=1e-12)
+        for model, pi in zip(models[:2], pis[:2], strict=True):
+            out = controller(q, qdot, desired, base.K @ pi)
+            np.testing.assert_allclose(out.s, s, rtol=1e-12, atol=1e-12)
+            expected = _inverse_dynamics(model, q, qdot, qdot_r, qddot_r) - K_D @ s
+            assert_relative_close(out.tau, expected, 1e-10)
+        # sᵀ Y_b θ' for each θ' = K π' gives (Y_bᵀ s)·θ'; solve for Y_bᵀ s.
+        work = np.array([s @ _inverse_dynamics(m, q, qdot, qdot_r, qddot_r) for m in models])
+        gradient = np.linalg.lstsq(span.T, work, rcond=None)[0]
+        assert_relative_close(out.theta_hat_dot, -Gamma @ gradient, 1e-8)

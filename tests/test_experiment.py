@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ from pinadapt.lesson.experiment import (
     physical_lesson_experiment,
 )
 from pinadapt.lesson.parameterization import LessonParameterization
+from pinadapt.model.payload import PayloadWarning
 from pinadapt.simulation.experiment import Experiment, arm_experiment, safe_posture
 from pinadapt.simulation.loop import SimulationResult
 
@@ -211,3 +213,50 @@ def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
         arm_experiment(ur5, t_final=-1.0)
     with pytest.raises(UnknownLinkError):
         arm_experiment(ur5, t_final=1.0, payload_mass=1.0, payload_link="no_such_link")
+
+
+def test_adaptation_box_holds_the_truth_after_heavy_payloads(example_robot: Robot) -> None:
+    """The true base parameters after a payload of twice the arm's mass lie inside the box.
+
+    The Lyapunov argument behind the projection needs the true parameters in the box; the
+    payload term of the box's width is what keeps them there.
+    """
+    arm_mass = sum(inertia.mass for inertia in example_robot.model.inertias[1:])
+    mass = 2.0 * float(arm_mass)
+    ex = arm_experiment(example_robot, t_final=1.0, payload_mass=mass, payload_com=(0.1, -0.1, 0.1))
+    assert ex.payload is not None
+    parameterization = ex.controller.parameterization
+    before = parameterization.true_parameters(example_robot)
+    after = parameterization.true_parameters(example_robot.with_payload(ex.payload.payload))
+    assert np.linalg.norm(after - before) > 0.1 * mass  # the payload does change them
+    for truth in (before, after):
+        assert np.all(ex.controller.lower < truth)
+        assert np.all(truth < ex.controller.upper)
+    truth_logged = ex.plant.true_parameters(ex.payload.time, parameterization)
+    np.testing.assert_allclose(truth_logged, after, rtol=0, atol=1e-12)
+
+
+def test_payload_on_a_joint_axis_warns(planar_2r: Robot) -> None:
+    """A point mass at link1's origin (on joint 1's axis) changes no base parameter: warning."""
+    with pytest.warns(PayloadWarning, match="changes no base parameter") as record:
+        ex = arm_experiment(planar_2r, t_final=1.0, payload_mass=1.0, payload_link="link1")
+    assert len(record) == 1
+    assert "link1" in str(record[0].message)
+    assert record[0].filename == __file__  # stacklevel points at the caller
+    parameterization = ex.controller.parameterization
+    assert ex.payload is not None
+    np.testing.assert_allclose(
+        parameterization.true_parameters(planar_2r.with_payload(ex.payload.payload)),
+        parameterization.true_parameters(planar_2r),
+        atol=1e-12,
+    )
+
+
+def test_payload_off_the_axis_does_not_warn(planar_2r: Robot) -> None:
+    """A payload that changes the base parameters (at the tip, or offset on link1) is silent."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PayloadWarning)
+        arm_experiment(planar_2r, t_final=1.0, payload_mass=1.0)
+        arm_experiment(
+            planar_2r, t_final=1.0, payload_mass=1.0, payload_link="link1", payload_com=(0.2, 0, 0)
+        )
