@@ -7,13 +7,10 @@ network: the meshcat servers listen on 127.0.0.1.
 
 from __future__ import annotations
 
-import base64
 import html.parser
 import ipaddress
 import os
 import re
-import shutil
-import signal
 import subprocess
 import sys
 import urllib.parse
@@ -28,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from _browser import CHROMIUM, changed_fraction, needs_chromium, scene_commands, screenshot
 from pinadapt import (
     DimensionError,
     InvalidValueError,
@@ -41,20 +39,8 @@ from pinadapt import (
 from pinadapt import visualization as viz
 from pinadapt.model.payload import PayloadEvent, point_mass
 
-CHROMIUM = shutil.which("chromium")
-needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
-
-#: How meshcat's static HTML embeds each scene command.
-_COMMAND = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)')
-
 
 # --------------------------------------------------------------------------- helpers
-def scene_commands(page: str) -> list[dict[str, Any]]:
-    """The meshcat commands embedded in a static HTML page, decoded."""
-    umsgpack = pytest.importorskip("umsgpack")
-    return [umsgpack.unpackb(base64.b64decode(data)) for data in _COMMAND.findall(page)]
-
-
 class _References(html.parser.HTMLParser):
     """Collects every URL-valued attribute of the page's tags."""
 
@@ -92,54 +78,6 @@ def fabricated_run(robot: Robot, duration: float, rows: int) -> SimpleNamespace:
     )
     q = middle + np.outer(np.sin(3.0 * t), np.linspace(0.3, 0.6, robot.nv))
     return SimpleNamespace(t=t, q=q, q_d=q + 0.05, event_times=())
-
-
-def screenshot(page: Path, png: Path, *, budget_ms: int = 3000) -> np.ndarray:
-    """Render ``page`` in headless Chromium (800x600) after ``budget_ms`` (> 0) of virtual time.
-
-    Virtual time runs the page's clock, so a playing animation advances by about that much.
-    """
-    pytest.importorskip("PIL")
-    from PIL import Image
-
-    assert CHROMIUM is not None
-    command = [
-        CHROMIUM,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--enable-unsafe-swiftshader",
-        "--use-angle=swiftshader",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--no-first-run",
-        "--hide-scrollbars",
-        f"--user-data-dir={png.parent / (png.stem + '-profile')}",
-        f"--screenshot={png}",
-        "--window-size=800,600",
-        f"--virtual-time-budget={budget_ms}",
-        page.resolve().as_uri(),
-    ]
-    process = subprocess.Popen(
-        command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True
-    )
-    try:
-        _, stderr = process.communicate(timeout=90)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)  # chromium and its helper processes
-        process.communicate()
-        pytest.fail(f"chromium did not finish rendering {page.name} in 90 s")
-    if not png.is_file():
-        pytest.fail(f"chromium wrote no screenshot (exit {process.returncode}): {stderr[-800:]!r}")
-    with Image.open(png) as image:
-        return np.asarray(image.convert("RGB"), dtype=np.int16)
-
-
-def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
-    """Fraction of pixels whose colour differs clearly between two screenshots."""
-    assert a.shape == b.shape
-    return float(np.mean(np.any(np.abs(a - b) > 24, axis=2)))
 
 
 def listening_sockets(pid: int) -> list[tuple[str, int]]:
@@ -485,14 +423,14 @@ def test_view_result_loads_the_animation_and_returns_the_url(
 def screenshots(
     pages_2r: dict[str, Path], tmp_path_factory: pytest.TempPathFactory
 ) -> dict[str, np.ndarray]:
-    """Chromium renderings of the empty scene, the 2R's first frame, and the 2R after 3 s."""
+    """Chromium renderings of the empty scene, the 2R's first frame, and the 2R at 0.5 s."""
     if CHROMIUM is None:
         pytest.skip("chromium is not installed")
     folder = tmp_path_factory.mktemp("screenshots")
     return {
         "empty": screenshot(pages_2r["empty"], folder / "empty.png"),
         "first": screenshot(pages_2r["first"], folder / "first.png"),
-        "later": screenshot(pages_2r["playing"], folder / "later.png"),
+        "later": screenshot(pages_2r["playing"], folder / "later.png", play_s=0.5),
     }
 
 
@@ -506,5 +444,5 @@ def test_screenshot_shows_the_arm(screenshots: dict[str, np.ndarray]) -> None:
 def test_screenshot_later_in_the_animation_shows_the_arm_moved(
     screenshots: dict[str, np.ndarray],
 ) -> None:
-    """After 3 s of (virtual) playing, the rendered arm is no longer at its first frame."""
+    """At 0.5 s of its animation, the rendered arm has left its first frame."""
     assert changed_fraction(screenshots["first"], screenshots["later"]) > 0.005
