@@ -33,54 +33,62 @@ EXCEPTION_CLASSES = [
     if issubclass(cls, BaseException) and cls.__module__ == exceptions.__name__
 ]
 
+#: One instance of each error and a fragment its message must contain.
 SAMPLES = [
-    URDFError("arm.urdf", "no such file"),
-    URDFError(None, "file is empty"),
-    FloatingBaseError("arm.urdf", "joint 'root' is freeflyer"),
-    UnsupportedJointError("arm.urdf", "joint 'j' has type JointModelTranslation"),
-    InertiaError("link1", "mass is negative (-1 kg)"),
-    UnknownNameError("joint", "elbow", ["joint1", "joint2"]),
-    UnknownRobotError("nope", ["panda", "ur5"]),
-    UnknownLinkError("gripper", ["base", "link1"]),
-    DimensionError("q", (2,), (3,)),
-    InvalidValueError("payload mass", "must be >= 0, got -1.0"),
-    NotIdentifiableError(0.5),
-    DivergenceError(1.25, "tau", "is not finite"),
-    ConfigError("run.toml", "unknown key 'foo'"),
-    OutputError("/root/out", "permission denied"),
-    MissingDependencyError("meshcat", "viz", "the 3-D viewer"),
+    (URDFError("arm.urdf", "no such file"), "no such file"),
+    (URDFError(None, "file is empty"), "file is empty"),
+    (FloatingBaseError("arm.urdf", "joint 'root' is freeflyer"), "freeflyer"),
+    (UnsupportedJointError("arm.urdf", "joint 'j' has type JointModelTranslation"), "'j'"),
+    (InertiaError("link1", "mass is negative (-1 kg)"), "link1"),
+    (UnknownNameError("joint", "elbow", ["joint1", "joint2"]), "joint1, joint2"),
+    (UnknownRobotError("nope", ["panda", "ur5"]), "panda, ur5"),
+    (UnknownLinkError("gripper", ["base", "link1"]), "'gripper'"),
+    (DimensionError("q", (2,), (3,)), "(3,)"),
+    (InvalidValueError("payload mass", "must be >= 0, got -1.0"), "got -1.0"),
+    (NotIdentifiableError(0.5), "not identifiable"),
+    (DivergenceError(1.25, "tau", "is not finite"), "1.25"),
+    (ConfigError("run.toml", "unknown key 'foo'"), "'foo'"),
+    (OutputError("/root/out", "permission denied"), "/root/out"),
+    (MissingDependencyError("meshcat", "viz", "the 3-D viewer"), "meshcat"),
 ]
 
 
 def test_exception_classes_are_found():
     """The module defines the documented exception classes (the list is discovered, not fixed)."""
     names = {cls.__name__ for cls in EXCEPTION_CLASSES}
-    assert {type(sample).__name__ for sample in SAMPLES} <= names
+    assert {type(sample).__name__ for sample, _ in SAMPLES} <= names
 
 
-@pytest.mark.parametrize("cls", EXCEPTION_CLASSES, ids=lambda cls: cls.__name__)
-def test_every_exception_is_a_pinadapt_error(cls):
-    """Every exception class of pinadapt.exceptions derives from PinadaptError."""
-    assert issubclass(cls, PinadaptError)
-    assert cls.__doc__
+def test_every_exception_is_a_documented_pinadapt_error():
+    """Every exception class of pinadapt.exceptions derives from PinadaptError and has a doc."""
+    assert len(EXCEPTION_CLASSES) >= len(SAMPLES)
+    outside = [c.__name__ for c in EXCEPTION_CLASSES if not issubclass(c, PinadaptError)]
+    undocumented = [c.__name__ for c in EXCEPTION_CLASSES if not c.__doc__]
+    assert outside == []
+    assert undocumented == []
 
 
-@pytest.mark.parametrize("name", pinadapt.__all__)
-def test_exported_exceptions_are_pinadapt_errors(name):
-    """Every exception exported by pinadapt (warnings aside) is a PinadaptError."""
-    value = getattr(pinadapt, name)
-    if inspect.isclass(value) and issubclass(value, Warning):
-        assert issubclass(value, UserWarning)
-    elif inspect.isclass(value) and issubclass(value, BaseException):
-        assert issubclass(value, PinadaptError)
+def test_exported_errors_and_warnings():
+    """Every exception class is exported as a PinadaptError; exported warnings are UserWarnings."""
+    exported = {name: getattr(pinadapt, name) for name in pinadapt.__all__}
+    classes = {name: v for name, v in exported.items() if inspect.isclass(v)}
+    errors = {
+        n for n, v in classes.items() if issubclass(v, BaseException) and not issubclass(v, Warning)
+    }
+    warns = {n for n, v in classes.items() if issubclass(v, Warning)}
+    assert {c.__name__ for c in EXCEPTION_CLASSES if not issubclass(c, Warning)} <= errors
+    assert [n for n in errors if not issubclass(classes[n], PinadaptError)] == []
+    assert warns  # e.g. PayloadWarning
+    assert [n for n in warns if not issubclass(classes[n], UserWarning)] == []
 
 
-@pytest.mark.parametrize("error", SAMPLES, ids=lambda e: type(e).__name__)
-def test_caught_as_pinadapt_error(error):
-    """Each error is caught by `except PinadaptError` and has a non-empty message."""
-    with pytest.raises(PinadaptError):
+@pytest.mark.parametrize(("error", "fragment"), SAMPLES, ids=lambda e: type(e).__name__)
+def test_caught_as_pinadapt_error(error, fragment):
+    """Each error is caught by `except PinadaptError` and its message names the problem."""
+    with pytest.raises(PinadaptError) as info:
         raise error
-    assert str(error)
+    assert info.value is error
+    assert fragment in str(error)
 
 
 def test_unknown_name_error_message_is_not_quoted():

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import importlib
 
-import pytest
-
 import pinadapt
 
 
@@ -18,14 +16,22 @@ def _dunder_all_key(name: str) -> tuple[int, str]:
     return (2, name)
 
 
-@pytest.mark.parametrize("name", pinadapt.__all__)
-def test_every_public_name_imports(name):
-    """`from pinadapt import <name>` works for every name in __all__."""
+def test_every_public_name_imports():
+    """`from pinadapt import <name>` gives the same object as attribute access, for all names."""
     module = importlib.import_module("pinadapt")
-    assert hasattr(module, name)
-    namespace: dict[str, object] = {}
-    exec(f"from pinadapt import {name}", namespace)
-    assert namespace[name] is getattr(pinadapt, name)
+    missing, different = [], []
+    for name in pinadapt.__all__:
+        namespace: dict[str, object] = {}
+        try:
+            exec(f"from pinadapt import {name}", namespace)
+        except ImportError:
+            missing.append(name)
+            continue
+        if namespace[name] is not getattr(module, name):
+            different.append(name)
+    assert missing == []
+    assert different == []
+    assert len(pinadapt.__all__) > 20
 
 
 def test_star_import_gives_all():
