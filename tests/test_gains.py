@@ -110,3 +110,40 @@ def test_invalid_rates_rejected(planar_2r: Robot, option: dict[str, float]) -> N
     parameterization, trajectory = _setup(planar_2r)
     with pytest.raises(InvalidValueError):
         suggest_gains(planar_2r, parameterization, trajectory, **option)
+
+
+def test_gamma_rule_numerically(planar_2r: Robot, panda: Robot) -> None:
+    """Γ_jj = ρ / mean(Yᵀ K_D⁻¹ Y)_jj along the trajectory, floored at 1 % of the largest mean.
+
+    Recomputed here term by term with v = q̇_d, a = q̈_d at the sampled times, and δ of
+    K_D = κ (M(q*) + δ I) from the smallest eigenvalue of M along them.
+    """
+    for robot in (planar_2r, panda):
+        parameterization, trajectory = _setup(robot)
+        rho, kappa, dt, duration, samples = 0.7, 25.0, 2e-3, 4.0, 12
+        gains = suggest_gains(
+            robot, parameterization, trajectory, adaptation_rate=rho, damping_rate=kappa,
+            duration=duration, samples=samples, dt=dt,
+        )  # fmt: skip
+        times = np.linspace(0.0, duration, samples)
+        points = [trajectory(float(t)) for t in times]
+        masses = [robot.mass_matrix(robot.configuration(p.q)) for p in points]
+        mu_min = min(float(np.linalg.eigvalsh(M)[0]) for M in masses)
+        delta = min(0.1 * float(np.max(np.diag(masses[0]))), mu_min * (0.5 / dt / kappa - 1))
+        K_D = kappa * (masses[0] + max(delta, 0.0) * np.eye(robot.nv))
+        np.testing.assert_allclose(gains.K_D, K_D, rtol=1e-12)
+        K_D_inv = np.linalg.inv(K_D)
+        p = len(parameterization.names)
+        mean = np.zeros(p)
+        for point in points:
+            Y = parameterization(robot.configuration(point.q), point.qdot, point.qdot, point.qddot)
+            for j in range(p):
+                mean[j] += Y[:, j] @ K_D_inv @ Y[:, j] / samples
+        expected = rho / np.maximum(mean, 1e-2 * mean.max())
+        np.testing.assert_allclose(np.diag(gains.Gamma), expected, rtol=1e-9)
+        np.testing.assert_array_equal(gains.Gamma, np.diag(np.diag(gains.Gamma)))
+        # the rule's two regimes both occur: some parameters floored, others not
+        floored = mean < 1e-2 * mean.max()
+        assert not floored.all()
+        if robot is panda:
+            assert floored.any()

@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from pinadapt import (
@@ -306,3 +307,52 @@ def test_one_hour_run_keeps_the_log_bounded() -> None:
     total = sum(a.nbytes for a in (result.q, result.theta_hat, result.tau, result.theta_true))
     assert total < 100_000
     assert np.all(np.isfinite(result.summary.rms_after))
+
+
+def test_lyapunov_recomputed_from_the_log(planar_2r: Robot) -> None:
+    """The logged V equals ½ sᵀ M s + ½ θ̃ᵀ Γ⁻¹ θ̃ rebuilt from the logged e, q̇, θ̂ and θ_true.
+
+    s = q̇ − q̇_d + Λ e with the desired motion evaluated at the logged times, M from
+    Pinocchio's crba on the true arm (payload included after its time), Γ⁻¹ by numpy; on the
+    generic loop (physical arm, payload at 0.2 s) and on the lesson's kernel (θ-space plant).
+    """
+    from pinadapt.model.payload import PayloadEvent, point_mass
+
+    event = PayloadEvent(0.2, point_mass(2.0, "tip", [0.1, 0.05, 0.0]))
+    rng = np.random.default_rng(3)
+    parameterization = BaseParameterization(planar_2r)
+    truth = parameterization.true_parameters(planar_2r)
+    Gamma = np.diag(rng.uniform(0.5, 2.0, truth.size))
+    physical = SlotineLi(parameterization, Lambda=[4.0, 6.0], K_D=[20.0, 15.0], Gamma=Gamma)
+    trajectory = LessonTrajectory()
+    result = simulate(
+        PinocchioPlant(planar_2r, [event]), physical, trajectory, theta_hat0=0.7 * truth,
+        t_final=0.4, dt=1e-3, log_every=7,
+    )  # fmt: skip
+    loaded = planar_2r.with_payload(event.payload).model
+    models = [loaded if t >= event.time else planar_2r.model for t in result.t]
+    _check_logged_lyapunov(result, physical, trajectory, models)
+    assert np.ptp(result.theta_true, axis=0).max() > 0.1  # θ_true does change at the payload
+
+    ex = lesson_experiment(t_final=4.0)
+    kernel = _run_experiment(ex, fast=True, log_every=50)
+    _check_logged_lyapunov(kernel, ex.controller, ex.trajectory, None)
+
+
+def _check_logged_lyapunov(
+    result: SimulationResult, controller: SlotineLi, trajectory: object, models: object
+) -> None:
+    Lambda, Gamma_inv = controller.Lambda, np.linalg.inv(controller.Gamma)
+    for i, t in enumerate(result.t):
+        desired = trajectory(float(t))  # type: ignore[operator]
+        np.testing.assert_allclose(result.q_d[i], desired.q, rtol=0, atol=1e-12)
+        s = result.qdot[i] - desired.qdot + Lambda @ result.e[i]
+        if models is None:  # the lesson's θ-space plant
+            M = lesson.mass_matrix(result.q[i], result.theta_true[i])
+        else:
+            model = models[i]  # type: ignore[index]
+            M = np.array(pin.crba(model, model.createData(), result.q[i]))
+            M = np.triu(M) + np.triu(M, 1).T
+        tilde = result.theta_hat[i] - result.theta_true[i]
+        expected = 0.5 * s @ M @ s + 0.5 * tilde @ Gamma_inv @ tilde
+        assert result.lyapunov[i] == pytest.approx(expected, rel=1e-10, abs=1e-12)
