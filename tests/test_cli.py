@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import io
 import json
-import os
 import re
 import subprocess
 import sys
@@ -469,40 +468,6 @@ def test_python_m_pinadapt_help() -> None:
     )
     assert completed.returncode == 0, completed.stderr
     assert "usage: pinadapt" in completed.stdout
-
-
-@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads CPU time from /proc")
-def test_real_sigint_stops_cleanly(tmp_path: Path) -> None:
-    """A real SIGINT to a long `pinadapt replay` process exits 130 with partial results."""
-    import signal
-    import time
-
-    process = subprocess.Popen(
-        [
-            *(sys.executable, "-m", "pinadapt", "replay", "--t-final", "3600"),
-            *("--dt", "0.001", "--out", str(tmp_path), "--quiet"),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    # Wait until it has used 2 s of CPU: the imports are done and the simulation is running.
-    deadline = time.monotonic() + 60.0
-    while time.monotonic() < deadline and process.poll() is None:
-        fields = Path(f"/proc/{process.pid}/stat").read_text().rsplit(")", 1)[1].split()
-        if (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK") >= 2.0:
-            break
-        time.sleep(0.1)
-    process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130, stderr
-    assert "Traceback" not in stderr
-    summary = _summary(tmp_path)
-    assert summary["partial"] is True
-    assert summary["reason"] == "interrupted"
-    _, rows = _table(tmp_path)
-    assert 0.0 < rows[-1, 0] < 3600.0
-    assert np.all(np.isfinite(rows))
 
 
 # --------------------------------------------------------------------------- review fixes

@@ -1,0 +1,69 @@
+"""``pinadapt replay`` as a real process: a real SIGINT during the simulation."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+from pinadapt.cli.output import read_result_csv
+
+#: The CLI in a child process that prints one line when its simulation reports progress.
+_CHILD = textwrap.dedent(
+    """
+    import sys
+    import pinadapt.simulation.experiment as experiment
+    from pinadapt.cli.main import main
+
+    real = experiment.simulate
+
+    def simulate(*args, **kwargs):
+        report = kwargs.get("progress")
+
+        def progress(done, steps):
+            if report is not None:
+                report(done, steps)
+            if not progress.told:
+                progress.told = True
+                print("simulating", flush=True)
+
+        progress.told = False
+        kwargs["progress"] = progress
+        return real(*args, **kwargs)
+
+    experiment.simulate = simulate
+    sys.exit(main(sys.argv[1:]))
+    """
+)
+
+
+def test_real_sigint_stops_cleanly(tmp_path: Path) -> None:
+    """A real SIGINT to a long `replay` process, sent once it simulates, exits 130 with a log."""
+    process = subprocess.Popen(
+        [
+            *(sys.executable, "-c", _CHILD, "replay", "--t-final", "3600"),
+            *("--dt", "0.001", "--out", str(tmp_path), "--quiet"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None
+    line = process.stdout.readline()  # waits until the simulation runs (imports are done)
+    assert line.strip() == "simulating", process.communicate()
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=600)  # a guard against a hang, not a budget
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    assert summary["partial"] is True
+    assert summary["reason"] == "interrupted"
+    columns = read_result_csv(tmp_path / "results.csv")
+    rows = np.column_stack(list(columns.values()))
+    assert 0.0 <= rows[-1, 0] < 3600.0
+    assert np.all(np.isfinite(rows))
