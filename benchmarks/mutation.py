@@ -1,0 +1,172 @@
+"""Mutation testing of pinadapt's core with mutmut, one module at a time, and its kill rate.
+
+Usage (from the repository root, venv active, about 5-40 min per module on one core)::
+
+    python benchmarks/mutation.py                      # the core modules, in order
+    python benchmarks/mutation.py regressor plant      # some of them
+    python benchmarks/mutation.py --report             # only the table of the last runs
+    python benchmarks/mutation.py --jobs 2 controller  # two mutants at a time
+
+mutmut's configuration (which files may be mutated, which test files run) is the
+``[tool.mutmut]`` table of ``pyproject.toml``. mutmut records which tests reach each
+function and runs only those (fastest first, stopping at the first failure), so each module's
+mutants are checked by the tests of that module and of the code that calls it. Results stay in
+``mutants/`` (git-ignored) and are reused by later runs of unchanged functions.
+
+Surviving mutants are judged by hand: each one is either killed by a new test or listed in
+``benchmarks/mutation_equivalent.toml`` with the reason it cannot change any result. The kill
+rate is killed / (mutants - judged equivalent); survivors that are not judged are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+EQUIVALENT = ROOT / "benchmarks" / "mutation_equivalent.toml"
+WORK = ROOT / "mutants"  # git-ignored
+
+#: The core, in the order to mutate (what the others depend on first): module, and the test
+#: files that run on its mutants (its own tests and those of its nearest callers).
+MODULES = {
+    "regressor": (
+        "pinadapt.model.regressor",
+        ["test_regressor.py", "test_parameterization.py", "test_controller.py"],
+    ),
+    "base_parameters": (
+        "pinadapt.model.base_parameters",
+        ["test_base_parameters.py", "test_parameterization.py"],
+    ),
+    "plant": ("pinadapt.simulation.plant", ["test_plant.py", "test_simulation.py"]),
+    "controller": ("pinadapt.control.controller", ["test_controller.py", "test_simulation.py"]),
+    "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
+}
+
+_LINE = re.compile(r"^\s*(pinadapt\.[\w.ǁ]+): (.+)$")
+
+
+def _environment() -> dict[str, str]:
+    """The environment for mutmut, without PYTHONPATH (mutmut puts its mutated copy first)."""
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    return env
+
+
+def workspace(short: str, *, fresh: bool) -> Path:
+    """A folder for one module's run: links to src/tests/robots and its own mutmut config.
+
+    The config is ``pyproject.toml``'s ``[tool.mutmut]`` with ``only_mutate`` narrowed to the
+    module and the test selection set to the module's test files.
+    """
+    module, tests = MODULES[short]
+    folder = WORK / short
+    if fresh and folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in ("src", "tests", "robots"):
+        link = folder / name
+        if not link.exists():
+            link.symlink_to(ROOT / name, target_is_directory=True)
+    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    config = tomllib.loads(text)["tool"]["mutmut"]
+    config["only_mutate"] = ["src/" + module.replace(".", "/") + ".py"]
+    config["pytest_add_cli_args_test_selection"] = [f"tests/{name}" for name in tests]
+    lines = ["[tool.mutmut]"]
+    lines += [f"{key} = {json.dumps(value)}" for key, value in config.items()]
+    (folder / "pyproject.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
+def run(short: str, jobs: int, *, fresh: bool) -> None:
+    """Run mutmut on every mutant of one module, in its workspace."""
+    folder = workspace(short, fresh=fresh)
+    command = ["mutmut", "run", "--max-children", str(jobs)]
+    print(f"$ cd {folder.relative_to(ROOT)} && {' '.join(command)}", flush=True)
+    subprocess.run(command, cwd=folder, env=_environment(), check=False)
+
+
+def results(short: str) -> dict[str, str]:
+    """Status of every mutant of one module (``killed``, ``survived``, ``no tests``, ...)."""
+    folder = WORK / short
+    if not (folder / "pyproject.toml").is_file():
+        return {}
+    out = subprocess.run(
+        ["mutmut", "results", "--all", "true"],
+        cwd=folder,
+        env=_environment(),
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout
+    return {m.group(1): m.group(2) for m in map(_LINE.match, out.splitlines()) if m}
+
+
+def equivalent() -> dict[str, str]:
+    """Mutants judged equivalent, with the reason (``benchmarks/mutation_equivalent.toml``)."""
+    if not EQUIVALENT.is_file():
+        return {}
+    table = tomllib.loads(EQUIVALENT.read_text(encoding="utf-8"))
+    return {name: str(reason) for name, reason in table.get("equivalent", {}).items()}
+
+
+def report(modules: list[str]) -> int:
+    """Print the kill-rate table (Markdown) and the survivors not judged; 1 if any."""
+    judged = equivalent()
+    print("| module | mutants | killed | equivalent | survived, not judged | other | kill rate |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    unjudged: list[str] = []
+    for short in modules:
+        mine = results(short)
+        if not mine:
+            continue
+        counts = Counter(mine.values())
+        eq = sum(1 for k, v in mine.items() if k in judged and v != "killed")
+        survivors = [k for k, v in mine.items() if v != "killed" and k not in judged]
+        unjudged += [f"{k}: {mine[k]}" for k in survivors]
+        other = len(survivors) - sum(1 for k in survivors if mine[k] == "survived")
+        real = len(mine) - eq
+        rate = 100.0 * counts["killed"] / real if real else 100.0
+        print(
+            f"| {short} | {len(mine)} | {counts['killed']} | {eq} |"
+            f" {len(survivors) - other} | {other} | {rate:.1f} % |"
+        )
+    for line in unjudged:
+        print("not judged:", line)
+    return 1 if unjudged else 0
+
+
+def main() -> int:
+    """Run the selected modules' mutants, then report."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("modules", nargs="*", help=f"some of {', '.join(MODULES)} (default all)")
+    parser.add_argument("--jobs", type=int, default=1, help="mutants tested at once (default 1)")
+    parser.add_argument("--report", action="store_true", help="only print the last results")
+    parser.add_argument(
+        "--fresh", action="store_true", help="forget earlier results (after the code changed)"
+    )
+    args = parser.parse_args()
+    modules = args.modules or list(MODULES)
+    unknown = sorted(set(modules) - set(MODULES))
+    if unknown:
+        parser.error(f"unknown module(s) {unknown}; choose from {', '.join(MODULES)}")
+    if not args.report:
+        for short in modules:
+            run(short, args.jobs, fresh=args.fresh)
+    return report(modules)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
