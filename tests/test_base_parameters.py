@@ -196,16 +196,30 @@ def test_express_a_single_identifiable_row(planar_base, planar_2r):
     np.testing.assert_allclose(T @ planar_base.K, row[None, :], rtol=0, atol=1e-10)
 
 
+def test_express_is_scale_invariant(planar_base, planar_2r):
+    """Identifiability does not depend on the row's scale: 1e6·Izz is, 1e-9·m is not."""
+    names = planar_2r.parameter_names
+    izz, mass = np.zeros(planar_base.n_standard), np.zeros(planar_base.n_standard)
+    izz[names.index("link2.Izz")] = 1e6
+    mass[names.index("link2.m")] = 1e-9
+    T = planar_base.express(izz)
+    np.testing.assert_allclose(T @ planar_base.K, izz[None, :], rtol=0, atol=1e-4)
+    with pytest.raises(NotIdentifiableError):
+        planar_base.express(mass)
+
+
 def test_express_wrong_width(planar_base):
-    """An L with the wrong number of columns raises DimensionError."""
-    with pytest.raises(DimensionError, match="'L'"):
+    """An L with the wrong number of columns raises DimensionError with the shapes."""
+    with pytest.raises(DimensionError, match="'L'") as info:
         planar_base.express(np.zeros((2, 7)))
+    assert (info.value.expected, info.value.actual) == ((-1, 20), (2, 7))
 
 
 def test_reduce_wrong_shape(planar_base):
-    """A regressor with the wrong number of columns raises DimensionError."""
-    with pytest.raises(DimensionError, match="'Y'"):
+    """A regressor with the wrong number of columns raises DimensionError with the shapes."""
+    with pytest.raises(DimensionError, match="'Y'") as info:
         planar_base.reduce(np.zeros((2, 19)))
+    assert (info.value.expected, info.value.actual) == ((-1, 20), (2, 19))
 
 
 def test_from_standard_wrong_size(planar_base):
