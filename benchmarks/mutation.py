@@ -125,23 +125,27 @@ def equivalent() -> dict[str, str]:
 def report(modules: list[str]) -> int:
     """Print the kill-rate table (Markdown) and the survivors not judged; 1 if any."""
     judged = equivalent()
-    print("| module | mutants | killed | equivalent | survived, not judged | other | kill rate |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
+    print(
+        "| module | mutants | checked | killed | equivalent | survived, not judged |"
+        " timeout/other | kill rate of checked non-equivalent |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     unjudged: list[str] = []
     for short in modules:
         mine = results(short)
         if not mine:
             continue
-        counts = Counter(mine.values())
-        eq = sum(1 for k, v in mine.items() if k in judged and v != "killed")
-        survivors = [k for k, v in mine.items() if v != "killed" and k not in judged]
-        unjudged += [f"{k}: {mine[k]}" for k in survivors]
-        other = len(survivors) - sum(1 for k in survivors if mine[k] == "survived")
-        real = len(mine) - eq
-        rate = 100.0 * counts["killed"] / real if real else 100.0
+        checked = {k: v for k, v in mine.items() if v != "not checked"}
+        counts = Counter(checked.values())
+        eq = sum(1 for k, v in checked.items() if k in judged and v != "killed")
+        survivors = [k for k, v in checked.items() if v != "killed" and k not in judged]
+        unjudged += [f"{k}: {checked[k]}" for k in survivors]
+        survived = sum(1 for k in survivors if checked[k] == "survived")
+        real = len(checked) - eq
+        rate = f"{100.0 * counts['killed'] / real:.1f} %" if real else "n/a"
         print(
-            f"| {short} | {len(mine)} | {counts['killed']} | {eq} |"
-            f" {len(survivors) - other} | {other} | {rate:.1f} % |"
+            f"| {short} | {len(mine)} | {len(checked)} | {counts['killed']} | {eq} |"
+            f" {survived} | {len(survivors) - survived} | {rate} |"
         )
     for line in unjudged:
         print("not judged:", line)

@@ -192,3 +192,17 @@ def test_continuous_joints_stay_on_the_circle(kinova: Robot) -> None:
             assert np.hypot(*q[joint.idx_q : joint.idx_q + 2]) == pytest.approx(1.0, abs=1e-12)
     assert isinstance(plant, Plant)
     assert isinstance(LessonPlant(), Plant)
+
+
+def test_pinocchio_plant_names_the_wrong_argument(planar_2r: Robot) -> None:
+    """A wrongly sized q, q̇ or τ to `acceleration` raises DimensionError with its own shape."""
+    plant = PinocchioPlant(planar_2r, [PayloadEvent(1.0, point_mass(1.0, "tip"))])
+    good = np.zeros(2)
+    for t in (0.0, 2.0):  # before and after the payload
+        with pytest.raises(DimensionError) as info:
+            plant.acceleration(t, np.zeros(3), good, good)
+        assert (info.value.name, info.value.actual) == ("q", (3,))
+        for bad in ((good, np.zeros(1)), (np.zeros(4), good)):
+            with pytest.raises(DimensionError) as info:
+                plant.acceleration(t, good, *bad)
+            assert info.value.actual in {(1,), (4,)}
