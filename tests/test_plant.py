@@ -206,3 +206,13 @@ def test_pinocchio_plant_names_the_wrong_argument(planar_2r: Robot) -> None:
             with pytest.raises(DimensionError) as info:
                 plant.acceleration(t, good, *bad)
             assert info.value.actual in {(1,), (4,)}
+
+
+def test_pinocchio_plant_sorts_its_events(planar_2r: Robot) -> None:
+    """Payload events given out of order are kept sorted by time, with their times listed."""
+    late = PayloadEvent(2.0, point_mass(0.5, "tip"))
+    early = PayloadEvent(1.0, point_mass(1.0, "tip"))
+    plant = PinocchioPlant(planar_2r, [late, early])
+    assert plant.events == (early, late)
+    assert plant.event_times == (1.0, 2.0)
+    assert plant.robot_at(1.5).total_mass() == pytest.approx(planar_2r.total_mass() + 1.0)
