@@ -132,6 +132,6 @@ def test_view_html_renders_the_arm_in_chromium(viewed_run: dict[str, Any], tmp_p
     empty = tmp_path / "empty.html"
     with viz.serve() as live:
         empty.write_text(live.visualizer.static_html(), encoding="utf-8")
-    rendered = screenshot(viewed_run["page"], tmp_path / "view.png", )
-    blank = screenshot(empty, tmp_path / "empty.png", )
+    rendered = screenshot(viewed_run["page"], tmp_path / "view.png")
+    blank = screenshot(empty, tmp_path / "empty.png")
     assert changed_fraction(blank, rendered) > 0.005
