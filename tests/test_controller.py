@@ -302,3 +302,16 @@ def test_control_law_against_pinocchio_dynamics(name: str, full_gains: bool) -> 
         work = np.array([s @ _inverse_dynamics(m, q, qdot, qdot_r, qddot_r) for m in models])
         gradient = np.linalg.lstsq(span.T, work, rcond=None)[0]
         assert_relative_close(out.theta_hat_dot, -Gamma @ gradient, 1e-8)
+
+
+def test_projection_leaves_its_input_alone_and_handles_upper_bounds_alone() -> None:
+    """`project` returns a new array; a box touched only at upper bounds is projected too."""
+    controller = _lesson_controller()
+    hi = lesson.THETA_MAX
+    theta = 0.5 * (lesson.THETA_MIN + hi)
+    theta[[1, 3]] = hi[[1, 3]]
+    update = np.array([1.0, 2.0, -3.0, -4.0, 5.0])
+    before = update.copy()
+    projected = controller.project(theta, update)
+    np.testing.assert_array_equal(projected, [1.0, 0.0, -3.0, -4.0, 5.0])
+    np.testing.assert_array_equal(update, before)
