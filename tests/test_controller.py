@@ -67,13 +67,15 @@ def test_gain_forms_accepted() -> None:
         ({"lower": np.zeros(4)}, DimensionError),
         ({"upper": [1.0, 2.0]}, DimensionError),
         ({"lower": [0.0, 0.0, np.nan, 0.0, 0.0]}, InvalidValueError),
+        ({"upper": [0.0, 0.0, np.nan, 0.0, 0.0]}, InvalidValueError),
         ({"lower": lesson.THETA_MAX, "upper": lesson.THETA_MIN}, InvalidValueError),
     ],
 )
 def test_bounds_are_validated(bounds: dict[str, object], error: type[Exception]) -> None:
-    """Bounds of the wrong size, NaN bounds, or lower > upper are rejected."""
-    with pytest.raises(error):
+    """Bounds of the wrong size, NaN bounds, or lower > upper are rejected, naming the bound."""
+    with pytest.raises(error) as info:
         _lesson_controller(**bounds)
+    assert info.value.name == next(iter(bounds))  # type: ignore[attr-defined]
 
 
 def test_infinite_and_scalar_bounds() -> None:
