@@ -317,3 +317,10 @@ def test_projection_leaves_its_input_alone_and_handles_upper_bounds_alone() -> N
     projected = controller.project(theta, update)
     np.testing.assert_array_equal(projected, [1.0, 0.0, -3.0, -4.0, 5.0])
     np.testing.assert_array_equal(update, before)
+
+
+def test_nan_bound_message_says_how_to_leave_a_bound_open() -> None:
+    """A NaN bound is refused with a message pointing to ±inf for no bound."""
+    with pytest.raises(InvalidValueError) as info:
+        _lesson_controller(lower=[0.0, np.nan, 0.0, 0.0, 0.0])
+    assert str(info.value) == "'lower' must not be NaN (use ±inf for no bound)"
