@@ -247,3 +247,27 @@ def test_object_without_a_regressor_is_refused() -> None:
 
     with pytest.raises(InvalidValueError, match="__call__"):
         SlotineLi(object(), Lambda=1.0, K_D=1.0, Gamma=1.0)  # type: ignore[arg-type]
+
+
+def test_pinocchio_plant_names_the_wrong_argument(planar_2r: Robot) -> None:
+    """A wrongly sized q, q̇ or τ to `acceleration` raises DimensionError with its own shape."""
+    plant = PinocchioPlant(planar_2r, [PayloadEvent(1.0, point_mass(1.0, "tip"))])
+    good = np.zeros(2)
+    for t in (0.0, 2.0):  # before and after the payload
+        with pytest.raises(DimensionError) as info:
+            plant.acceleration(t, np.zeros(3), good, good)
+        assert (info.value.name, info.value.actual) == ("q", (3,))
+        for bad in ((good, np.zeros(1)), (np.zeros(4), good)):
+            with pytest.raises(DimensionError) as info:
+                plant.acceleration(t, good, *bad)
+            assert info.value.actual in {(1,), (4,)}
+
+
+def test_pinocchio_plant_sorts_its_events(planar_2r: Robot) -> None:
+    """Payload events given out of order are kept sorted by time, with their times listed."""
+    late = PayloadEvent(2.0, point_mass(0.5, "tip"))
+    early = PayloadEvent(1.0, point_mass(1.0, "tip"))
+    plant = PinocchioPlant(planar_2r, [late, early])
+    assert plant.events == (early, late)
+    assert plant.event_times == (1.0, 2.0)
+    assert plant.robot_at(1.5).total_mass() == pytest.approx(planar_2r.total_mass() + 1.0)
