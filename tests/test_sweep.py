@@ -127,7 +127,9 @@ def test_grid_rows_equal_pinadapt_run(grid_sweep: tuple[Path, Path], tmp_path: P
         for data in (summary, kept_summary):
             data.pop("wall_time_s")
             data["figures"].pop(TIMED)
-        assert kept_summary == summary
+        # `run` adds keys of its own (law, windows, excitation, backend, robot options); every
+        # key the kept run writes is `run`'s, with the same value.
+        assert {key: summary[key] for key in kept_summary} == kept_summary
 
 
 def test_rerun_does_no_work(grid_sweep: tuple[Path, Path], client: Any) -> None:
