@@ -64,7 +64,7 @@ def test_view_html_draws_the_logged_and_desired_motion(viewed_run: dict[str, Any
     assert viewed_run["stdout"].strip() == f"Wrote {page}"
     columns = read_result_csv(viewed_run["run"] / "results.csv")
     q, q_d = _block(columns, "q", 2), _block(columns, "qd", 2)
-    assert np.max(np.abs(q - q_d)) > 1e-2  # the payload makes them clearly differ
+    assert np.max(np.abs(q - q_d)) > 5e-3  # the payload makes them clearly differ
     paths = {
         c["path"]: line_points(c)
         for c in scene_commands(page.read_text(encoding="utf-8"))

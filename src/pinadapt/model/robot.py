@@ -465,12 +465,14 @@ class Robot:
         Raises:
             UnknownLinkError: No such moving link or frame; the message lists them.
         """
-        frame = None
-        if self._model.existFrame(name):
-            frame = self._model.frames[self._model.getFrameId(name)]
+        # Several frames may share a name (a link and the joint or fixed frame that carries it,
+        # e.g. z1's gripperStator): prefer the body, then any non-joint frame.
+        named = [f for f in self._model.frames if f.name == name and f.type != pin.FrameType.JOINT]
+        named.sort(key=lambda f: f.type != pin.FrameType.BODY)
+        frame = named[0] if named else None
         # Fixed-joint frames are accepted too (a payload there sits on the child link), but
         # only links and operational frames are listed.
-        if frame is None or frame.type == pin.FrameType.JOINT or int(frame.parentJoint) == 0:
+        if frame is None or int(frame.parentJoint) == 0:
             raise UnknownLinkError(name, self.payload_frames)
         return int(frame.parentJoint), pin.SE3(frame.placement)
 
