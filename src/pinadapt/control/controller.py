@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_spd_matrix
 from ..exceptions import DimensionError, InvalidValueError
+from .actuators import as_torque_limits, saturated_joints
 from .adaptation import AdaptationLaw, Gradient, LawInput
 from .adaptation.base import NO_STATE
 from .parameterization import Parameterization, check_parameterization
@@ -45,6 +46,8 @@ class ControlOutput(NamedTuple):
         qdot_r: Reference velocity.
         qddot_r: Reference acceleration.
         law_state_dot: Rate of the adaptation law's internal state (empty when it has none).
+        law_input: What the law was handed (for a discrete-time update that re-evaluates the
+            law over a control period with its inputs held).
     """
 
     tau: FloatArray
@@ -55,6 +58,7 @@ class ControlOutput(NamedTuple):
     qdot_r: FloatArray
     qddot_r: FloatArray
     law_state_dot: FloatArray = NO_STATE
+    law_input: LawInput | None = None
 
 
 class SlotineLi:
@@ -69,6 +73,11 @@ class SlotineLi:
         law: The adaptation law (:mod:`pinadapt.control.adaptation`); give it or ``Gamma``.
         lower: Lower bounds of :math:`\\hat\\theta` (default: none).
         upper: Upper bounds of :math:`\\hat\\theta` (default: none).
+        torque_limits: :math:`\\bar\\tau` [N·m, N], one positive value per joint (``inf``:
+            unlimited; default none): the torque is saturated to :math:`\\pm\\bar\\tau`
+            (:mod:`pinadapt.control.actuators`).
+        saturation_aware: Freeze adaptation on the saturated joints' contribution (zero
+            their rows of :math:`s` in the law's input); only with ``torque_limits``.
 
     Raises:
         InvalidValueError: A gain is not symmetric positive definite or not finite, a lower
@@ -87,6 +96,8 @@ class SlotineLi:
         law: AdaptationLaw | None = None,
         lower: ArrayLike | None = None,
         upper: ArrayLike | None = None,
+        torque_limits: ArrayLike | None = None,
+        saturation_aware: bool = False,
     ) -> None:
         check_parameterization(parameterization)
         n, p = parameterization.nv, len(parameterization.names)
@@ -114,6 +125,19 @@ class SlotineLi:
         self._lambda_diagonal = _diagonal(self.Lambda)
         self._k_d_diagonal = _diagonal(self.K_D)
         self._bounded = bool(np.any(np.isfinite(self.lower)) or np.any(np.isfinite(self.upper)))
+        self.torque_limits: FloatArray | None = None
+        if torque_limits is not None:
+            names = getattr(getattr(parameterization, "robot", None), "joint_names", None)
+            self.torque_limits = as_torque_limits(
+                torque_limits, tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
+            )
+        if not isinstance(saturation_aware, bool):
+            raise InvalidValueError(
+                "saturation_aware", f"must be true or false, got {saturation_aware!r}"
+            )
+        if saturation_aware and self.torque_limits is None:
+            raise InvalidValueError("saturation_aware", "needs torque_limits")
+        self.saturation_aware = saturation_aware
         # Optional fast entry of a parameterisation: the regressor from (q̇ ± v)/2.
         self._split = getattr(parameterization, "split", None)
         # Optional known part of an affine parameterisation (Y θ + b).
@@ -158,10 +182,13 @@ class SlotineLi:
         theta_hat: FloatArray,
         state: FloatArray = NO_STATE,
         t: float = 0.0,
+        applied: FloatArray | None = None,
     ) -> ControlOutput:
         """Torque and projected update at state ``(q, qdot)`` with estimate ``theta_hat``.
 
         ``state`` is the adaptation law's internal state (see :meth:`initial_state`).
+        ``applied`` is the torque the arm receives now when it is not this command (a
+        computation delay); the law is handed it instead of the command.
         """
         # This is the hot path of every simulation stage: diagonal gains are applied
         # elementwise, and the projection only runs when the estimate touches the box.
@@ -186,11 +213,31 @@ class SlotineLi:
         tau = Y @ theta_hat - (kd * s if kd is not None else self.K_D @ s)
         if self._known is not None:
             tau = tau + self._known(q, qdot, qdot_r, qddot_r)
-        inputs = LawInput(t, q, qdot, s, Y, tau, self.parameterization)
+        s_law, tau_law = s, tau
+        limits = self.torque_limits
+        if limits is not None:
+            tau = np.clip(tau, -limits, limits)
+            tau_law = tau
+        if applied is not None:
+            tau_law = applied
+        if self.saturation_aware:
+            saturated = saturated_joints(tau_law, limits)  # type: ignore[arg-type]
+            if saturated.any():
+                s_law = np.where(saturated, 0.0, s)
+        inputs = LawInput(t, q, qdot, s_law, Y, tau_law, self.parameterization)
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
             update = self._project(theta_hat, update, copy=True)
-        return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot)
+        return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot, inputs)
+
+    def law_rates(
+        self, inputs: LawInput, theta_hat: FloatArray, state: FloatArray = NO_STATE
+    ) -> tuple[FloatArray, FloatArray]:
+        """The law's projected :math:`\\dot{\\hat\\theta}` and :math:`\\dot z` for given inputs."""
+        update, state_dot = self.law.rates(inputs, theta_hat, state)
+        if self._bounded:
+            update = self._project(theta_hat, update, copy=True)
+        return update, state_dot
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:
         """Zero the update components that point out of the box at its bounds (a new array)."""

@@ -6,6 +6,12 @@ integrated with the rest. Configurations are advanced with the plant's ``integra
 (``pin.integrate``, so continuous joints stay on the unit circle), and :math:`\hat\theta` is
 clipped to its box after each step. Logs are preallocated (every ``log_every``-th step), so
 memory stays bounded on long runs; the summary statistics use every step.
+
+**Sampled mode** (``sampling=``, :mod:`pinadapt.simulation.sampled`): the same loop, but the
+controller is the deployable :class:`~pinadapt.control.digital.DigitalController`, called
+every :math:`h/dt` steps on the sensors' readings; its torque is held in between and RK4
+integrates :math:`(q, \dot q)` alone (the estimate advances in discrete time inside the
+controller). Without ``sampling`` the loop is the continuous-time one above, unchanged.
 """
 
 from __future__ import annotations
@@ -22,10 +28,13 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_finite_float, as_positive_float, as_vector
 from ..control.controller import SlotineLi
+from ..control.digital import Sampling
 from ..control.trajectory import Trajectory
 from ..exceptions import DimensionError, DivergenceError, InvalidValueError, SimulationInterrupted
 from ..lesson import _kernel as _lesson_kernel
 from .plant import Plant
+from .sampled import SampledLoop
+from .sensors import Sensors
 
 #: |τ| [N·m] or |q̇| [rad/s] beyond which a run counts as diverged.
 DIVERGENCE_LIMIT = 1e8
@@ -56,6 +65,13 @@ class Summary:
         partial: Whether the run stopped early (interrupted or diverged).
         reason: Why it stopped early, or ``None``.
         wall_time_s: Wall-clock time of the simulation [s].
+        saturated_fraction: Share of control periods (steps, in continuous time) with any
+            joint's torque at its limit, or ``None`` without torque limits.
+        torque_noise_rms: RMS per joint of the measurement-induced torque noise (the torque
+            from the measurements less the torque from the true state, same estimate) over
+            the control instants [N·m, N]; zeros for exact measurements, ``None`` in
+            continuous time.
+        control_period: The control period [s] in sampled mode, else ``None``.
     """
 
     rms_before: FloatArray
@@ -72,6 +88,9 @@ class Summary:
     partial: bool = False
     reason: str | None = None
     wall_time_s: float = 0.0
+    saturated_fraction: float | None = None
+    torque_noise_rms: FloatArray | None = None
+    control_period: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready dictionary (arrays as lists)."""
@@ -105,6 +124,9 @@ class SimulationResult:
         event_times: Times at which the true parameters change [s].
         summary: The run's :class:`Summary`.
         q_final: The final configuration (size ``nq``).
+        q_measured: Measured joint coordinates the controller saw (sampled mode with
+            inexact measurements; else ``None``).
+        qdot_measured: The velocity the controller used (same condition).
     """
 
     t: FloatArray
@@ -120,6 +142,8 @@ class SimulationResult:
     event_times: tuple[float, ...]
     summary: Summary
     q_final: FloatArray = field(default_factory=lambda: np.zeros(0))
+    q_measured: FloatArray | None = None
+    qdot_measured: FloatArray | None = None
 
     @property
     def nv(self) -> int:
@@ -129,7 +153,8 @@ class SimulationResult:
     def columns(self, *, lyapunov: bool = True) -> dict[str, FloatArray]:
         """Named columns, in the lesson's names and order, then ``V``.
 
-        ``t, q1.., qd1.., e1.., qdot1.., thetaHat1.., thetaTrue1.., tau1..``.
+        ``t, q1.., qd1.., e1.., qdot1.., thetaHat1.., thetaTrue1.., tau1..``, then, when
+        measurements were inexact, ``qMeasured1.., qdotMeasured1..``.
         """
         n, p = self.nv, self.theta_hat.shape[1]
         out: dict[str, FloatArray] = {"t": self.t}
@@ -146,6 +171,13 @@ class SimulationResult:
                 out[f"{prefix}{i + 1}"] = array[:, i]
         if lyapunov:
             out["V"] = self.lyapunov
+        for prefix, measured in (
+            ("qMeasured", self.q_measured),
+            ("qdotMeasured", self.qdot_measured),
+        ):
+            if measured is not None:
+                for i in range(n):
+                    out[f"{prefix}{i + 1}"] = measured[:, i]
         return out
 
     def table(self, *, lyapunov: bool = True) -> tuple[list[str], FloatArray]:
@@ -168,6 +200,8 @@ def simulate(
     lyapunov: bool = True,
     progress: Callable[[int, int], None] | None = None,
     fast: bool = True,
+    sampling: Sampling | None = None,
+    sensors: Sensors | None = None,
 ) -> SimulationResult:
     """Run the closed loop with fixed-step RK4.
 
@@ -187,6 +221,10 @@ def simulate(
         progress: Called as ``progress(step, steps)`` about 200 times over the run.
         fast: Allow the scalar kernel for the lesson's own loop (same equations, same
             results to round-off; ``False`` forces the generic path).
+        sampling: Run the controller sampled at a control rate (the deployable
+            :class:`~pinadapt.control.digital.DigitalController`; see the module docs);
+            ``None``: continuous time, the controller in every RK4 stage.
+        sensors: Position noise and encoder quantisation of the readings (sampled mode only).
 
     Returns:
         The logged run and its summary.
@@ -194,6 +232,8 @@ def simulate(
     Raises:
         DivergenceError: The state or torque became non-finite or exceeded
             ``DIVERGENCE_LIMIT``; ``error.partial`` holds the log so far.
+        InvalidValueError: Bad inputs, e.g. a control period that is not a whole number of
+            steps ``dt``, or inexact sensors without ``sampling``.
         SimulationInterrupted: Ctrl-C; ``error.partial`` holds the log so far.
     """
     dt = as_positive_float("dt", dt)
@@ -226,16 +266,40 @@ def simulate(
     else:
         q = as_vector("q0", q0, plant.nq)
     qdot = np.zeros(n) if qdot0 is None else as_vector("qdot0", qdot0, n)
+    sampled = None
+    if sampling is not None:
+        sampled = SampledLoop(
+            plant,
+            controller,
+            trajectory,
+            sampling=sampling,
+            sensors=sensors,
+            theta_hat0=theta,
+            dt=dt,
+        )
+    elif sensors is not None and not sensors.ideal:
+        raise InvalidValueError("sensors", "need a control rate (sampling=Sampling(rate))")
 
     rows = steps // log_every + 1 + (1 if steps % log_every else 0)
-    log = _Log(rows, n, p)
+    log = _Log(rows, n, p, measured=sampled is not None and sampled.measuring)
     event = min(plant.event_times) if plant.event_times else None
-    state = controller.initial_state(theta, q, qdot)
-    run = _Run(log, _Stats(n, event), np.concatenate((q, qdot, theta, state)), q.shape[0], n)
+    if sampled is None:
+        state = controller.initial_state(theta, q, qdot)
+        x0 = np.concatenate((q, qdot, theta, state))
+    else:
+        x0 = np.concatenate((q, qdot))
+    run = _Run(log, _Stats(n, event), x0, q.shape[0], n)
     start = _time.perf_counter()
 
     def finish(partial: bool, reason: str | None) -> SimulationResult:
         stats = run.stats
+        extra: dict[str, object] = {}
+        if sampled is not None:
+            extra = sampled.statistics()
+        elif controller.torque_limits is not None:
+            extra["saturated_fraction"] = stats.saturated / max(
+                1, stats.count_before + stats.count_after
+            )
         return log.result(
             parameter_names=tuple(parameterization.names),
             event_times=tuple(plant.event_times),
@@ -250,15 +314,26 @@ def simulate(
                 "partial": partial,
                 "reason": reason,
                 "wall_time_s": _time.perf_counter() - start,
+                **extra,
             },
         )
 
     try:
-        if fast and _lesson_kernel.supports(plant, controller, trajectory):
+        kernel = sampled is None and controller.torque_limits is None
+        if kernel and fast and _lesson_kernel.supports(plant, controller, trajectory):
             _run_lesson_kernel(run, plant, controller, steps, dt, log_every, lyapunov, progress)
         else:
             _run_generic(
-                run, plant, controller, trajectory, steps, dt, log_every, lyapunov, progress
+                run,
+                plant,
+                controller,
+                trajectory,
+                steps,
+                dt,
+                log_every,
+                lyapunov,
+                progress,
+                sampled,
             )
     except _DivergedError as error:
         raise DivergenceError(
@@ -282,6 +357,7 @@ class _Stats:
         self.sq_before, self.sq_after = np.zeros(n), np.zeros(n)
         self.count_before = self.count_after = 0
         self.peak_tau = np.zeros(n)
+        self.saturated = 0  # steps with a joint at its torque limit (continuous time)
 
     def add(self, t: float, e: FloatArray, tau: FloatArray) -> None:
         if self.event is not None and t >= self.event:
@@ -311,20 +387,23 @@ def _run_generic(
     log_every: int,
     lyapunov: bool,
     progress: Callable[[int, int], None] | None,
+    sampled: SampledLoop | None = None,
 ) -> None:
-    """The RK4 loop for any plant, controller and trajectory."""
+    """The RK4 loop for any plant, controller and trajectory (continuous or sampled)."""
     parameterization = controller.parameterization
     nq, n = run.nq, run.nv
     every = max(1, steps // 200)
     h2, h6 = 0.5 * dt, dt / 6.0
     # The state x = [q, qdot, theta_hat, z] is one vector, so that each RK4 combination is one
-    # vector operation; configurations of continuous joints go through plant.integrate.
+    # vector operation; configurations of continuous joints go through plant.integrate. In
+    # sampled mode x = [q, qdot]: the estimate lives in the deployable controller.
     advance = _advance_function(plant, nq, n)
     bounded, lower, upper = controller.bounded, controller.lower, controller.upper
     law = controller.law
     p = controller.n_params
     th_end = nq + n + p  # theta_hat is x[nq + n : th_end], the law's state x[th_end:]
     stateful = law.state_size() > 0
+    limits = controller.torque_limits
     limit_sq = DIVERGENCE_LIMIT**2
     cache: list[Any] = [None, None]  # one-entry cache of the trajectory: stages 2 and 3 share t
 
@@ -339,27 +418,57 @@ def _run_generic(
         accel = plant.acceleration(time, qs, vs, out.tau)
         return np.concatenate((vs, accel, out.theta_hat_dot, out.law_state_dot))
 
+    def held_stage(time: float, state: FloatArray) -> FloatArray:  # sampled: torque held
+        qs, vs = state[:nq], state[nq:]
+        return np.concatenate((vs, plant.acceleration(time, qs, vs, held)))
+
     x = run.x
+    held = np.zeros(n)
     for k in range(steps + 1):
         t = k * dt
         run.step, run.time = k, t
-        q, qdot, theta, z = x[:nq], x[nq : nq + n], x[nq + n : th_end], x[th_end:]
         desired = desired_at(t)
-        out = controller(q, qdot, desired, theta, z, t)
-        tau = out.tau
+        if sampled is None:
+            q, qdot, theta, z = x[:nq], x[nq : nq + n], x[nq + n : th_end], x[th_end:]
+            out = controller(q, qdot, desired, theta, z, t)
+            tau, e = out.tau, out.e
+        else:
+            q, qdot = x[:nq], x[nq:]
+            if k % sampled.every == 0:  # a control instant
+                sampled.sample(t, q, qdot, desired)
+                estimate = sampled.digital.theta_hat
+                if not float(estimate @ estimate) < limit_sq:
+                    raise _DivergedError(t, "theta_hat", estimate)
+            held, theta, z = sampled.tau, sampled.theta, sampled.state
+            tau, e = held, controller.error(q, desired.q)
         if not float(tau @ tau) < limit_sq:  # also catches NaN
             raise _DivergedError(t, "tau", tau)
-        run.stats.add(t, out.e, tau)
+        run.stats.add(t, e, tau)
+        if limits is not None and sampled is None and np.any(np.abs(tau) >= limits):
+            run.stats.saturated += 1
         if k % log_every == 0 or k == steps:
             truth = plant.true_parameters(t, parameterization)
             V = math.nan
             if lyapunov and truth is not None:
-                V = plant.kinetic_energy(t, q, out.s) + law.lyapunov(theta, truth, z)
-            run.log.append(t, plant.angles(q), desired.q, out.e, qdot, theta, truth, tau, V)
+                s = out.s if sampled is None else sampled.true_output(t, q, qdot, desired).s
+                V = plant.kinetic_energy(t, q, s) + law.lyapunov(theta, truth, z)
+            run.log.append(t, plant.angles(q), desired.q, e, qdot, theta, truth, tau, V)
+            if sampled is not None and sampled.measuring:
+                run.log.append_measured(sampled.q_measured, sampled.qdot_measured)
         if k == steps:
             break
         if progress is not None and k % every == 0:
             progress(k, steps)
+        if sampled is not None:  # RK4 of the plant under the held torque
+            k1 = np.concatenate((qdot, plant.acceleration(t, q, qdot, held)))
+            k2 = held_stage(t + h2, advance(x, h2, k1))
+            k3 = held_stage(t + h2, advance(x, h2, k2))
+            k4 = held_stage(t + dt, advance(x, dt, k3))
+            x = advance(x, h6, k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            run.x, run.step = x, k + 1
+            if not float(x @ x) < limit_sq:
+                raise _DivergedError(t + dt, *_blown(x, nq, n))
+            continue
         # RK4; stage 1 reuses the evaluation logged above.
         k1 = np.concatenate(
             (qdot, plant.acceleration(t, q, qdot, tau), out.theta_hat_dot, out.law_state_dot)
@@ -492,8 +601,10 @@ def _describe(vector: FloatArray) -> str:
 class _Log:
     """Preallocated log rows (private)."""
 
-    def __init__(self, rows: int, n: int, p: int) -> None:
+    def __init__(self, rows: int, n: int, p: int, *, measured: bool = False) -> None:
         self.size = 0
+        self.q_measured = np.zeros((rows, n)) if measured else None
+        self.qdot_measured = np.zeros((rows, n)) if measured else None
         self.t = np.zeros(rows)
         self.q, self.q_d, self.e = np.zeros((rows, n)), np.zeros((rows, n)), np.zeros((rows, n))
         self.qdot, self.tau = np.zeros((rows, n)), np.zeros((rows, n))
@@ -520,6 +631,11 @@ class _Log:
             self.theta_true[i] = theta_true
         self.lyapunov[i] = V
         self.size += 1
+
+    def append_measured(self, q: FloatArray, qdot: FloatArray) -> None:
+        """The measurements of the row just appended."""
+        self.q_measured[self.size - 1] = q  # type: ignore[index]
+        self.qdot_measured[self.size - 1] = qdot  # type: ignore[index]
 
     def extend(self, rows: list[tuple[float, ...]]) -> None:
         """Append flat rows ``(t, q, q_d, e, qdot, theta_hat, theta_true, tau, V)``."""
@@ -572,6 +688,8 @@ class _Log:
             event_times=event_times,
             summary=summary,
             q_final=q_final,
+            q_measured=None if self.q_measured is None else self.q_measured[:m],
+            qdot_measured=None if self.qdot_measured is None else self.qdot_measured[:m],
             **arrays,
         )
 

@@ -1,0 +1,125 @@
+r"""Joint friction: the smoothed model, and a parameterisation that adapts it.
+
+Each joint :math:`i` has viscous and Coulomb friction,
+
+.. math:: \tau_{f,i}(\dot q_i) = F_{v,i}\, \dot q_i + F_{c,i} \tanh(\dot q_i / v_s),
+
+the sign function of Coulomb friction smoothed by :math:`\tanh` with the velocity scale
+:math:`v_s` [rad/s, m/s] (:data:`DEFAULT_SMOOTHING`; within 1 % of :math:`F_c\,\mathrm{sgn}`
+for :math:`|\dot q| > 2.65\, v_s`), so that the dynamics stay smooth for RK4.
+
+:class:`FrictionParameterization` appends two columns per joint to any parameterisation,
+evaluated at the *reference* velocity :math:`\dot q_r` (argument ``v``), as Slotine and Li do
+for every velocity-dependent term (J.-J. E. Slotine and W. Li, "Adaptive manipulator control:
+a case study", IEEE Trans. Automatic Control 33(11), 1988):
+
+.. math:: Y_f(\dot q_r) = [\,\mathrm{diag}(\dot q_r)\ \ \mathrm{diag}(\tanh(\dot q_r / v_s))\,].
+
+This keeps the controller linear in :math:`(F_v, F_c)` and the proof intact: the true friction
+at :math:`\dot q = \dot q_r + s` differs from :math:`Y_f\theta_f` by
+:math:`F_v s + F_c(\tanh(\dot q/v_s) - \tanh(\dot q_r/v_s))`, which has the sign of
+:math:`s` joint by joint (tanh is increasing), so for :math:`F_v, F_c \ge 0` it only adds
+damping: :math:`\dot V \le -s^T K_D s` still holds. It also keeps measured-velocity noise out
+of the friction compensation (:math:`\dot q_r` depends on positions only). The columns come
+after the base-parameter reduction of the rigid-body part and are independent of it (no
+rigid-body column is odd in the velocity alone), so all of them are kept.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._validation import FloatArray, as_positive_float, as_vector
+from ..exceptions import InvalidValueError
+from .parameterization import Parameterization, check_parameterization
+
+#: :math:`v_s` [rad/s, m/s] of the smoothed Coulomb term by default.
+DEFAULT_SMOOTHING = 0.01
+
+
+def friction_torque(
+    qdot: FloatArray, viscous: FloatArray, coulomb: FloatArray, smoothing: float
+) -> FloatArray:
+    """:math:`F_v \\dot q + F_c \\tanh(\\dot q / v_s)` [N·m, N]."""
+    return np.asarray(viscous * qdot + coulomb * np.tanh(qdot / smoothing))
+
+
+def as_friction(value: ArrayLike, n: int, name: str) -> FloatArray:
+    """Friction coefficients, one non-negative finite value per joint."""
+    array = as_vector(name, value, n)
+    if np.any(array < 0.0):
+        raise InvalidValueError(name, f"must be >= 0, got {array.tolist()}")
+    return array
+
+
+class FrictionParameterization:
+    """A parameterisation with viscous and Coulomb friction columns appended.
+
+    Parameters (after the inner ones): ``<joint>.viscous`` for every joint, then
+    ``<joint>.coulomb`` for every joint.
+
+    Args:
+        rigid: The rigid-body parameterisation (e.g. ``BaseParameterization``).
+        smoothing: :math:`v_s` [rad/s, m/s] of :math:`\\tanh(\\dot q_r / v_s)`; use the
+            plant's.
+    """
+
+    def __init__(self, rigid: Parameterization, *, smoothing: float = DEFAULT_SMOOTHING) -> None:
+        check_parameterization(rigid)
+        self.rigid = rigid
+        self.smoothing = as_positive_float("friction smoothing", smoothing)
+        self.nq, self.nv = rigid.nq, rigid.nv
+        robot = getattr(rigid, "robot", None)
+        if robot is not None:
+            self.robot = robot
+            joints = tuple(robot.joint_names)
+        else:
+            joints = tuple(f"joint{i + 1}" for i in range(self.nv))
+        self.joint_names = joints
+        self.names = (
+            tuple(rigid.names)
+            + tuple(f"{j}.viscous" for j in joints)
+            + tuple(f"{j}.coulomb" for j in joints)
+        )
+        self.n_rigid = len(rigid.names)
+        known = getattr(rigid, "known_torque", None)
+        if known is not None:
+            self.known_torque = known
+        if getattr(rigid, "split", None) is not None:
+            self.split = self._split
+
+    def _columns(self, Y: FloatArray, v: FloatArray) -> FloatArray:
+        n = self.nv
+        out = np.zeros((n, Y.shape[1] + 2 * n))
+        out[:, : Y.shape[1]] = Y
+        diagonal = np.arange(n)
+        out[diagonal, Y.shape[1] + diagonal] = v
+        out[diagonal, Y.shape[1] + n + diagonal] = np.tanh(v / self.smoothing)
+        return out
+
+    def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
+        """:math:`[Y\\ \\ \\mathrm{diag}(v)\\ \\ \\mathrm{diag}(\\tanh(v/v_s))]`."""
+        return self._columns(np.asarray(self.rigid(q, qdot, v, a)), np.asarray(v, dtype=float))
+
+    def _split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
+        """The same from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
+        return self._columns(self.rigid.split(q, x, y, a), x - y)  # type: ignore[attr-defined]
+
+    def true_parameters(
+        self, robot: Any, friction: tuple[ArrayLike, ArrayLike] | None = None
+    ) -> Any:
+        """The rigid part of ``robot`` and its friction (``(viscous, coulomb)``, default none)."""
+        rigid = np.asarray(self.rigid.true_parameters(robot), dtype=float)
+        if friction is None:
+            return np.concatenate((rigid, np.zeros(2 * self.nv)))
+        viscous, coulomb = friction
+        return np.concatenate(
+            (
+                rigid,
+                as_friction(viscous, self.nv, "viscous"),
+                as_friction(coulomb, self.nv, "coulomb"),
+            )
+        )

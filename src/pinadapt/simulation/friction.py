@@ -1,0 +1,98 @@
+r"""A plant with joint friction: viscous and smoothed Coulomb on top of any plant.
+
+:math:`M \ddot q + C \dot q + g + \tau_f(\dot q) = \tau` with
+:math:`\tau_f = F_v \dot q + F_c \tanh(\dot q / v_s)` per joint
+(:func:`pinadapt.control.friction.friction_torque`, smoothing documented there).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._validation import FloatArray, as_positive_float
+from ..control.friction import DEFAULT_SMOOTHING, as_friction, friction_torque
+from .plant import Plant
+
+
+class FrictionPlant:
+    """``plant`` with friction at every joint (everything else delegated to it).
+
+    Args:
+        plant: The frictionless arm.
+        viscous: :math:`F_v` [N·m·s/rad, N·s/m], >= 0: one number or one per joint.
+        coulomb: :math:`F_c` [N·m, N], >= 0.
+        smoothing: :math:`v_s` [rad/s, m/s], > 0.
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        viscous: ArrayLike,
+        coulomb: ArrayLike,
+        *,
+        smoothing: float = DEFAULT_SMOOTHING,
+    ) -> None:
+        self.plant = plant
+        n = plant.nv
+        self.viscous = as_friction(viscous, n, "viscous friction")
+        self.coulomb = as_friction(coulomb, n, "Coulomb friction")
+        self.smoothing = as_positive_float("friction smoothing", smoothing)
+
+    @property
+    def nq(self) -> int:
+        """Configuration size."""
+        return self.plant.nq
+
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+        return self.plant.nv
+
+    @property
+    def event_times(self) -> tuple[float, ...]:
+        """The wrapped plant's."""
+        return self.plant.event_times
+
+    def friction(self, qdot: FloatArray) -> FloatArray:
+        """:math:`\\tau_f(\\dot q)` [N·m, N]."""
+        return friction_torque(qdot, self.viscous, self.coulomb, self.smoothing)
+
+    def acceleration(
+        self, t: float, q: FloatArray, qdot: FloatArray, tau: FloatArray
+    ) -> FloatArray:
+        """:math:`\\ddot q` under ``tau`` less the friction torque."""
+        return self.plant.acceleration(t, q, qdot, tau - self.friction(qdot))
+
+    def integrate(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+        """The wrapped plant's."""
+        return self.plant.integrate(q, dq)
+
+    def angles(self, q: FloatArray) -> FloatArray:
+        """The wrapped plant's."""
+        return self.plant.angles(q)
+
+    def mass_matrix(self, t: float, q: FloatArray) -> FloatArray:
+        """The wrapped plant's."""
+        return self.plant.mass_matrix(t, q)
+
+    def kinetic_energy(self, t: float, q: FloatArray, v: FloatArray) -> float:
+        """The wrapped plant's."""
+        return self.plant.kinetic_energy(t, q, v)
+
+    def true_parameters(self, t: float, parameterization: Any) -> FloatArray | None:
+        """The wrapped plant's, with this friction where ``parameterization`` models it."""
+        rigid = getattr(parameterization, "rigid", None)
+        if rigid is None:
+            return self.plant.true_parameters(t, parameterization)
+        inner = self.plant.true_parameters(t, rigid)
+        if inner is None:
+            return None
+        return np.concatenate((inner, self.viscous, self.coulomb))
+
+    def __getattr__(self, name: str) -> Any:  # robot, robot_at, ... of the wrapped plant
+        if name == "plant":
+            raise AttributeError(name)
+        return getattr(self.plant, name)
