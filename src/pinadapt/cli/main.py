@@ -18,6 +18,7 @@ from .compare import _compare
 from .compare import add_parser as add_compare_parser
 from .info import _info
 from .laws import add_law_arguments
+from .loop import add_loop_arguments
 from .replay import _replay
 from .run import _run
 from .view import _view
@@ -59,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
     replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
     add_law_arguments(replay)
+    add_loop_arguments(replay)
     _add_common(replay)
 
     run = commands.add_parser(
@@ -79,6 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
     add_law_arguments(run)
+    add_loop_arguments(run)
     _add_common(run)
 
     compare = add_compare_parser(commands)

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
+from . import loop as loop_cli
 from .common import (
     DEFAULT_OUT,
     _check_html_target,
@@ -38,12 +39,15 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         setup = ex.physical_lesson_experiment(
             payload=payload, t_final=args.t_final, dt=args.dt, **laws
         )
+        from ..simulation.hardware import with_loop
+
+        setup = with_loop(setup, loop_cli.loop_options(args, {}))
     else:
         chosen = [
             f"--{k.replace('_', '-')}"
             for k in ("law", "law_option", "leakage", "dead_zone", "adapt")
             if getattr(args, k, None)
-        ]
+        ] + loop_cli.chosen_flags(args)
         if chosen:
             raise InvalidValueError(
                 ", ".join(chosen), "apply to 'replay --physical' (the lesson replays its own law)"
@@ -56,6 +60,7 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot="planar_2r")
         summary.update(summary_keys(setup))
+        summary.update(loop_cli.summary_keys(setup, result))
         if args.physical and result.t.size and setup.lesson_map is not None:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import ConfigError, InvalidValueError
+from . import loop as loop_cli
 from .common import (
     DEFAULT_OUT,
     LOG_RATE,
@@ -52,6 +53,7 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "quiet": bool,
     "view": bool,
     **TOML_KEYS,
+    **loop_cli.TOML_KEYS,
 }
 
 
@@ -92,6 +94,7 @@ def load_config(path: Path) -> dict[str, Any]:
     if "log_every" in data and data["log_every"] < 1:
         raise ConfigError(str(path), f"'log_every' must be >= 1, got {data['log_every']}")
     check_toml(str(path), data)
+    loop_cli.check_toml(str(path), data)
     com = data.get("payload_com")
     if com is not None and (
         len(com) != 3
@@ -110,6 +113,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..simulation.experiment import arm_experiment
+    from ..simulation.hardware import with_loop
     from .output import prepare_directory
 
     config = load_config(args.config) if args.config else {}
@@ -139,17 +143,23 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         )
         if key in config
     }
+    options = loop_cli.loop_options(args, config)
+    dt = pick("dt", 1e-3)
+    limit = options.rate_limit(dt)
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),
-        dt=pick("dt", 1e-3),
+        dt=dt,
         payload_mass=pick("payload_mass"),
         payload_link=pick("payload_link"),
         payload_com=pick("payload_com", (0.0, 0.0, 0.0)),
         payload_time=pick("payload_time"),
         **tuning,
         **law_settings(args, config),
+        # gains the sampled loop and its velocity filter can carry (see LoopOptions.rate_limit)
+        rate_limit=limit if limit < 0.5 / dt else None,
     )
+    setup = with_loop(setup, options)
     # Settings are checked above; the output folder is checked before simulating.
     out = prepare_directory(Path(pick("out") or DEFAULT_OUT / _slug(robot.name)))
     html = pick("html")
@@ -167,6 +177,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot=spec)
         summary.update(summary_keys(setup))
+        summary.update(loop_cli.summary_keys(setup, result))
         summary["base_parameter_names"] = list(result.parameter_names)
         return summary
 

@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
 from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
+from ..control.digital import Sampling
 from ..control.gains import suggest_gains
 from ..control.parameterization import make_parameterization
 from ..control.trajectory import SumOfSines, Trajectory
@@ -45,6 +46,7 @@ from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
 from .loop import SimulationResult, simulate
 from .plant import PinocchioPlant, Plant
+from .sensors import Sensors
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,10 @@ class Experiment:
         lesson_map: :math:`T` with :math:`\\theta_L = T \\hat\\theta` (lesson coordinates), if any.
         adapt: Which parameters are adapted (``"base"``, ``"standard"``, ``"payload"``, or the
             lesson's ``"lesson"``).
+        sampling: Sampled control (``None``: continuous time; see
+            :func:`~pinadapt.simulation.hardware.with_loop`).
+        sensors: Position sensors of the sampled loop.
+        loop: The loop options applied, if any.
     """
 
     name: str
@@ -79,6 +85,9 @@ class Experiment:
     payload: PayloadEvent | None = None
     lesson_map: FloatArray | None = field(default=None, repr=False)
     adapt: str = "base"
+    sampling: Sampling | None = None
+    sensors: Sensors | None = None
+    loop: Any = None
 
     def run(
         self,
@@ -99,6 +108,8 @@ class Experiment:
             log_every=log_every,
             lyapunov=lyapunov,
             progress=progress,
+            sampling=self.sampling,
+            sensors=self.sensors,
         )
 
     @property
@@ -148,6 +159,7 @@ def arm_experiment(
     adapt: str = "base",
     leakage: float = 0.0,
     dead_zone: float = 0.0,
+    rate_limit: float | None = None,
 ) -> Experiment:
     """Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -180,6 +192,9 @@ def arm_experiment(
             payload's 10 parameters; needs a payload mass).
         leakage: :math:`\\sigma` of a leakage toward :math:`\\hat\\theta(0)` (0: none).
         dead_zone: Width of a dead zone on :math:`\\|s\\|` (0: none).
+        rate_limit: Fastest mode [1/s] the suggested :math:`K_D` may give (default
+            ``0.5 / dt``); a sampled loop with a velocity filter needs less
+            (:meth:`~pinadapt.simulation.hardware.LoopOptions.rate_limit`).
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
@@ -206,7 +221,7 @@ def arm_experiment(
         damping_rate=damping_rate,
         adaptation_rate=adaptation_rate,
         duration=max(t_final, 1.0),
-        dt=dt,
+        dt=dt if rate_limit is None else 0.5 / as_positive_float("rate_limit", rate_limit),
     )
     nominal = parameterization.true_parameters(robot)
     event = None

@@ -1,0 +1,267 @@
+r"""A loop like the robot's: the options that turn an experiment into a hardware-like run.
+
+:class:`LoopOptions` gathers them; :func:`with_loop` applies them to an
+:class:`~pinadapt.simulation.experiment.Experiment`:
+
+- **sampled control** (``control_rate``, ``discrete_update``, ``delay``; the deployable
+  :class:`~pinadapt.control.digital.DigitalController`),
+- **sensors** (``position_noise``, ``encoder_counts``, ``noise_seed``; ``velocity_filter``
+  and ``velocity_filter_order`` of the controller's filtered differentiator), which need a
+  control rate,
+- **actuators** (``torque_limits``: ``"urdf"`` for the URDF's ``effort`` limits, a number, one
+  per joint, or a joint-name mapping; ``saturation_aware``;
+  :mod:`pinadapt.control.actuators`),
+- **friction** in the plant (``friction``: ``(viscous, coulomb)`` for all joints or a mapping
+  joint name → ``(viscous, coulomb)``; ``friction_smoothing``) and, with ``adapt_friction``,
+  in the controller (:class:`~pinadapt.control.friction.FrictionParameterization`; the
+  friction estimates start at 0, are kept >= 0 by the box, and get the gain rule of
+  :func:`~pinadapt.gains.suggest_gains` with :math:`\rho = 1` 1/s:
+  :math:`\Gamma_{jj} = 1 / \overline{(Y_f^T K_D^{-1} Y_f)_{jj}}` along the desired motion).
+
+With every option left at its default, :func:`with_loop` returns the experiment unchanged.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validation import FloatArray
+from ..control.actuators import as_torque_limits, effort_limits
+from ..control.adaptation import Gradient, make_law
+from ..control.controller import SlotineLi
+from ..control.digital import Sampling
+from ..control.friction import DEFAULT_SMOOTHING, FrictionParameterization, as_friction
+from ..exceptions import InvalidValueError, UnknownNameError
+from .experiment import Experiment
+from .friction import FrictionPlant
+from .sensors import Sensors
+
+
+@dataclass(frozen=True)
+class LoopOptions:
+    """Loop settings (see the module docs); the defaults are today's continuous loop."""
+
+    control_rate: float | None = None
+    discrete_update: str = "euler"
+    delay: bool = False
+    position_noise: float = 0.0
+    encoder_counts: int | None = None
+    noise_seed: int = 0
+    velocity_filter: float | None = None
+    velocity_filter_order: int = 2
+    torque_limits: Any = None
+    saturation_aware: bool = False
+    friction: Any = None
+    friction_smoothing: float = DEFAULT_SMOOTHING
+    adapt_friction: bool = False
+
+    def __post_init__(self) -> None:
+        if self.control_rate is None:
+            needs = [
+                name
+                for name, on in (
+                    ("delay", self.delay),
+                    ("position_noise", self.position_noise != 0.0),
+                    ("encoder_counts", self.encoder_counts is not None),
+                    ("velocity_filter", self.velocity_filter is not None),
+                    ("discrete_update", self.discrete_update != "euler"),
+                )
+                if on
+            ]
+            if needs:
+                raise InvalidValueError(
+                    ", ".join(needs), "need a control rate (control_rate / --control-rate HZ)"
+                )
+        if self.adapt_friction and self.friction is None:
+            raise InvalidValueError("adapt_friction", "needs friction in the plant (friction)")
+        if self.saturation_aware and self.torque_limits in (None, "none"):
+            raise InvalidValueError("saturation_aware", "needs torque limits (torque_limits)")
+        self.sensors()  # checks noise and counts
+        self.sampling()  # checks rate, update, filter
+
+    def sampling(self) -> Sampling | None:
+        """The controller's sampling, or ``None`` in continuous time."""
+        if self.control_rate is None:
+            return None
+        return Sampling(
+            float(self.control_rate),
+            update=self.discrete_update,
+            delay=self.delay,
+            velocity_filter=self.velocity_filter,
+            filter_order=self.velocity_filter_order,
+        )
+
+    def sensors(self) -> Sensors:
+        """The position sensors."""
+        return Sensors(self.position_noise, self.encoder_counts, self.noise_seed)
+
+    def rate_limit(self, dt: float) -> float:
+        """The fastest closed-loop mode [1/s] gains should have with this loop.
+
+        :math:`\\min(0.5/dt,\\ 0.5 f_s,\\ 2\\pi f_c / 4)`: the integration step's rule of
+        :func:`~pinadapt.gains.suggest_gains`, the same for the control rate :math:`f_s`, and
+        a quarter of the velocity filter's cut-off :math:`f_c` (its phase lag there is about
+        20°), so that the damping loop is not destabilised by the filter.
+        """
+        limit = 0.5 / dt
+        if self.control_rate is not None:
+            limit = min(limit, 0.5 * float(self.control_rate))
+        if self.velocity_filter is not None:
+            limit = min(limit, 2.0 * np.pi * float(self.velocity_filter) / 4.0)
+        return float(limit)
+
+    def settings(self) -> dict[str, Any]:
+        """Every setting, JSON-ready (for summaries)."""
+        out = dataclasses.asdict(self)
+        limits = out["torque_limits"]
+        if isinstance(limits, np.ndarray):
+            out["torque_limits"] = limits.tolist()
+        return out
+
+
+def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
+    """``experiment`` with ``options`` applied (unchanged when all are at their defaults).
+
+    Raises:
+        InvalidValueError: Torque limits from a URDF on an arm without one, bad values.
+        UnknownNameError: A joint name the arm does not have.
+    """
+    if options == LoopOptions():
+        return experiment
+    controller = experiment.controller
+    names = _joint_names(experiment)
+    plant: Any = experiment.plant
+    viscous = coulomb = None
+    if options.friction is not None:
+        viscous, coulomb = friction_arrays(options.friction, names)
+        plant = FrictionPlant(plant, viscous, coulomb, smoothing=options.friction_smoothing)
+    limits = _limits(options.torque_limits, experiment, names)
+    theta0 = experiment.theta_hat0
+    parameterization, law = controller.parameterization, controller.law
+    lower, upper = controller.lower, controller.upper
+    if options.adapt_friction:
+        parameterization = FrictionParameterization(
+            parameterization, smoothing=options.friction_smoothing
+        )
+        n = controller.K_D.shape[0]
+        gains = _friction_gains(experiment, parameterization)
+        old = law.gain(theta0, np.zeros(law.state_size()))
+        Gamma = np.block(
+            [
+                [old, np.zeros((old.shape[0], 2 * n))],
+                [np.zeros((2 * n, old.shape[0])), np.diag(gains)],
+            ]
+        )
+        law = _law_with_gain(law, Gamma)
+        theta0 = np.concatenate((theta0, np.zeros(2 * n)))
+        lower = np.concatenate((lower, np.zeros(2 * n)))
+        upper = np.concatenate((upper, np.full(2 * n, np.inf)))
+    if limits is not None or options.adapt_friction:
+        controller = SlotineLi(
+            parameterization,
+            Lambda=controller.Lambda,
+            K_D=controller.K_D,
+            law=law,
+            lower=lower,
+            upper=upper,
+            torque_limits=limits,
+            saturation_aware=options.saturation_aware,
+        )
+    lesson_map = experiment.lesson_map
+    if options.adapt_friction and lesson_map is not None:  # friction is not in the lesson's θ
+        lesson_map = np.hstack((lesson_map, np.zeros((lesson_map.shape[0], 2 * n))))
+    sampling = options.sampling()
+    return dataclasses.replace(
+        experiment,
+        lesson_map=lesson_map,
+        plant=plant,
+        controller=controller,
+        theta_hat0=theta0,
+        sampling=sampling,
+        sensors=options.sensors() if sampling is not None else None,
+        loop=options,
+    )
+
+
+def friction_arrays(spec: Any, joint_names: tuple[str, ...]) -> tuple[FloatArray, FloatArray]:
+    """``(viscous, coulomb)`` per joint from a pair (all joints) or a joint-name mapping.
+
+    Raises:
+        UnknownNameError: A mapping names a joint the arm does not have.
+        InvalidValueError: Negative or malformed values.
+    """
+    n = len(joint_names)
+    if isinstance(spec, Mapping):
+        viscous, coulomb = np.zeros(n), np.zeros(n)
+        for name, pair in spec.items():
+            if name not in joint_names:
+                raise UnknownNameError("joint", str(name), joint_names)
+            v, c = _pair(f"friction of {name}", pair)
+            viscous[joint_names.index(name)], coulomb[joint_names.index(name)] = v, c
+        return viscous, coulomb
+    v, c = _pair("friction", spec)
+    return as_friction(np.full(n, v), n, "viscous friction"), as_friction(
+        np.full(n, c), n, "Coulomb friction"
+    )
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    try:
+        v, c = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise InvalidValueError(name, f"must be [viscous, coulomb], got {value!r}") from None
+    if not (v >= 0.0 and c >= 0.0 and np.isfinite(v) and np.isfinite(c)):
+        raise InvalidValueError(name, f"must be finite and >= 0, got [{v}, {c}]")
+    return v, c
+
+
+def _joint_names(experiment: Experiment) -> tuple[str, ...]:
+    robot = experiment.robot
+    if robot is not None:
+        return tuple(robot.joint_names)
+    return tuple(f"joint{i + 1}" for i in range(experiment.plant.nv))
+
+
+def _limits(spec: Any, experiment: Experiment, names: tuple[str, ...]) -> FloatArray | None:
+    if spec is None or (isinstance(spec, str) and spec == "none"):
+        return None
+    if isinstance(spec, str):
+        if spec != "urdf":
+            raise InvalidValueError(
+                "torque limits", f"must be 'urdf', 'none' or values, got {spec!r}"
+            )
+        if experiment.robot is None:
+            raise InvalidValueError("torque limits", "'urdf' needs an arm loaded from a URDF")
+        return effort_limits(experiment.robot)
+    return as_torque_limits(spec, names)
+
+
+def _friction_gains(
+    experiment: Experiment, parameterization: FrictionParameterization
+) -> FloatArray:
+    """:math:`1 / \\overline{(Y_f^T K_D^{-1} Y_f)_{jj}}` along the desired motion."""
+    K_D_inv = np.diag(np.linalg.inv(experiment.controller.K_D))
+    times = np.linspace(0.0, max(experiment.t_final, 1.0), 200)
+    v = np.array([experiment.trajectory(float(t)).qdot for t in times])
+    smooth = np.tanh(v / parameterization.smoothing)
+    excitation = np.concatenate(
+        (np.mean(v * v, axis=0) * K_D_inv, np.mean(smooth * smooth, axis=0) * K_D_inv)
+    )
+    return np.asarray(1.0 / np.maximum(excitation, 1e-2 * float(np.max(excitation))))
+
+
+def _law_with_gain(law: Any, Gamma: FloatArray) -> Any:
+    """The same law (and modifications) with the gain ``Gamma`` for the extended parameters."""
+    if type(law) is Gradient:
+        return Gradient(Gamma)
+    settings = law.settings()
+    name = settings.pop("law")
+    leakage, dead_zone = settings.pop("leakage", 0.0), settings.pop("dead_zone", 0.0)
+    settings.pop("Gamma", None)
+    settings.pop("max_gain", None)  # back to its default for the larger gain
+    return make_law(name, Gamma=Gamma, options=settings, leakage=leakage, dead_zone=dead_zone)
