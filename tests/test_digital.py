@@ -1,0 +1,98 @@
+"""The deployable controller: discrete update, delay, reset, and what it refuses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pinadapt import lesson_experiment
+from pinadapt.control.adaptation import Composite
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.digital import DigitalController, Sampling
+from pinadapt.exceptions import InvalidValueError
+
+
+def _digital(**sampling: object) -> DigitalController:
+    ex = lesson_experiment()
+    return DigitalController(
+        ex.controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=Sampling(100.0, **sampling)
+    )
+
+
+def test_euler_step_is_the_lessons_problem_6_update() -> None:
+    """θ̂₁ = θ̂₀ - hΓYᵀs at the first reading, and τ is the controller's at that reading."""
+    d = _digital()
+    q, qdot = np.array([0.1, 0.4]), np.array([0.2, -0.1])
+    theta0 = d.theta_hat.copy()
+    tau = d.step(0.0, q, qdot)
+    out = d.controller(q, qdot, d.trajectory(0.0), theta0)
+    np.testing.assert_array_equal(tau, out.tau)
+    expected = d.controller.clip(theta0 - 0.01 * d.controller.Gamma @ out.law_input.Y.T @ out.s)
+    np.testing.assert_allclose(d.theta_hat, expected, rtol=1e-14)
+
+
+def test_rk4_equals_euler_for_the_gradient_law() -> None:
+    """The gradient rate does not depend on θ̂, so RK4 over a held period is Euler."""
+    a, b = _digital(), _digital(update="rk4")
+    q, qdot = np.array([0.1, 0.4]), np.array([0.2, -0.1])
+    a.step(0.0, q, qdot)
+    b.step(0.0, q, qdot)
+    np.testing.assert_allclose(a.theta_hat, b.theta_hat, rtol=1e-14)
+
+
+def test_rk4_differs_for_composite_least_squares() -> None:
+    """With a state-dependent law RK4 and Euler give different estimates."""
+    ex = lesson_experiment()
+    c = ex.controller
+    controller = SlotineLi(
+        c.parameterization, Lambda=c.Lambda, K_D=c.K_D, law=Composite(c.Gamma, kappa=5.0)
+    )
+    ds = [
+        DigitalController(controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=s)
+        for s in (Sampling(50.0), Sampling(50.0, update="rk4"))
+    ]
+    for k in range(5):
+        for d in ds:
+            d.step(0.02 * k, np.array([0.1, 0.4 + 0.01 * k]), np.array([0.2, -0.1]))
+    assert not np.allclose(ds[0].theta_hat, ds[1].theta_hat, rtol=1e-9, atol=0)
+
+
+def test_delay_applies_the_previous_command() -> None:
+    """With a delay the first torque is zero and each later one is the previous command."""
+    d = _digital(delay=True)
+    q, qdot = np.array([0.1, 0.4]), np.array([0.2, -0.1])
+    np.testing.assert_array_equal(d.step(0.0, q, qdot), [0.0, 0.0])
+    first = d.command.copy()
+    np.testing.assert_array_equal(d.step(0.01, q, qdot), first)
+
+
+def test_reset_repeats_a_run_exactly() -> None:
+    """After reset the same readings give the same torques (filters and estimate restart)."""
+    d = _digital(velocity_filter=20.0)
+    readings = [np.array([0.1 + 0.001 * k, 0.4]) for k in range(20)]
+    first = [d.step(0.01 * k, q) for k, q in enumerate(readings)]
+    d.reset()
+    again = [d.step(0.01 * k, q) for k, q in enumerate(readings)]
+    np.testing.assert_array_equal(np.array(first), np.array(again))
+
+
+def test_velocity_is_required_exactly_without_a_filter() -> None:
+    """Without a filter a velocity is needed; with one, a velocity is refused."""
+    with pytest.raises(InvalidValueError, match="needed"):
+        _digital().step(0.0, np.zeros(2))
+    with pytest.raises(InvalidValueError, match="not used"):
+        _digital(velocity_filter=10.0).step(0.0, np.zeros(2), np.zeros(2))
+
+
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        ({"rate": -5.0}, "must be > 0"),
+        ({"rate": 100.0, "update": "midpoint"}, "euler, rk4"),
+        ({"rate": 100.0, "velocity_filter": 60.0}, "Nyquist"),
+    ],
+)
+def test_bad_sampling_is_refused(options: dict[str, object], match: str) -> None:
+    """Non-positive rates, unknown updates and cut-offs above Nyquist are refused."""
+    with pytest.raises(InvalidValueError, match=match):
+        Sampling(**options)  # type: ignore[arg-type]

@@ -1,0 +1,38 @@
+"""A plant with friction: the torque it loses and the parameters it reports."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pinadapt import Robot
+from pinadapt.control.friction import FrictionParameterization
+from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.exceptions import InvalidValueError
+from pinadapt.simulation.friction import FrictionPlant
+from pinadapt.simulation.plant import PinocchioPlant
+
+
+def test_friction_is_subtracted_from_the_torque(planar_2r: Robot) -> None:
+    """The acceleration equals the frictionless plant's under τ - F_v q̇ - F_c tanh(q̇/v_s)."""
+    inner = PinocchioPlant(planar_2r)
+    plant = FrictionPlant(inner, [0.5, 0.2], [1.0, 0.3], smoothing=0.02)
+    q, qdot, tau = np.array([0.2, 0.4]), np.array([0.3, -0.1]), np.array([2.0, 1.0])
+    expected_tau = tau - (np.array([0.5, 0.2]) * qdot + [1.0, 0.3] * np.tanh(qdot / 0.02))
+    np.testing.assert_allclose(
+        plant.acceleration(0.0, q, qdot, tau), inner.acceleration(0.0, q, qdot, expected_tau)
+    )
+    assert plant.robot is planar_2r
+
+
+def test_true_parameters_include_the_friction(planar_2r: Robot) -> None:
+    """In a friction parameterisation the plant reports its own friction."""
+    plant = FrictionPlant(PinocchioPlant(planar_2r), 0.5, 1.0)
+    param = FrictionParameterization(BaseParameterization(planar_2r))
+    np.testing.assert_array_equal(plant.true_parameters(0.0, param)[-4:], [0.5, 0.5, 1.0, 1.0])
+
+
+def test_negative_friction_is_refused(planar_2r: Robot) -> None:
+    """Friction coefficients must be >= 0."""
+    with pytest.raises(InvalidValueError, match=">= 0"):
+        FrictionPlant(PinocchioPlant(planar_2r), -0.1, 0.0)

@@ -1,0 +1,135 @@
+"""Loop options on whole experiments: today's results when off, and what each option shows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pinadapt import Robot
+from pinadapt.exceptions import InvalidValueError, UnknownNameError
+from pinadapt.lesson.experiment import physical_lesson_experiment
+from pinadapt.simulation.experiment import arm_experiment
+from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
+
+# Results of `replay --physical` and of Panda + 1 kg (0.5 s) computed by the code before the
+# loop options existed (main at 4b0fb58/bf027c1), printed with repr: the loop must keep them.
+PHYSICAL_RMS_BEFORE = [0.07504591690843515, 0.10472169697536467]
+PHYSICAL_RMS_AFTER = [0.15885252211891793, 0.06436004151294052]
+PHYSICAL_THETA_FINAL = [
+    1.2456969858432627,
+    0.37699882591242345,
+    5.179172037181215,
+    0.33784827240997756,
+    0.9045812953740694,
+    1.0004241781822198,
+]
+PANDA_Q_FINAL = [
+    -0.05583233079919402,
+    0.0801975028498527,
+    -0.345343066836379,
+    -1.5482104487235009,
+    -0.009194775004778843,
+    2.0372641802802467,
+    0.14591253990750525,
+]
+PANDA_RMS_BEFORE = [
+    0.0024416883384758997,
+    0.005974285352667279,
+    0.004453802077654222,
+    0.007015516055318071,
+    0.0012753543085249667,
+    0.0016511322769673803,
+    0.00044531431652932823,
+]
+
+
+@pytest.fixture(scope="module")
+def physical_sampled() -> object:
+    """`replay --physical` with the controller sampled at 1/dt, otherwise ideal."""
+    return with_loop(physical_lesson_experiment(), LoopOptions(control_rate=1000.0)).run()
+
+
+def test_all_options_off_is_the_experiment_itself() -> None:
+    """Default options return the very same experiment."""
+    ex = physical_lesson_experiment()
+    assert with_loop(ex, LoopOptions()) is ex
+
+
+def test_options_off_give_todays_physical_replay() -> None:
+    """`replay --physical` equals the pre-loop code's results to 1e-12."""
+    result = with_loop(physical_lesson_experiment(), LoopOptions()).run()
+    np.testing.assert_allclose(result.summary.rms_before, PHYSICAL_RMS_BEFORE, rtol=1e-12)
+    np.testing.assert_allclose(result.summary.rms_after, PHYSICAL_RMS_AFTER, rtol=1e-12)
+    np.testing.assert_allclose(result.theta_hat[-1], PHYSICAL_THETA_FINAL, rtol=1e-12)
+
+
+def test_options_off_give_todays_panda(panda: Robot) -> None:
+    """Panda + 1 kg equals the pre-loop code's results to 1e-12."""
+    ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5)
+    result = with_loop(ex, LoopOptions()).run()
+    np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(result.summary.rms_before, PANDA_RMS_BEFORE, rtol=1e-12)
+
+
+def test_sampling_at_the_step_tracks_like_the_continuous_run(physical_sampled: object) -> None:
+    """Control at 1/dt with torque held over each step is within 5 % after the payload."""
+    rms = physical_sampled.summary.rms_after  # type: ignore[attr-defined]
+    continuous = np.linalg.norm(PHYSICAL_RMS_AFTER)
+    assert abs(np.linalg.norm(rms) - continuous) <= 0.05 * continuous
+    assert physical_sampled.summary.control_period == 1e-3  # type: ignore[attr-defined]
+
+
+def test_adapting_friction_tracks_better_on_a_plant_with_friction() -> None:
+    """With friction in the plant, --adapt-friction lowers the RMS tracking error."""
+    ex = physical_lesson_experiment(payload=False, t_final=4.0)
+    errors = [
+        np.linalg.norm(
+            with_loop(ex, LoopOptions(friction=(0.5, 1.0), adapt_friction=adapt))
+            .run(lyapunov=False)
+            .summary.rms_before
+        )
+        for adapt in (False, True)
+    ]
+    assert errors[1] < 0.8 * errors[0]
+
+
+def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> None:
+    """Panda + 1 kg, 1 kHz, 1e-4 rad noise, 50 Hz filter, URDF limits: bounded, |τ| <= limits."""
+    options = LoopOptions(
+        control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0, torque_limits="urdf"
+    )
+    ex = arm_experiment(panda, payload_mass=1.0, t_final=1.0, rate_limit=options.rate_limit(1e-3))
+    result = with_loop(ex, options).run(lyapunov=False)
+    assert np.all(np.abs(result.tau) <= [87, 87, 87, 87, 12, 12, 12])
+    assert np.max(np.abs(result.e)) < 0.05
+    assert result.q_measured is not None and result.summary.torque_noise_rms is not None
+    assert np.all(result.summary.torque_noise_rms > 0)
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "match"),
+    [
+        ({"control_rate": 300.0}, InvalidValueError, r"0\.00333333333 s .* dt = 0\.001 s"),
+        ({"position_noise": 1e-4}, InvalidValueError, "need a control rate"),
+        ({"control_rate": 1000.0, "position_noise": -1.0}, InvalidValueError, ">= 0"),
+        ({"control_rate": 1000.0, "velocity_filter": 600.0}, InvalidValueError, "Nyquist"),
+        ({"torque_limits": {"joint1": 0.0}}, InvalidValueError, "must be > 0"),
+        ({"torque_limits": {"elbow": 5.0}}, UnknownNameError, "joint"),
+        ({"friction": {"elbow": [0.1, 0.1]}}, UnknownNameError, "joint"),
+        ({"adapt_friction": True}, InvalidValueError, "needs friction"),
+    ],
+)
+def test_bad_options_get_one_clear_error(
+    options: dict[str, object], error: type[Exception], match: str
+) -> None:
+    """Non-integer period ratios (both numbers), bad values and unknown joints are refused."""
+    ex = physical_lesson_experiment(t_final=0.01)
+    with pytest.raises(error, match=match):
+        with_loop(ex, LoopOptions(**options)).run()  # type: ignore[arg-type]
+
+
+def test_friction_by_joint_name() -> None:
+    """A joint-name table sets the named joints' friction; the others have none."""
+    viscous, coulomb = friction_arrays({"b": [0.2, 0.3]}, ("a", "b"))
+    np.testing.assert_array_equal(viscous, [0.0, 0.2])
+    np.testing.assert_array_equal(coulomb, [0.0, 0.3])
