@@ -44,9 +44,7 @@ def after_rms(scale: float, period: float, t_final: float) -> float:
         lower=c.lower,
         upper=c.upper,
     )
-    experiment = dataclasses.replace(
-        base, controller=controller, sampling=Sampling(1.0 / period)
-    )
+    experiment = dataclasses.replace(base, controller=controller, sampling=Sampling(1.0 / period))
     try:
         summary = experiment.run(lyapunov=False).summary
     except DivergenceError:
@@ -73,7 +71,9 @@ def main(argv: list[str] | None = None) -> None:
     print(f"Wrote {out / 'discrete_gain.png'}")
 
 
-def plot(path: Path, grid: np.ndarray, scales: tuple[float, ...], periods: tuple[float, ...]) -> None:
+def plot(
+    path: Path, grid: np.ndarray, scales: tuple[float, ...], periods: tuple[float, ...]
+) -> None:
     """After-payload RMS against Γ scale, one curve per period; crosses where it diverged."""
     import matplotlib
 

@@ -62,6 +62,4 @@ def test_controller_saturates_and_hands_the_law_the_applied_torque(planar_2r: Ro
 def test_saturation_aware_needs_limits(planar_2r: Robot) -> None:
     """Saturation-aware adaptation without limits is refused."""
     with pytest.raises(InvalidValueError, match="torque_limits"):
-        SlotineLi(
-            BaseParameterization(planar_2r), Lambda=5, K_D=20, Gamma=1, saturation_aware=True
-        )
+        SlotineLi(BaseParameterization(planar_2r), Lambda=5, K_D=20, Gamma=1, saturation_aware=True)

@@ -34,3 +34,10 @@ def test_lesson_example_prints_problem_4(tmp_path, capsys):
     """The lesson example reports the lesson's initial torque of Problem 4."""
     _load("lesson_replay").main(["--out", str(tmp_path)])
     assert "29.575" in capsys.readouterr().out
+
+
+def test_discrete_gain_example_quick(tmp_path, capsys):
+    """The Problem 6 example runs its quick grid and draws the figure."""
+    _load("discrete_gain").main(["--out", str(tmp_path), "--t-final", "1", "--quick"])
+    assert (tmp_path / "discrete_gain.png").stat().st_size > 1000
+    assert "inf" in capsys.readouterr().out

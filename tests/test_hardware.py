@@ -102,7 +102,8 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
     result = with_loop(ex, options).run(lyapunov=False)
     assert np.all(np.abs(result.tau) <= [87, 87, 87, 87, 12, 12, 12])
     assert np.max(np.abs(result.e)) < 0.05
-    assert result.q_measured is not None and result.summary.torque_noise_rms is not None
+    assert result.q_measured is not None
+    assert result.summary.torque_noise_rms is not None
     assert np.all(result.summary.torque_noise_rms > 0)
 
 

@@ -11,7 +11,7 @@ from pinadapt.exceptions import InvalidValueError
 
 @pytest.mark.parametrize("order", [1, 2])
 def test_a_ramp_gives_its_slope(order: int) -> None:
-    """q = v t gives an estimate that settles to v (unit DC gain of the low-pass)."""
+    """A ramp q = v t gives an estimate that settles to v (unit DC gain of the low-pass)."""
     f = VelocityFilter(50.0, 1e-3, order=order)
     v = np.array([0.7, -2.0])
     estimates = [f(v * k * 1e-3) for k in range(400)]

@@ -1,0 +1,56 @@
+"""The sampled-data loop: whole numbers of steps per period, and the lesson's Problem 6."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from pinadapt import lesson_experiment
+from pinadapt.control.controller import SlotineLi
+from pinadapt.control.digital import Sampling
+from pinadapt.exceptions import DivergenceError, InvalidValueError
+from pinadapt.simulation.sampled import steps_per_period
+
+
+def _lesson(scale: float, period: float, t_final: float) -> object:
+    """The lesson's experiment with Γ = scale x the lesson's, sampled at period h."""
+    base = lesson_experiment(t_final=t_final)
+    c = base.controller
+    controller = SlotineLi(
+        c.parameterization,
+        Lambda=c.Lambda,
+        K_D=c.K_D,
+        Gamma=scale * c.Gamma,
+        lower=c.lower,
+        upper=c.upper,
+    )
+    return dataclasses.replace(base, controller=controller, sampling=Sampling(1.0 / period))
+
+
+def test_steps_per_period() -> None:
+    """A period of m plant steps gives m; anything else names both numbers."""
+    assert steps_per_period(0.004, 0.001) == 4
+    with pytest.raises(InvalidValueError, match=r"0\.0025 s .* dt = 0\.001 s"):
+        steps_per_period(0.0025, 0.001)
+
+
+def test_problem_6_large_gain_loses_tracking_at_a_long_period() -> None:
+    """At h = 20 ms, Γ x 1e5 tracks 10x worse than Γ x 1e4, while at h = 1 ms it tracks best."""
+
+    def after(scale: float, period: float) -> float:
+        summary = _lesson(scale, period, 8.0).run(lyapunov=False).summary  # type: ignore[attr-defined]
+        return float(np.linalg.norm(summary.rms_after))
+
+    moderate, large = after(1e4, 0.02), after(1e5, 0.02)
+    assert large > 10.0 * moderate
+    assert after(1e5, 0.001) < moderate
+
+
+def test_problem_6_large_gain_diverges_where_a_small_one_stays_bounded() -> None:
+    """At h = 40 ms the lesson's Γ stays bounded but Γ x 100 diverges (DivergenceError)."""
+    _lesson(1.0, 0.04, 4.0).run(lyapunov=False)  # type: ignore[attr-defined]
+    with pytest.raises(DivergenceError) as caught:
+        _lesson(100.0, 0.04, 4.0).run(lyapunov=False)  # type: ignore[attr-defined]
+    assert caught.value.partial is not None
