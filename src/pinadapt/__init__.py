@@ -24,11 +24,14 @@ _EXPORTS: dict[str, str] = {
     "ConstantPosture": "control.trajectory",
     "ControlOutput": "control.controller",
     "DeadZone": "control.adaptation",
+    "DigitalController": "control.digital",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
     "EXAMPLES": "model.robot",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
+    "FrictionParameterization": "control.friction",
+    "FrictionPlant": "simulation.friction",
     "Gains": "control.gains",
     "Gradient": "control.adaptation",
     "InertiaError": "exceptions",
@@ -41,6 +44,7 @@ _EXPORTS: dict[str, str] = {
     "LessonParameterization": "lesson.parameterization",
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
+    "LoopOptions": "simulation.hardware",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
     "NotIdentifiableError": "exceptions",
@@ -53,6 +57,8 @@ _EXPORTS: dict[str, str] = {
     "PinocchioPlant": "simulation.plant",
     "Plant": "simulation.plant",
     "Robot": "model.robot",
+    "Sampling": "control.digital",
+    "Sensors": "simulation.sensors",
     "SimulationInterrupted": "exceptions",
     "SimulationResult": "simulation.loop",
     "SlotineLi": "control.controller",
@@ -69,6 +75,7 @@ _EXPORTS: dict[str, str] = {
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
+    "VelocityFilter": "control.velocity",
     "ViewerError": "exceptions",
     "arm_experiment": "simulation.experiment",
     "lesson": "",
@@ -79,6 +86,7 @@ _EXPORTS: dict[str, str] = {
     "point_mass": "model.payload",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "with_loop": "simulation.hardware",
 }
 
 __all__ = [
@@ -93,10 +101,13 @@ __all__ = [
     "ConstantPosture",
     "ControlOutput",
     "DeadZone",
+    "DigitalController",
     "DimensionError",
     "DivergenceError",
     "Experiment",
     "FloatingBaseError",
+    "FrictionParameterization",
+    "FrictionPlant",
     "Gains",
     "Gradient",
     "InertiaError",
@@ -108,6 +119,7 @@ __all__ = [
     "LessonParameterization",
     "LessonPlant",
     "LessonTrajectory",
+    "LoopOptions",
     "MissingDependencyError",
     "NoAdaptation",
     "NotIdentifiableError",
@@ -120,6 +132,8 @@ __all__ = [
     "PinocchioPlant",
     "Plant",
     "Robot",
+    "Sampling",
+    "Sensors",
     "SimulationInterrupted",
     "SimulationResult",
     "SlotineLi",
@@ -136,6 +150,7 @@ __all__ = [
     "UnknownNameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "VelocityFilter",
     "ViewerError",
     "__version__",
     "arm_experiment",
@@ -147,6 +162,7 @@ __all__ = [
     "point_mass",
     "simulate",
     "suggest_gains",
+    "with_loop",
 ]
 
 
@@ -180,6 +196,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         make_law,
     )
     from .control.controller import ControlOutput, SlotineLi
+    from .control.digital import DigitalController, Sampling
+    from .control.friction import FrictionParameterization
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
         ADAPT,
@@ -189,6 +207,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         make_parameterization,
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
+    from .control.velocity import VelocityFilter
     from .exceptions import (
         ConfigError,
         DimensionError,
@@ -218,5 +237,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning
     from .simulation.experiment import Experiment, arm_experiment
+    from .simulation.friction import FrictionPlant
+    from .simulation.hardware import LoopOptions, with_loop
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
+    from .simulation.sensors import Sensors
