@@ -71,7 +71,7 @@ SLOPE_FROM = 8
 #: Payload of the 2R-through-Pinocchio run, attached at the lesson's payload time.
 PAYLOAD_2R = (0.2, "tip")
 
-SECTIONS = ("steps", "loop", "reference", "scaling", "memory")
+SECTIONS = ("steps", "loop", "reference", "scaling", "memory", "digital")
 
 
 # =============================================================================== settings
@@ -193,6 +193,13 @@ TARGETS = (
     ),
     Target("Panda controller step", "step.panda.controller_us", "<=", 20.0, "µs"),
     Target("Panda closed loop (RK4, 1 kHz)", "loop.panda.rt", ">=", 10.0, "× real time"),
+    Target(
+        "Panda deployable controller step (1 kHz, 50 Hz filter)",
+        "digital.panda.step_us",
+        "<=",
+        20.0,
+        "µs",
+    ),
     Target("1-hour run at 1 kHz, peak memory (`--long`)", "mem.long.peak_mb", "<", 200.0, "MB"),
 )
 
@@ -424,6 +431,86 @@ def bench_steps(results: Results, settings: Settings, arms: dict[str, Setup]) ->
         per_call_us(lambda: plant.acceleration(0.5, q, qdot, tau), settings),
         "µs",
     )
+
+
+# ============================================================================ 6. digital
+def bench_digital(results: Results, settings: Settings) -> None:
+    """``DigitalController.step`` on Panda: what a 1 kHz hardware loop calls, and its parts."""
+    from pinadapt.control.digital import DigitalController, Sampling
+    from pinadapt.control.velocity import VelocityFilter
+
+    log("[digital] panda")
+    setup = arm_setup(Robot.from_example("panda"), POSTURES["panda"])
+    q, qdot, desired, theta = step_state(setup)
+    readings = [q + 1e-4 * k for k in range(64)]  # a slowly moving reading
+    variants = {
+        "step_us": Sampling(1000.0, velocity_filter=50.0),
+        "step_ideal_us": Sampling(1000.0),
+        "step_rk4_us": Sampling(1000.0, velocity_filter=50.0, update="rk4"),
+    }
+    labels = {
+        "step_us": "panda step, 50 Hz filter, Euler",
+        "step_ideal_us": "panda step, measured velocity, Euler",
+        "step_rk4_us": "panda step, 50 Hz filter, RK4 update",
+    }
+    for key, sampling in variants.items():
+        digital = DigitalController(
+            setup.controller, setup.trajectory, theta_hat0=theta, sampling=sampling
+        )
+        counter = [0]
+        with_velocity = sampling.velocity_filter is None
+
+        def call(d: Any = digital, c: list[int] = counter, v: bool = with_velocity) -> object:
+            k = c[0] = (c[0] + 1) % 64
+            t = 1e-3 * k
+            return d.step(t, readings[k], qdot) if v else d.step(t, readings[k])
+
+        results.put(f"digital.panda.{key}", labels[key], per_call_us(call, settings), "µs")
+    controller = setup.controller
+    out = controller(q, qdot, desired, theta)
+    results.put(
+        "digital.panda.controller_us",
+        "panda SlotineLi call (regressor + law + projection)",
+        per_call_us(lambda: controller(q, qdot, desired, theta), settings),
+        "µs",
+    )
+    results.put(
+        "digital.panda.law_us",
+        "panda gradient law alone",
+        per_call_us(lambda: controller.law_rates(out.law_input, theta), settings),  # type: ignore[arg-type]
+        "µs",
+    )
+    velocity = VelocityFilter(50.0, 1e-3)
+    results.put(
+        "digital.panda.filter_us",
+        "panda velocity filter alone",
+        per_call_us(lambda: velocity(q), settings),
+        "µs",
+    )
+    results.put(
+        "digital.panda.trajectory_us",
+        "panda desired point (sum of sines)",
+        per_call_us(lambda: setup.trajectory(0.37), settings),
+        "µs",
+    )
+
+
+def digital_table(results: Results) -> str:
+    keys = (
+        "step_us",
+        "step_ideal_us",
+        "step_rk4_us",
+        "controller_us",
+        "law_us",
+        "filter_us",
+        "trajectory_us",
+    )
+    rows = []
+    for key in keys:
+        metric = results.metrics.get(f"digital.panda.{key}")
+        if metric is not None:
+            rows.append([metric["label"], fmt(metric["value"])])
+    return table(["what", "median [µs]"], rows)
 
 
 # =============================================================================== 2. loop
@@ -1320,6 +1407,7 @@ def report(results: Results, *, compact: bool) -> str:
         ("### 3. Against the lesson's programs", "ref.", reference_table),
         ("### 4. Cost growth on random revolute chains", "scale.", scaling_table),
         ("### 5. Memory", "mem.", memory_table),
+        ("### 6. Deployable controller step", "digital.", digital_table),
     ]
     for title, prefix, render in sections:
         if not any(k.startswith(prefix) for k in results.metrics):
@@ -1507,6 +1595,8 @@ def main(argv: list[str] | None = None) -> int:
         bench_scaling(results, settings, plot)
     if "memory" in sections or args.long:
         bench_memory(results, settings, args.long)
+    if "digital" in sections:
+        bench_digital(results, settings)
     results.config["total_wall_s"] = time.perf_counter() - start
     results.machine["load_average_end"] = _load_average()
     log(f"[done] {results.config['total_wall_s']:.0f} s")

@@ -194,7 +194,9 @@ class DigitalController:
             state_next = state + h * out.law_state_dot if state.size else state
         else:
             theta_next, state_next = self._rk4(out, theta, state, h)
-        theta_next = controller.clip(theta_next)
+        if controller.bounded:  # in place (np.clip costs more on this hot path)
+            np.maximum(theta_next, controller.lower, out=theta_next)
+            np.minimum(theta_next, controller.upper, out=theta_next)
         if state_next.size:
             state_next = controller.law.constrain(theta_next, state_next)
         self.theta_hat, self.law_state = theta_next, state_next

@@ -85,12 +85,15 @@ class VelocityFilter:
             size = q.shape[0] if self._difference is None else self._difference(q, q).shape[0]
             self._z1, self._z2 = np.zeros(size), np.zeros(size)
         x = q - previous if self._difference is None else self._difference(previous, q)
-        self._previous = np.array(q, dtype=float)
+        self._previous = q.copy()
         b0, b1, b2 = self._b
         _, a1, a2 = self._a
         y = b0 * x + self._z1
-        self._z1 = b1 * x - a1 * y + self._z2
-        self._z2 = b2 * x - a2 * y
+        if self.order == 1:  # b2 = a2 = 0: one state
+            self._z1 = b1 * x - a1 * y
+        else:
+            self._z1 = b1 * x - a1 * y + self._z2
+            self._z2 = b2 * x - a2 * y
         return y
 
     def settings(self) -> dict[str, float | int]:
