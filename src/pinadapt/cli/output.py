@@ -101,6 +101,11 @@ def plot_tracking(path: str | Path, result: SimulationResult, *, title: str | No
     for i in range(result.nv):
         (line,) = axes.plot(t, result.q[index, i], label=f"q{i + 1}")
         axes.plot(t, result.q_d[index, i], "--", color=line.get_color(), label=f"qd{i + 1}")
+    measured = getattr(result, "q_measured", None)  # sampled runs with inexact sensors
+    if measured is not None:
+        for i in range(result.nv):
+            label = "measured" if i == 0 else "_nolegend_"
+            axes.plot(t, measured[index, i], ":", lw=0.8, color="0.3", label=label)
     _mark_events(axes, result, "payload change")
     axes.set_xlabel("time [s]")
     axes.set_ylabel("joint position [rad]")
