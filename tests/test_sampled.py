@@ -54,3 +54,16 @@ def test_problem_6_large_gain_diverges_where_a_small_one_stays_bounded() -> None
     with pytest.raises(DivergenceError) as caught:
         _lesson(100.0, 0.04, 4.0).run(lyapunov=False)  # type: ignore[attr-defined]
     assert caught.value.partial is not None
+
+
+def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
+    """On an arm with continuous joints the sampled loop measures angles and logs them."""
+    from pinadapt import arm_experiment
+    from pinadapt.simulation.hardware import LoopOptions, with_loop
+
+    options = LoopOptions(control_rate=500.0, position_noise=1e-4, velocity_filter=40.0)
+    ex = with_loop(arm_experiment(kinova, t_final=0.05), options)  # type: ignore[arg-type]
+    result = ex.run()
+    assert result.q_measured is not None
+    assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
+    assert result.summary.control_period == pytest.approx(0.002)

@@ -226,8 +226,12 @@ class SlotineLi:
                 s_law = np.where(saturated, 0.0, s)
         inputs = LawInput(t, q, qdot, s_law, Y, tau_law, self.parameterization)
         update, state_dot = self.law.rates(inputs, theta_hat, state)
-        if self._bounded:
-            update = self._project(theta_hat, update, copy=True)
+        if self._bounded:  # inline: this is the hot path (same as _law_projection)
+            at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+            if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
+                blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
+                if blocked.any():
+                    update = self.law.project(update, blocked, state)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot, inputs)
 
     def law_rates(
@@ -236,8 +240,19 @@ class SlotineLi:
         """The law's projected :math:`\\dot{\\hat\\theta}` and :math:`\\dot z` for given inputs."""
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
-            update = self._project(theta_hat, update, copy=True)
+            update = self._law_projection(theta_hat, update, state)
         return update, state_dot
+
+    def _law_projection(
+        self, theta_hat: FloatArray, update: FloatArray, state: FloatArray
+    ) -> FloatArray:
+        """The law's projection of the components pushing out of the box at its bounds."""
+        at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+        if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
+            blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
+            if blocked.any():
+                update = self.law.project(update, blocked, state)
+        return update
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:
         """Zero the update components that point out of the box at its bounds (a new array)."""
