@@ -134,3 +134,15 @@ def test_friction_by_joint_name() -> None:
     viscous, coulomb = friction_arrays({"b": [0.2, 0.3]}, ("a", "b"))
     np.testing.assert_array_equal(viscous, [0.0, 0.2])
     np.testing.assert_array_equal(coulomb, [0.0, 0.3])
+
+
+def test_limits_as_an_array_and_saturation_awareness(planar_2r: Robot) -> None:
+    """Limits given as an array are accepted, are not 'default', and allow aware adaptation."""
+    options = LoopOptions(torque_limits=np.array([5.0, 5.0]), saturation_aware=True)
+    assert not options.is_default()
+    ex = with_loop(arm_experiment(planar_2r, t_final=0.05), options)
+    np.testing.assert_array_equal(ex.controller.torque_limits, [5.0, 5.0])
+    assert ex.controller.saturation_aware
+    result = ex.run(lyapunov=False)
+    assert np.all(np.abs(result.tau) <= 5.0)
+    assert result.summary.saturated_fraction is not None

@@ -79,10 +79,21 @@ class LoopOptions:
                 )
         if self.adapt_friction and self.friction is None:
             raise InvalidValueError("adapt_friction", "needs friction in the plant (friction)")
-        if self.saturation_aware and self.torque_limits in (None, "none"):
+        no_limits = self.torque_limits is None or (
+            isinstance(self.torque_limits, str) and self.torque_limits == "none"
+        )
+        if self.saturation_aware and no_limits:
             raise InvalidValueError("saturation_aware", "needs torque limits (torque_limits)")
         self.sensors()  # checks noise and counts
         self.sampling()  # checks rate, update, filter
+
+    def is_default(self) -> bool:
+        """Whether every option is at its default (today's continuous loop)."""
+        for item in dataclasses.fields(self):
+            value = getattr(self, item.name)
+            if isinstance(value, np.ndarray) or value != item.default:
+                return False
+        return True
 
     def sampling(self) -> Sampling | None:
         """The controller's sampling, or ``None`` in continuous time."""
@@ -131,7 +142,7 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         InvalidValueError: Torque limits from a URDF on an arm without one, bad values.
         UnknownNameError: A joint name the arm does not have.
     """
-    if options == LoopOptions():
+    if options.is_default():
         return experiment
     controller = experiment.controller
     names = _joint_names(experiment)
