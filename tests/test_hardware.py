@@ -146,3 +146,15 @@ def test_limits_as_an_array_and_saturation_awareness(planar_2r: Robot) -> None:
     result = ex.run(lyapunov=False)
     assert np.all(np.abs(result.tau) <= 5.0)
     assert result.summary.saturated_fraction is not None
+
+
+def test_saturation_aware_adaptation_winds_up_less() -> None:
+    """Under tight torque limits, freezing adaptation on saturated joints keeps θ̂ nearer θ."""
+    ex = physical_lesson_experiment()
+    worst = []
+    for aware in (False, True):
+        options = LoopOptions(torque_limits=[25.0, 8.0], saturation_aware=aware)
+        result = with_loop(ex, options).run(lyapunov=False)
+        assert np.all(np.abs(result.tau) <= [25.0, 8.0])
+        worst.append(np.max(np.linalg.norm(result.theta_hat - result.theta_true, axis=1)))
+    assert worst[1] < 0.85 * worst[0]
