@@ -17,6 +17,7 @@ __version__ = "0.1.0"
 _EXPORTS: dict[str, str] = {
     "ADAPT": "control.parameterization",
     "AdaptationLaw": "control.adaptation",
+    "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
     "Composite": "control.adaptation",
@@ -94,6 +95,7 @@ __all__ = [
     "EXAMPLES",
     "LAWS",
     "AdaptationLaw",
+    "BackendError",
     "BaseParameterization",
     "BaseParameters",
     "Composite",
@@ -209,6 +211,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
     from .control.velocity import VelocityFilter
     from .exceptions import (
+        BackendError,
         ConfigError,
         DimensionError,
         DivergenceError,

@@ -20,7 +20,9 @@ gradient law and constant true parameters in the box,
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from types import SimpleNamespace
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -277,6 +279,85 @@ class SlotineLi:
         if not self._bounded:
             return theta_hat
         return np.clip(theta_hat, self.lower, self.upper)
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form of :meth:`__call__` (see :mod:`pinadapt.simulation.compiled`).
+
+        Returns ``(key, values, build)``: :math:`\\Lambda`, :math:`K_D`, the law's gains and
+        the bounds are runtime ``values``; only their structure (diagonal or full, which law,
+        bounded or not) is in ``key``. ``build(P)`` maps their CasADi symbols to an object with
+        ``control(q, qdot, desired, theta_hat, regressor)`` giving ``(tau, theta_hat_dot, e,
+        s)``, the same equations in the same order as :meth:`__call__` (``regressor`` is the
+        parameterisation's compiled form), and ``clip(theta_hat)``, the box clip the
+        simulation applies after each step.
+
+        Raises:
+            NotImplementedError: The law has no compiled form or an internal state, or the
+                parameterisation is affine (``known_torque``).
+        """
+        import casadi as ca
+
+        if self._known is not None:
+            raise NotImplementedError("an affine parameterisation (known_torque) is not compiled")
+        law_form = getattr(self.law, "symbolic", None)
+        if law_form is None or self.law.state_size() != 0:
+            raise NotImplementedError(f"the adaptation law '{self.law.name}' is not compiled")
+        law_key, law_values, law_build = law_form()
+        n, p = self.parameterization.nv, self.n_params
+        gains = ((self._lambda_diagonal, self.Lambda), (self._k_d_diagonal, self.K_D))
+        diagonal = tuple(d is not None for d, _ in gains)
+        values = [d if d is not None else full.ravel() for d, full in gains]
+        values.append(np.asarray(law_values, dtype=float).ravel())
+        if self._bounded:
+            values += [self.lower, self.upper]
+        sizes = [(n if diag else n * n) for diag in diagonal] + [values[2].size]
+        sizes += [p, p] if self._bounded else []
+        key = ("slotine_li", n, p, diagonal, law_key, self._bounded)
+
+        def build(P: Any) -> Any:
+            parts, start = [], 0
+            for size in sizes:
+                parts.append(P[start : start + size])
+                start += size
+            law = law_build(parts[2])
+
+            def apply(index: int, vector: Any) -> Any:
+                if diagonal[index]:
+                    return parts[index] * vector
+                return ca.mtimes(ca.reshape(parts[index], n, n).T, vector)
+
+            def control(q: Any, qdot: Any, desired: Any, theta: Any, regressor: Any) -> Any:
+                q_d, qdot_d, qddot_d = desired
+                e = regressor.error(q, q_d)
+                edot = qdot - qdot_d
+                qdot_r = qdot_d - apply(0, e)
+                qddot_r = qddot_d - apply(0, edot)
+                s = qdot - qdot_r
+                if getattr(regressor, "split", None) is not None:
+                    y = 0.5 * s
+                    Y = regressor.split(q, qdot - y, y, qddot_r)
+                else:
+                    Y = regressor(q, qdot, qdot_r, qddot_r)
+                tau = ca.mtimes(Y, theta) - apply(1, s)
+                update = law.rates(Y, s, theta)
+                if self._bounded:
+                    lower, upper = parts[3], parts[4]
+                    out = ca.logic_or(
+                        ca.logic_and(theta <= lower, update < 0.0),
+                        ca.logic_and(theta >= upper, update > 0.0),
+                    )
+                    update = ca.if_else(out, 0.0, update)
+                return tau, update, e, s
+
+            def clip(theta: Any) -> Any:
+                if not self._bounded:
+                    return theta
+                theta = ca.if_else(theta < parts[3], parts[3], theta)  # np.maximum: NaN stays
+                return ca.if_else(theta > parts[4], parts[4], theta)
+
+            return SimpleNamespace(control=control, clip=clip)
+
+        return key, np.concatenate([np.ravel(v) for v in values]), build
 
     def lyapunov(
         self,

@@ -95,6 +95,8 @@ class Experiment:
         log_every: int | None = None,
         lyapunov: bool = True,
         progress: Callable[[int, int], None] | None = None,
+        backend: str | None = None,
+        status: Callable[[str], None] | None = None,
     ) -> SimulationResult:
         """Simulate the experiment (see :func:`~pinadapt.simulation.simulate`)."""
         return simulate(
@@ -110,6 +112,8 @@ class Experiment:
             progress=progress,
             sampling=self.sampling,
             sensors=self.sensors,
+            backend=backend,
+            status=status,
         )
 
     @property

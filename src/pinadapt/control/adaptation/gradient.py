@@ -10,6 +10,8 @@ Research 6(3), 1987). The controller's box projection keeps this inequality (the
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from types import SimpleNamespace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -72,3 +74,32 @@ class Gradient(AdaptationLaw):
         """:math:`\\tfrac12 \\tilde\\theta^T \\Gamma^{-1} \\tilde\\theta`."""
         tilde = theta_hat - theta_true
         return 0.5 * float(tilde @ self.Gamma_inv @ tilde)
+
+    def lyapunov_rows(self, theta_hat: FloatArray, theta_true: FloatArray) -> FloatArray:
+        """:meth:`lyapunov` of many rows of :math:`\\hat\\theta` at once (logs)."""
+        tilde = theta_hat - theta_true
+        return np.asarray(0.5 * ((tilde @ self.Gamma_inv) * tilde).sum(axis=1))
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`): :math:`-\\Gamma` as values.
+
+        ``build(P)`` gives an object whose ``rates(Y, s, theta_hat)`` is :meth:`rates`'s
+        :math:`-\\Gamma Y^T s` as CasADi expressions.
+        """
+        minus = self._minus_diagonal
+        diagonal = minus is not None
+        values = minus if minus is not None else self._minus_gamma.ravel()
+        p = self.Gamma.shape[0]
+
+        def build(P: Any) -> Any:
+            import casadi as ca
+
+            def rates(Y: Any, s: Any, theta_hat: Any) -> Any:
+                gradient = ca.mtimes(Y.T, s)
+                if diagonal:
+                    return P * gradient
+                return ca.mtimes(ca.reshape(P, p, p).T, gradient)
+
+            return SimpleNamespace(rates=rates)
+
+        return ("gradient", diagonal), np.array(values, dtype=float), build
