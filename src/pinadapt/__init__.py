@@ -29,8 +29,11 @@ _EXPORTS: dict[str, str] = {
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
     "EXAMPLES": "model.robot",
+    "Excitation": "excitation.diagnostics",
+    "ExcitationWarning": "excitation.design",
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
+    "FourierTrajectory": "control.fourier",
     "FrictionParameterization": "control.friction",
     "FrictionPlant": "simulation.friction",
     "Gains": "control.gains",
@@ -48,6 +51,7 @@ _EXPORTS: dict[str, str] = {
     "LoopOptions": "simulation.hardware",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
+    "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
     "OutputError": "exceptions",
     "Parameterization": "control.parameterization",
@@ -76,17 +80,23 @@ _EXPORTS: dict[str, str] = {
     "UnknownNameError": "exceptions",
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
+    "UserBasisParameterization": "control.parameterization",
     "VelocityFilter": "control.velocity",
     "ViewerError": "exceptions",
+    "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
+    "excite": "excitation.design",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
     "make_law": "control.adaptation",
     "make_parameterization": "control.parameterization",
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
+    "result_excitation": "excitation.diagnostics",
     "simulate": "simulation.loop",
     "suggest_gains": "control.gains",
+    "trajectory_excitation": "excitation.diagnostics",
+    "window_statistics": "simulation.statistics",
     "with_loop": "simulation.hardware",
 }
 
@@ -106,8 +116,11 @@ __all__ = [
     "DigitalController",
     "DimensionError",
     "DivergenceError",
+    "Excitation",
+    "ExcitationWarning",
     "Experiment",
     "FloatingBaseError",
+    "FourierTrajectory",
     "FrictionParameterization",
     "FrictionPlant",
     "Gains",
@@ -124,6 +137,7 @@ __all__ = [
     "LoopOptions",
     "MissingDependencyError",
     "NoAdaptation",
+    "NotExcitingError",
     "NotIdentifiableError",
     "OutputError",
     "Parameterization",
@@ -152,18 +166,24 @@ __all__ = [
     "UnknownNameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "UserBasisParameterization",
     "VelocityFilter",
     "ViewerError",
+    "WindowStatistics",
     "__version__",
     "arm_experiment",
+    "excite",
     "lesson",
     "lesson_experiment",
     "make_law",
     "make_parameterization",
     "physical_lesson_experiment",
     "point_mass",
+    "result_excitation",
     "simulate",
     "suggest_gains",
+    "trajectory_excitation",
+    "window_statistics",
     "with_loop",
 ]
 
@@ -199,6 +219,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .control.controller import ControlOutput, SlotineLi
     from .control.digital import DigitalController, Sampling
+    from .control.fourier import FourierTrajectory
     from .control.friction import FrictionParameterization
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
@@ -206,6 +227,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         BaseParameterization,
         Parameterization,
         StandardParameterization,
+        UserBasisParameterization,
         make_parameterization,
     )
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
@@ -219,6 +241,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         InertiaError,
         InvalidValueError,
         MissingDependencyError,
+        NotExcitingError,
         NotIdentifiableError,
         OutputError,
         PinadaptError,
@@ -230,6 +253,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         URDFError,
         ViewerError,
     )
+    from .excitation.design import ExcitationWarning, excite
+    from .excitation.diagnostics import Excitation, result_excitation, trajectory_excitation
     from .lesson.experiment import lesson_experiment, physical_lesson_experiment
     from .lesson.parameterization import LessonParameterization
     from .lesson.plant import LessonPlant
@@ -245,3 +270,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
     from .simulation.sensors import Sensors
+    from .simulation.statistics import WindowStatistics, window_statistics

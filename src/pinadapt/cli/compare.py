@@ -246,6 +246,6 @@ def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
     error_axes.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     error_axes.set_title("Adaptation laws on the same scenario")
     figure.subplots_adjust(right=0.74, left=0.09, top=0.93, bottom=0.08)
-    from .output import _save
+    from .plots import _save
 
     _save(figure, path)

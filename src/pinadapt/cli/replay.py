@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
+from ..simulation.statistics import check_windows
 from . import loop as loop_cli
 from .common import (
-    DEFAULT_OUT,
     _check_html_target,
     _finish,
     _print_files,
@@ -18,6 +18,10 @@ from .common import (
     _simulate,
     _summary_dict,
     _visualize,
+    check_viewer,
+    load_robot,
+    output_folder,
+    print_setup,
 )
 from .laws import law_settings, summary_keys
 
@@ -31,7 +35,6 @@ def _replay(args: argparse.Namespace) -> int:
 
 def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..lesson import experiment as ex
-    from .output import prepare_directory
 
     payload = not args.no_payload
     laws = law_settings(args, {})
@@ -54,11 +57,15 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
             )
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"
-    out = prepare_directory(args.out or DEFAULT_OUT / name)
+    windows = check_windows(args.window or ())
     _check_html_target(args.html)
+    if args.html or args.view:
+        check_viewer(args, setup.robot if setup.robot is not None else load_robot("planar_2r"))
+    out = output_folder(args.out, name)
+    print_setup(setup, out, quiet=args.quiet)
 
     def summarize(result: Any) -> dict[str, Any]:
-        summary = _summary_dict(setup, result, robot="planar_2r")
+        summary = _summary_dict(setup, result, robot="planar_2r", windows=windows)
         summary.update(summary_keys(setup))
         summary.update(loop_cli.summary_keys(setup, result))
         if args.physical and result.t.size and setup.lesson_map is not None:
@@ -80,8 +87,10 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         backend=args.backend,
     )
     summary = summarize(result)
-    _finish(out, setup, result, summary, lesson_columns=True, plotter=plotter)
-    _print_summary(result, quiet=args.quiet)
+    _finish(
+        out, setup, result, summary, lesson_columns=True, plotter=plotter, log_error=args.log_error
+    )
+    _print_summary(result, quiet=args.quiet, summary=summary)
     if args.physical and not args.quiet:
         exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
             lyapunov=False, backend=args.backend

@@ -7,10 +7,10 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ConfigError, InvalidValueError
+from ..exceptions import ConfigError, InvalidValueError, did_you_mean
+from ..simulation.statistics import check_windows
 from . import loop as loop_cli
 from .common import (
-    DEFAULT_OUT,
     LOG_RATE,
     MAX_ROWS,
     _check_html_target,
@@ -19,10 +19,14 @@ from .common import (
     _print_summary,
     _robot_spec,
     _simulate,
-    _slug,
     _summary_dict,
     _visualize,
+    check_viewer,
     load_robot,
+    output_folder,
+    print_setup,
+    robot_options,
+    robot_summary,
 )
 from .laws import TOML_KEYS, check_toml, law_settings, summary_keys
 
@@ -49,6 +53,8 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "adaptation_rate": (int, float),
     "initial_scale": (int, float),
     "seed": int,
+    "prior": str,
+    "trajectory": str,
     "log_every": int,
     "quiet": bool,
     "view": bool,
@@ -85,7 +91,9 @@ def load_config(path: Path) -> dict[str, Any]:
     for key, value in data.items():
         if key not in _RUN_KEYS:
             raise ConfigError(
-                str(path), f"unknown key '{key}'; keys are: {', '.join(sorted(_RUN_KEYS))}"
+                str(path),
+                f"unknown key '{key}'{did_you_mean(key, _RUN_KEYS)}; keys are: "
+                + ", ".join(sorted(_RUN_KEYS)),
             )
         expected = _RUN_KEYS[key]
         wrong_bool = isinstance(value, bool) != (expected is bool)
@@ -115,7 +123,6 @@ def _run(args: argparse.Namespace) -> int:
 def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..simulation.experiment import arm_experiment
     from ..simulation.hardware import with_loop
-    from .output import prepare_directory
 
     config = load_config(args.config) if args.config else {}
 
@@ -129,9 +136,11 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     if given and not pick("payload_mass"):
         names = ", ".join("--" + k.replace("_", "-") for k in given)
         raise InvalidValueError("payload mass", f"is needed with {names} (--payload-mass M)")
-    robot = load_robot(args.robot)
-    tuning = {
-        key: config[key]
+    windows = check_windows(args.window or ())
+    options = robot_options(args)
+    robot = load_robot(args.robot, **options)
+    tuning: dict[str, Any] = {
+        key: pick(key)
         for key in (
             "amplitude",
             "base_frequency",
@@ -142,11 +151,18 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
             "initial_scale",
             "seed",
         )
-        if key in config
+        if pick(key) is not None
     }
-    options = loop_cli.loop_options(args, config)
+    for key in ("prior", "trajectory"):
+        if pick(key) is not None:
+            tuning[key] = pick(key)
+    from_file = args.config and "trajectory" in config and getattr(args, "trajectory", None) is None
+    if from_file and tuning["trajectory"] != "sines":
+        # a relative path in the TOML file is relative to that file
+        tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
+    loop_options = loop_cli.loop_options(args, config)
     dt = pick("dt", 1e-3)
-    limit = options.rate_limit(dt)
+    limit = loop_options.rate_limit(dt)
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),
@@ -155,17 +171,21 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         payload_link=pick("payload_link"),
         payload_com=pick("payload_com", (0.0, 0.0, 0.0)),
         payload_time=pick("payload_time"),
+        quiet=args.quiet,
         **tuning,
         **law_settings(args, config),
         # gains the sampled loop and its velocity filter can carry (see LoopOptions.rate_limit)
         rate_limit=limit if limit < 0.5 / dt else None,
     )
-    setup = with_loop(setup, options)
-    # Settings are checked above; the output folder is checked before simulating.
-    out = prepare_directory(Path(pick("out") or DEFAULT_OUT / _slug(robot.name)))
+    setup = with_loop(setup, loop_options)
+    # Settings are checked above; the output folder and the viewer are checked before
+    # simulating.
     html = pick("html")
     args.html = Path(html) if html else None
     _check_html_target(args.html)
+    check_viewer(args, robot)
+    out = output_folder(Path(pick("out")) if pick("out") else None, robot.name)
+    print_setup(setup, out, quiet=args.quiet)
     # Log at about LOG_RATE (the plots cannot show more), never more than MAX_ROWS rows; the
     # summary statistics use every step regardless.
     log_every = (
@@ -175,11 +195,18 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     )
     spec = _robot_spec(args.robot)
 
+    excitation: list[Any] = []
+
     def summarize(result: Any) -> dict[str, Any]:
-        summary = _summary_dict(setup, result, robot=spec)
+        summary = _summary_dict(setup, result, robot=spec, windows=windows)
         summary.update(summary_keys(setup))
         summary.update(loop_cli.summary_keys(setup, result))
         summary["base_parameter_names"] = list(result.parameter_names)
+        summary.update(robot_summary(options))
+        measured = _measure_excitation(setup, result)
+        if measured is not None:
+            excitation[:] = [measured]
+            summary["excitation"] = measured.as_dict()
         return summary
 
     result = _simulate(
@@ -192,8 +219,30 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         backend=pick("backend"),
     )
     summary = summarize(result)
-    _finish(out, setup, result, summary, lesson_columns=False, plotter=plotter)
-    _print_summary(result, quiet=args.quiet)
+    _finish(
+        out, setup, result, summary, lesson_columns=False, plotter=plotter, log_error=args.log_error
+    )
+    if excitation:
+        from ..excitation.plot import plot_excitation
+
+        plot_excitation(excitation[0], out / "excitation.png", title=f"{robot.name}: actual motion")
+    _print_summary(result, quiet=args.quiet, summary=summary)
     _print_files(out, args.quiet)
+    if excitation and excitation[0].warning():
+        import warnings
+
+        from ..excitation.design import ExcitationWarning
+
+        warnings.warn(excitation[0].warning(), ExcitationWarning, stacklevel=1)
     _visualize(args, setup, result, args.robot)
     return 0
+
+
+def _measure_excitation(setup: Any, result: Any) -> Any:
+    """The excitation of the run's actual motion, or ``None`` (too short, or no arm)."""
+    from ..excitation.diagnostics import result_excitation
+
+    if setup.robot is None or len(result.t) < 3 or result.t[-1] - result.t[0] <= 0:
+        return None
+    parameterization = setup.controller.parameterization
+    return result_excitation(setup.robot, result, parameterization=parameterization)
