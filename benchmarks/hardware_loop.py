@@ -32,7 +32,10 @@ HARDWARE = LoopOptions(
 def run(robot: Robot, t_final: float, options: LoopOptions, rate_limit: float | None) -> dict:
     """One run's numbers (``diverged`` if it blew up)."""
     ex = with_loop(
-        arm_experiment(robot, payload_mass=1.0, t_final=t_final, rate_limit=rate_limit), options
+        arm_experiment(
+            robot, payload_mass=1.0, t_final=t_final, trajectory="sines", rate_limit=rate_limit
+        ),
+        options,
     )
     start = time.perf_counter()
     try:

@@ -24,7 +24,8 @@ def test_run_with_loop_keys_in_toml(tmp_path: Path) -> None:
     """TOML loop keys reach the run; summary records them; measured columns come last."""
     config = tmp_path / "loop.toml"
     config.write_text(
-        "t_final = 0.3\ncontrol_rate = 500\nposition_noise = 1e-4\nvelocity_filter = 40\n"
+        't_final = 0.3\ntrajectory = "sines"\n'
+        "control_rate = 500\nposition_noise = 1e-4\nvelocity_filter = 40\n"
         "encoder_counts = 65536\ntorque_limits = {joint1 = 150.0}\nsaturation_aware = true\n"
         "friction = {joint2 = [0.1, 0.2]}\nadapt_friction = true\n",
         encoding="utf-8",
@@ -93,7 +94,7 @@ def test_bad_loop_flags_exit_1_with_one_line(
 def test_bad_loop_keys_in_toml(tmp_path: Path, text: str, fragment: str) -> None:
     """Unknown joint names and malformed loop keys in TOML exit 1 with one line."""
     config = tmp_path / "bad.toml"
-    config.write_text("t_final = 0.01\n" + text, encoding="utf-8")
+    config.write_text('t_final = 0.01\ntrajectory = "sines"\n' + text, encoding="utf-8")
     code, _, stderr = _call(
         ["run", "planar_2r", "--config", str(config), "--out", str(tmp_path / "o"), "--quiet"]
     )

@@ -11,8 +11,8 @@ from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
 
-# Results of `replay --physical` and of Panda + 1 kg (0.5 s) computed by the code before the
-# loop options existed (main at 4b0fb58/bf027c1), printed with repr: the loop must keep them.
+# Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines) computed by main's
+# code without the loop options (Python backend), printed with repr: the loop must keep them.
 PHYSICAL_RMS_BEFORE = [0.07504591690843515, 0.10472169697536467]
 PHYSICAL_RMS_AFTER = [0.15885252211891793, 0.06436004151294052]
 PHYSICAL_THETA_FINAL = [
@@ -24,22 +24,22 @@ PHYSICAL_THETA_FINAL = [
     1.0004241781822198,
 ]
 PANDA_Q_FINAL = [
-    -0.05583233079919402,
-    0.0801975028498527,
-    -0.345343066836379,
-    -1.5482104487235009,
-    -0.009194775004778843,
-    2.0372641802802467,
-    0.14591253990750525,
+    -0.05314470171468771,
+    0.07708821580423268,
+    -0.3479577269827814,
+    -1.5299594894970727,
+    -0.008954470141952732,
+    2.029743716842072,
+    0.14625392123480857,
 ]
 PANDA_RMS_BEFORE = [
-    0.0024416883384758997,
-    0.005974285352667279,
-    0.004453802077654222,
-    0.007015516055318071,
-    0.0012753543085249667,
-    0.0016511322769673803,
-    0.00044531431652932823,
+    0.0006624453839364587,
+    0.0011524196940267812,
+    0.0009453350804718636,
+    0.0014571996787182534,
+    0.0010700282447437001,
+    0.00039222884413522423,
+    0.00012822829717743314,
 ]
 
 
@@ -65,7 +65,7 @@ def test_options_off_give_todays_physical_replay() -> None:
 
 def test_options_off_give_todays_panda(panda: Robot) -> None:
     """Panda + 1 kg equals the pre-loop code's results to 1e-12."""
-    ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5)
+    ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5, trajectory="sines")
     result = with_loop(ex, LoopOptions()).run()
     np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(result.summary.rms_before, PANDA_RMS_BEFORE, rtol=1e-12)
@@ -98,7 +98,13 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
     options = LoopOptions(
         control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0, torque_limits="urdf"
     )
-    ex = arm_experiment(panda, payload_mass=1.0, t_final=1.0, rate_limit=options.rate_limit(1e-3))
+    ex = arm_experiment(
+        panda,
+        payload_mass=1.0,
+        t_final=1.0,
+        trajectory="sines",
+        rate_limit=options.rate_limit(1e-3),
+    )
     result = with_loop(ex, options).run(lyapunov=False)
     assert np.all(np.abs(result.tau) <= [87, 87, 87, 87, 12, 12, 12])
     assert np.max(np.abs(result.e)) < 0.05
@@ -140,7 +146,7 @@ def test_limits_as_an_array_and_saturation_awareness(planar_2r: Robot) -> None:
     """Limits given as an array are accepted, are not 'default', and allow aware adaptation."""
     options = LoopOptions(torque_limits=np.array([5.0, 5.0]), saturation_aware=True)
     assert not options.is_default()
-    ex = with_loop(arm_experiment(planar_2r, t_final=0.05), options)
+    ex = with_loop(arm_experiment(planar_2r, t_final=0.05, trajectory="sines"), options)
     np.testing.assert_array_equal(ex.controller.torque_limits, [5.0, 5.0])
     assert ex.controller.saturation_aware
     result = ex.run(lyapunov=False)

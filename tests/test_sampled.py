@@ -62,7 +62,7 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     from pinadapt.simulation.hardware import LoopOptions, with_loop
 
     options = LoopOptions(control_rate=500.0, position_noise=1e-4, velocity_filter=40.0)
-    ex = with_loop(arm_experiment(kinova, t_final=0.05), options)  # type: ignore[arg-type]
+    ex = with_loop(arm_experiment(kinova, t_final=0.05, trajectory="sines"), options)  # type: ignore[arg-type]
     result = ex.run()
     assert result.q_measured is not None
     assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
