@@ -9,6 +9,7 @@ import numpy as np
 
 from ..exceptions import InvalidValueError
 from ..simulation.statistics import check_windows
+from . import loop as loop_cli
 from .common import (
     _check_html_target,
     _finish,
@@ -41,12 +42,15 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         setup = ex.physical_lesson_experiment(
             payload=payload, t_final=args.t_final, dt=args.dt, **laws
         )
+        from ..simulation.hardware import with_loop
+
+        setup = with_loop(setup, loop_cli.loop_options(args, {}))
     else:
         chosen = [
             f"--{k.replace('_', '-')}"
             for k in ("law", "law_option", "leakage", "dead_zone", "adapt")
             if getattr(args, k, None)
-        ]
+        ] + loop_cli.chosen_flags(args)
         if chosen:
             raise InvalidValueError(
                 ", ".join(chosen), "apply to 'replay --physical' (the lesson replays its own law)"
@@ -63,6 +67,7 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot="planar_2r", windows=windows)
         summary.update(summary_keys(setup))
+        summary.update(loop_cli.summary_keys(setup, result))
         if args.physical and result.t.size and setup.lesson_map is not None:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map
