@@ -27,6 +27,7 @@ _EXPORTS: dict[str, str] = {
     "ConstantPosture": "control.trajectory",
     "ControlOutput": "control.controller",
     "DeadZone": "control.adaptation",
+    "DigitalController": "control.digital",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
     "EXAMPLES": "model.robot",
@@ -35,6 +36,8 @@ _EXPORTS: dict[str, str] = {
     "Experiment": "simulation.experiment",
     "FloatingBaseError": "exceptions",
     "FourierTrajectory": "control.fourier",
+    "FrictionParameterization": "control.friction",
+    "FrictionPlant": "simulation.friction",
     "Gains": "control.gains",
     "Gradient": "control.adaptation",
     "InertiaError": "exceptions",
@@ -47,6 +50,7 @@ _EXPORTS: dict[str, str] = {
     "LessonParameterization": "lesson.parameterization",
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
+    "LoopOptions": "simulation.hardware",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
     "NotExcitingError": "exceptions",
@@ -62,7 +66,9 @@ _EXPORTS: dict[str, str] = {
     "PinocchioPlant": "simulation.plant",
     "Plant": "simulation.plant",
     "Robot": "model.robot",
+    "Sampling": "control.digital",
     "ScenarioResult": "scenario",
+    "Sensors": "simulation.sensors",
     "SimulationInterrupted": "exceptions",
     "SimulationResult": "simulation.loop",
     "SlotineLi": "control.controller",
@@ -81,6 +87,7 @@ _EXPORTS: dict[str, str] = {
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
     "UserBasisParameterization": "control.parameterization",
+    "VelocityFilter": "control.velocity",
     "ViewerError": "exceptions",
     "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
@@ -101,6 +108,7 @@ _EXPORTS: dict[str, str] = {
     "sweep": "sweeps.runner",
     "trajectory_excitation": "excitation.diagnostics",
     "window_statistics": "simulation.statistics",
+    "with_loop": "simulation.hardware",
 }
 
 __all__ = [
@@ -118,6 +126,7 @@ __all__ = [
     "ConstantPosture",
     "ControlOutput",
     "DeadZone",
+    "DigitalController",
     "DimensionError",
     "DivergenceError",
     "Excitation",
@@ -125,6 +134,8 @@ __all__ = [
     "Experiment",
     "FloatingBaseError",
     "FourierTrajectory",
+    "FrictionParameterization",
+    "FrictionPlant",
     "Gains",
     "Gradient",
     "InertiaError",
@@ -136,6 +147,7 @@ __all__ = [
     "LessonParameterization",
     "LessonPlant",
     "LessonTrajectory",
+    "LoopOptions",
     "MissingDependencyError",
     "NoAdaptation",
     "NotExcitingError",
@@ -151,7 +163,9 @@ __all__ = [
     "PinocchioPlant",
     "Plant",
     "Robot",
+    "Sampling",
     "ScenarioResult",
+    "Sensors",
     "SimulationInterrupted",
     "SimulationResult",
     "SlotineLi",
@@ -170,6 +184,7 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedJointError",
     "UserBasisParameterization",
+    "VelocityFilter",
     "ViewerError",
     "WindowStatistics",
     "__version__",
@@ -191,6 +206,7 @@ __all__ = [
     "sweep",
     "trajectory_excitation",
     "window_statistics",
+    "with_loop",
 ]
 
 
@@ -225,7 +241,9 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         make_law,
     )
     from .control.controller import ControlOutput, SlotineLi
+    from .control.digital import DigitalController, Sampling
     from .control.fourier import FourierTrajectory
+    from .control.friction import FrictionParameterization
     from .control.gains import Gains, suggest_gains
     from .control.parameterization import (
         ADAPT,
@@ -237,6 +255,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .control.payload_parameterization import PayloadEstimate, PayloadParameterization
     from .control.trajectory import ConstantPosture, SumOfSines, Trajectory, TrajectoryPoint
+    from .control.velocity import VelocityFilter
     from .exceptions import (
         BackendError,
         ClusterError,
@@ -273,8 +292,11 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .model.urdf import InertiaWarning
     from .scenario import ScenarioResult, run_scenario
     from .simulation.experiment import Experiment, arm_experiment
+    from .simulation.friction import FrictionPlant
+    from .simulation.hardware import LoopOptions, with_loop
     from .simulation.loop import SimulationResult, Summary, simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
+    from .simulation.sensors import Sensors
     from .simulation.statistics import WindowStatistics, window_statistics
     from .sweeps.runner import sweep
     from .sweeps.spec import SweepSpec

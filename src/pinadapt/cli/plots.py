@@ -140,6 +140,12 @@ def plot_tracking(
         for k in range(len(joints))
     ]
     handles += _style_handles(("-", "actual q"), ("--", "desired q_d"))
+    measured = getattr(result, "q_measured", None)  # sampled runs with inexact sensors
+    if measured is not None:
+        for g, (_, joints) in enumerate(groups):
+            for i in joints:
+                axes[2 * g].plot(t, measured[index, i], ":", color="0.3", linewidth=0.8)
+        handles += _style_handles((":", "measured q"))
     handles += _event_handles(result, info)
     figure.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.79, 0.93), fontsize="small")
     bottom = 0.5 / figure.get_figheight()

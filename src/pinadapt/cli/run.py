@@ -10,6 +10,7 @@ from typing import Any
 from ..exceptions import ConfigError, InvalidValueError, did_you_mean
 from ..scenario import figures
 from ..simulation.statistics import check_windows
+from . import loop as loop_cli
 from .common import (
     LOG_RATE,
     MAX_ROWS,
@@ -60,6 +61,7 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "view": bool,
     "backend": str,
     **TOML_KEYS,
+    **loop_cli.TOML_KEYS,
 }
 
 
@@ -102,6 +104,7 @@ def load_config(path: Path) -> dict[str, Any]:
     if "log_every" in data and data["log_every"] < 1:
         raise ConfigError(str(path), f"'log_every' must be >= 1, got {data['log_every']}")
     check_toml(str(path), data)
+    loop_cli.check_toml(str(path), data)
     com = data.get("payload_com")
     if com is not None and (
         len(com) != 3
@@ -120,6 +123,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..simulation.experiment import arm_experiment
+    from ..simulation.hardware import with_loop
 
     config = load_config(args.config) if args.config else {}
 
@@ -157,10 +161,13 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     if from_file and tuning["trajectory"] != "sines":
         # a relative path in the TOML file is relative to that file
         tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
+    loop_options = loop_cli.loop_options(args, config)
+    dt = pick("dt", 1e-3)
+    limit = loop_options.rate_limit(dt)
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),
-        dt=pick("dt", 1e-3),
+        dt=dt,
         payload_mass=pick("payload_mass"),
         payload_link=pick("payload_link"),
         payload_com=pick("payload_com", (0.0, 0.0, 0.0)),
@@ -168,7 +175,10 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         quiet=args.quiet,
         **tuning,
         **law_settings(args, config),
+        # gains the sampled loop and its velocity filter can carry (see LoopOptions.rate_limit)
+        rate_limit=limit if limit < 0.5 / dt else None,
     )
+    setup = with_loop(setup, loop_options)
     # Settings are checked above; the output folder and the viewer are checked before
     # simulating.
     html = pick("html")
@@ -192,6 +202,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         summary = _summary_dict(setup, result, robot=spec, windows=windows)
         summary.update(summary_keys(setup))
         summary["figures"] = figures(result)
+        summary.update(loop_cli.summary_keys(setup, result))
         summary["base_parameter_names"] = list(result.parameter_names)
         summary.update(robot_summary(options))
         measured = _measure_excitation(setup, result)

@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
 from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
+from ..control.digital import Sampling
 from ..control.gains import suggest_gains
 from ..control.parameterization import (
     BaseParameterization,
@@ -51,6 +52,7 @@ from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
 from .loop import SimulationResult, simulate
 from .plant import PinocchioPlant, Plant
+from .sensors import Sensors
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,10 @@ class Experiment:
         lesson_map: :math:`T` with :math:`\\theta_L = T \\hat\\theta` (lesson coordinates), if any.
         adapt: Which parameters are adapted (``"base"``, ``"standard"``, ``"payload"``, or the
             lesson's ``"lesson"``).
+        sampling: Sampled control (``None``: continuous time; see
+            :func:`~pinadapt.simulation.hardware.with_loop`).
+        sensors: Position sensors of the sampled loop.
+        loop: The loop options applied, if any.
     """
 
     name: str
@@ -85,6 +91,9 @@ class Experiment:
     payload: PayloadEvent | None = None
     lesson_map: FloatArray | None = field(default=None, repr=False)
     adapt: str = "base"
+    sampling: Sampling | None = None
+    sensors: Sensors | None = None
+    loop: Any = None
 
     def run(
         self,
@@ -107,6 +116,8 @@ class Experiment:
             log_every=log_every,
             lyapunov=lyapunov,
             progress=progress,
+            sampling=self.sampling,
+            sensors=self.sensors,
             backend=backend,
             status=status,
         )
@@ -185,6 +196,7 @@ def arm_experiment(
     prior: str | None = None,
     trajectory: Trajectory | str | Path | None = None,
     quiet: bool = True,
+    rate_limit: float | None = None,
 ) -> Experiment:
     r"""Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -238,6 +250,9 @@ def arm_experiment(
             :math:`\hat\theta`, :math:`\theta_{true}`, :math:`\Gamma`, the bounds and the
             plots are then in that basis.
         basis_names: Names of the user's parameters (default ``a1``, ``a2``, ...).
+        rate_limit: Fastest mode [1/s] the suggested :math:`K_D` may give (default
+            ``0.5 / dt``); a sampled loop with a velocity filter needs less
+            (:meth:`~pinadapt.simulation.hardware.LoopOptions.rate_limit`).
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
@@ -294,7 +309,7 @@ def arm_experiment(
         damping_rate=damping_rate,
         adaptation_rate=adaptation_rate,
         duration=max(t_final, 1.0),
-        dt=dt,
+        dt=dt if rate_limit is None else 0.5 / as_positive_float("rate_limit", rate_limit),
     )
     reach = _reach(robot)
     width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
