@@ -6,7 +6,7 @@ import argparse
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +14,8 @@ import numpy as np
 
 from .._interrupts import check_interrupt
 from ..exceptions import DivergenceError, SimulationInterrupted
+from ..scenario.run import _time
+from ..scenario.run import summary_dict as _summary_dict
 from .folders import DEFAULT_OUT, RUN_FILES, _slug, output_folder, run_folder
 from .robots import (
     _is_example,
@@ -30,6 +32,7 @@ __all__ = [
     "_is_example",
     "_robot_spec",
     "_slug",
+    "_summary_dict",
     "check_viewer",
     "load_robot",
     "output_folder",
@@ -111,58 +114,6 @@ def _print_backend(result: Any, quiet: bool) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
-def _time(value: float | None) -> float | None:
-    """A time [s] without the round-off of ``k·dt`` (1.2, not 1.2000000000000002)."""
-    return None if value is None else round(float(value), 9)
-
-
-def _summary_dict(
-    setup: Any,
-    result: Any,
-    *,
-    robot: str | None,
-    windows: Sequence[tuple[float, float]] = (),
-) -> dict[str, Any]:
-    """summary.json's content. Its keys are documented in the README ("summary.json")."""
-    from ..simulation.statistics import window_statistics
-
-    s = result.summary
-    data: dict[str, Any] = {
-        "experiment": setup.name,
-        "robot": robot,
-        "rms_before": s.rms_before,
-        "rms_after": s.rms_after,
-        "final_error_norm": s.final_error_norm,
-        "theta_hat_final": s.theta_hat_final,
-        "theta_true_final": s.theta_true_final,
-        "parameter_names": list(result.parameter_names),
-        "payload_time": _time(s.payload_time),
-        "dt": s.dt,
-        "t_final": _time(s.t_final),
-        "steps": s.steps,
-        "peak_tau": s.peak_tau,
-        "lyapunov_max_rise": s.lyapunov_max_rise,
-        "partial": s.partial,
-        "reason": s.reason,
-        "wall_time_s": s.wall_time_s,
-        "backend": s.backend,
-        "backend_reason": s.backend_reason,
-    }
-    if s.payload_time is None:  # then rms_before covers the whole run: say so
-        data["rms_whole_run"] = s.rms_before
-    if setup.payload is not None:
-        payload = setup.payload.payload
-        data["payload"] = {
-            "mass": payload.mass,
-            "link": payload.link,
-            "com": payload.com,
-            "time": _time(setup.payload.time),
-        }
-    data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
-    data.update(_physical_keys(setup.controller.parameterization, result))
-    return data
-
-
 def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
     """The run's folder and its payload (link, mass, time), before simulating."""
     if setup.payload is not None:
@@ -174,28 +125,6 @@ def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
         )
     if not quiet:
         print(f"Writing to {out}/")
-
-
-def _physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
-    """Physical-units keys: the payload estimate and truth, the share of physical estimates.
-
-    ``payload_estimate`` and ``payload_true`` ({mass [kg], com [m], inertia about the COM
-    [kg·m²]}, in the payload frame) where a payload is adapted; ``physically_consistent_fraction``
-    (logged rows at which every adapted body's pseudo-inertia is positive definite) where the
-    parameters are whole bodies.
-    """
-    out: dict[str, Any] = {}
-    bodies = getattr(parameterization, "bodies", None)
-    if bodies:
-        from ..model.pseudo_inertia import consistent_fraction
-
-        out["physically_consistent_fraction"] = consistent_fraction(result.theta_hat, bodies)
-    physical = getattr(parameterization, "physical", None)
-    if physical is not None and result.theta_hat.shape[0]:
-        out["payload_estimate"] = physical(result.theta_hat[-1]).as_dict()
-        truth = result.summary.theta_true_final
-        out["payload_true"] = None if truth is None else physical(truth).as_dict()
-    return out
 
 
 def _finish(

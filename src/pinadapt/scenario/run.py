@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -142,10 +142,25 @@ class Scenario:
         return data
 
 
+def _time(value: float | None) -> float | None:
+    """A time [s] without the round-off of ``k·dt`` (1.2, not 1.2000000000000002)."""
+    return None if value is None else round(float(value), 9)
+
+
 def summary_dict(
-    setup: Experiment, result: SimulationResult, *, robot: str | None
+    setup: Any,
+    result: Any,
+    *,
+    robot: str | None,
+    windows: Sequence[tuple[float, float]] = (),
 ) -> dict[str, Any]:
-    """A run's summary as plain data (``summary.json`` of ``replay`` and ``run``)."""
+    """A run's summary as plain data: the core of every ``summary.json``.
+
+    ``replay``, ``run`` and kept sweep runs write it (its keys are documented in the README,
+    "summary.json"); the commands add keys of their own.
+    """
+    from ..simulation.statistics import window_statistics
+
     s = result.summary
     data: dict[str, Any] = {
         "experiment": setup.name,
@@ -156,25 +171,53 @@ def summary_dict(
         "theta_hat_final": s.theta_hat_final,
         "theta_true_final": s.theta_true_final,
         "parameter_names": list(result.parameter_names),
-        "payload_time": s.payload_time,
+        "payload_time": _time(s.payload_time),
         "dt": s.dt,
-        "t_final": s.t_final,
+        "t_final": _time(s.t_final),
         "steps": s.steps,
         "peak_tau": s.peak_tau,
         "lyapunov_max_rise": s.lyapunov_max_rise,
         "partial": s.partial,
         "reason": s.reason,
         "wall_time_s": s.wall_time_s,
+        "backend": s.backend,
+        "backend_reason": s.backend_reason,
     }
+    if s.payload_time is None:  # then rms_before covers the whole run: say so
+        data["rms_whole_run"] = s.rms_before
     if setup.payload is not None:
         payload = setup.payload.payload
         data["payload"] = {
             "mass": payload.mass,
             "link": payload.link,
             "com": payload.com,
-            "time": setup.payload.time,
+            "time": _time(setup.payload.time),
         }
+    data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
+    data.update(physical_keys(setup.controller.parameterization, result))
     return data
+
+
+def physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
+    """Physical-units keys: the payload estimate and truth, the share of physical estimates.
+
+    ``payload_estimate`` and ``payload_true`` ({mass [kg], com [m], inertia about the COM
+    [kg·m²]}, in the payload frame) where a payload is adapted; ``physically_consistent_fraction``
+    (logged rows at which every adapted body's pseudo-inertia is positive definite) where the
+    parameters are whole bodies.
+    """
+    out: dict[str, Any] = {}
+    bodies = getattr(parameterization, "bodies", None)
+    if bodies:
+        from ..model.pseudo_inertia import consistent_fraction
+
+        out["physically_consistent_fraction"] = consistent_fraction(result.theta_hat, bodies)
+    physical = getattr(parameterization, "physical", None)
+    if physical is not None and result.theta_hat.shape[0]:
+        out["payload_estimate"] = physical(result.theta_hat[-1]).as_dict()
+        truth = result.summary.theta_true_final
+        out["payload_true"] = None if truth is None else physical(truth).as_dict()
+    return out
 
 
 def figures(result: SimulationResult | None) -> dict[str, float]:
