@@ -22,6 +22,7 @@ The TOML form (:meth:`FourierTrajectory.to_toml`, :meth:`FourierTrajectory.read`
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -104,6 +105,37 @@ class FourierTrajectory:
         values = self._rows_sin @ np.sin(arg) + self._rows_cos @ np.cos(arg)
         n = self.nv
         return TrajectoryPoint(self.offset + values[:n], values[n : 2 * n], values[2 * n :])
+
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`).
+
+        The offset, the harmonics' frequencies and the stacked coefficient rows are runtime
+        values; the expressions are :meth:`__call__`'s, term by term.
+        """
+        n, K = self.nv, self.harmonics
+        values = np.concatenate(
+            [self.offset, self._w, self._rows_sin.ravel(), self._rows_cos.ravel()]
+        )
+
+        def build(P: Any) -> Callable[[Any], Any]:
+            import casadi as ca
+
+            w = P[n : n + K]
+            start = n + K
+            size = 3 * n * K
+            rows_sin = [P[start + r * K : start + (r + 1) * K] for r in range(3 * n)]
+            rows_cos = [P[start + size + r * K : start + size + (r + 1) * K] for r in range(3 * n)]
+
+            def desired(t: Any) -> Any:
+                arg = w * t
+                sin, cos = ca.sin(arg), ca.cos(arg)
+                out = [ca.dot(rows_sin[r], sin) + ca.dot(rows_cos[r], cos) for r in range(3 * n)]
+                q = ca.vertcat(*[P[i] + out[i] for i in range(n)])
+                return q, ca.vertcat(*out[n : 2 * n]), ca.vertcat(*out[2 * n :])
+
+            return desired
+
+        return ("fourier", n, K), values, build
 
     def sample(self, times: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Position, velocity and acceleration at many times, each ``len(times) x nv``."""
