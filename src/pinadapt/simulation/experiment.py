@@ -1,23 +1,8 @@
-r"""Ready-made experiments: the lesson's, its physical counterpart, and a run on any arm.
+r"""Ready-made experiments: a run on any arm, and the :class:`Experiment` they all are.
 
 An :class:`Experiment` bundles plant, controller, trajectory, initial estimate and timing;
-:meth:`Experiment.run` simulates it.
-
-- :func:`lesson_experiment`: the lesson exactly (:math:`\theta`-space closed-form plant and
-  regressor, its gains, bounds, :math:`\hat\theta(0)` and non-physical payload step).
-- :func:`physical_lesson_experiment`: the same on ``robots/planar_2r.urdf`` through Pinocchio,
-  adapting the 6 base parameters, with a physical payload (0.5 kg point mass at the tip of
-  link 2 at 3 s). Its choices, derived from the lesson's values through
-  :math:`\theta_L = T \theta_b`:
-
-  * :math:`\Lambda, K_D`: the lesson's.
-  * :math:`\hat\theta_b(0) = T^+ \hat\theta_L(0)` (least squares; the lesson's
-    :math:`\hat\theta_2/\hat\theta_5` is not :math:`l_1/g`, so no arm matches it exactly).
-  * :math:`\Gamma_b = T^+ \Gamma_L T^{+T} + 0.05 (I - T^+ T)`: the lesson's adaptation in
-    the directions :math:`\theta_L` sees, a small gain on the two it does not
-    (``link1.my``, ``link2.my``).
-  * Bounds: the lesson's box mapped to the base parameters it determines
-    (:data:`PHYSICAL_LOWER`, :data:`PHYSICAL_UPPER`), ±1 kg·m on the ``my`` terms.
+:meth:`Experiment.run` simulates it. The lesson's experiments (exact, and on the physical
+planar 2R) live with the lesson, in :mod:`pinadapt.lesson.experiment`.
 
 - :func:`arm_experiment`: any arm, with defaults that work: the arm's designed exciting
   trajectory (:func:`~pinadapt.excitation.excite`, cached per arm), gains from
