@@ -9,6 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import PinadaptError
+from ..scenario.run import is_example as _is_example
+from ..scenario.run import robot_spec as _robot_spec  # noqa: F401 (re-exported)
 
 
 def load_robot(
@@ -83,18 +85,6 @@ def robot_options(args: argparse.Namespace) -> dict[str, Any]:
         if not folder.is_dir():
             raise InvalidValueError("--package-dir", f"'{folder}' is not a folder")
     return {"package_dirs": dirs, "locked_joints": locked}
-
-
-def _is_example(spec: str) -> bool:
-    """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.robot import EXAMPLES
-
-    return spec in EXAMPLES and not Path(spec).exists()
-
-
-def _robot_spec(spec: str) -> str:
-    """What ``view`` needs to load the robot again: an example name or an absolute path."""
-    return spec if _is_example(spec) else str(Path(spec).resolve())
 
 
 def check_viewer(args: argparse.Namespace, robot: Any) -> None:
