@@ -360,7 +360,12 @@ class SlotineLi:
                 theta = ca.if_else(theta < parts[3], parts[3], theta)  # np.maximum: NaN stays
                 return ca.if_else(theta > parts[4], parts[4], theta)
 
-            return SimpleNamespace(control=control, clip=clip)
+            def lyapunov(theta: Any, truth: Any) -> Any:
+                """The law's :math:`V_\\theta` (``None``: the law has no compiled form of it)."""
+                term = getattr(law, "lyapunov", None)
+                return None if term is None else term(theta, truth)
+
+            return SimpleNamespace(control=control, clip=clip, lyapunov=lyapunov)
 
         return key, np.concatenate([np.ravel(v) for v in values]), build
 

@@ -159,9 +159,9 @@ class _SymbolicRegressor:
     """The regressor's columns ``columns`` as CasADi expressions (compiled backend)."""
 
     def __init__(self, robot: Robot, columns: Sequence[int]) -> None:
-        from ..model.symbolic import SymbolicArm
+        from ..model.symbolic import symbolic_arm
 
-        self.arm = SymbolicArm(robot.model)
+        self.arm = symbolic_arm(robot)
         self.columns = list(columns)
 
     def split(self, q: Any, x: Any, y: Any, a: Any) -> Any:
@@ -182,9 +182,9 @@ class _SymbolicRegressor:
 def _symbolic_regressor(
     robot: Robot, columns: Sequence[int]
 ) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
-    from ..model.symbolic import SymbolicArm
+    from ..model.symbolic import symbolic_arm
 
-    key = ("slotine_li_regressor", SymbolicArm(robot.model).key(), tuple(int(c) for c in columns))
+    key = ("slotine_li_regressor", symbolic_arm(robot).key(), tuple(int(c) for c in columns))
     return key, np.zeros(0), lambda P: _SymbolicRegressor(robot, columns)
 
 

@@ -146,6 +146,15 @@ class _Transform:
         )
 
 
+def symbolic_arm(robot: Any) -> SymbolicArm:
+    """The :class:`SymbolicArm` of ``robot.model``, built once per robot (kept on it)."""
+    arm = getattr(robot, "_symbolic_arm", None)
+    if arm is None or arm[0] is not robot.model:
+        arm = (robot.model, SymbolicArm(robot.model))
+        robot._symbolic_arm = arm
+    return arm[1]
+
+
 class SymbolicArm:
     """CasADi expressions of a fixed-base Pinocchio model's dynamics.
 

@@ -623,11 +623,13 @@ class _Log:
         self.size = 0
         self.q_measured = np.zeros((rows, n)) if measured else None
         self.qdot_measured = np.zeros((rows, n)) if measured else None
-        self.t = np.zeros(rows)
-        self.q, self.q_d, self.e = np.zeros((rows, n)), np.zeros((rows, n)), np.zeros((rows, n))
-        self.qdot, self.tau = np.zeros((rows, n)), np.zeros((rows, n))
-        self.theta_hat, self.theta_true = np.zeros((rows, p)), np.full((rows, p), math.nan)
-        self.lyapunov = np.full(rows, math.nan)
+        # Uninitialised: every row below `size` is written (rows beyond it are never read),
+        # so no page of a long run's log is touched before its rows are.
+        self.t = np.empty(rows)
+        self.q, self.q_d, self.e = np.empty((rows, n)), np.empty((rows, n)), np.empty((rows, n))
+        self.qdot, self.tau = np.empty((rows, n)), np.empty((rows, n))
+        self.theta_hat, self.theta_true = np.empty((rows, p)), np.empty((rows, p))
+        self.lyapunov = np.empty(rows)
 
     def append(
         self,
@@ -645,8 +647,7 @@ class _Log:
         self.t[i] = t
         self.q[i], self.q_d[i], self.e[i], self.qdot[i] = q, q_d, e, qdot
         self.theta_hat[i], self.tau[i] = theta_hat, tau
-        if theta_true is not None:
-            self.theta_true[i] = theta_true
+        self.theta_true[i] = math.nan if theta_true is None else theta_true
         self.lyapunov[i] = V
         self.size += 1
 

@@ -150,15 +150,16 @@ class PinocchioPlant:
         compiled loop serves every payload on an arm: ``build(p)`` gives an object with
         ``acceleration`` (symbolic ABA), ``kinetic_energy``, ``integrate`` and ``angles``.
         """
-        from ..model.symbolic import SymbolicArm
+        from ..model.symbolic import symbolic_arm
 
         segments = len(self._robots)
         values = np.concatenate(
             [np.array(self._times[1:], dtype=float)]
             + [r.standard_parameters().values for r in self._robots]
         )
-        key = ("pinocchio_plant", SymbolicArm(self.robot.model).key(), segments)
-        return key, values, lambda P: _SymbolicPlant(SymbolicArm(self.robot.model), P, segments)
+        arm = symbolic_arm(self.robot)
+        key = ("pinocchio_plant", arm.key(), segments)
+        return key, values, lambda P: _SymbolicPlant(arm, P, segments)
 
     def true_parameters(self, t: float, parameterization: Parameterization) -> FloatArray | None:
         """The true robot's parameters in ``parameterization``'s coordinates (cached)."""

@@ -78,28 +78,45 @@ class Gradient(AdaptationLaw):
     def lyapunov_rows(self, theta_hat: FloatArray, theta_true: FloatArray) -> FloatArray:
         """:meth:`lyapunov` of many rows of :math:`\\hat\\theta` at once (logs)."""
         tilde = theta_hat - theta_true
+        minus = self._minus_diagonal
+        if minus is not None:  # diagonal Γ: Γ⁻¹ elementwise
+            return np.asarray(0.5 * (tilde * tilde / -minus).sum(axis=1))
         return np.asarray(0.5 * ((tilde @ self.Gamma_inv) * tilde).sum(axis=1))
 
     def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
-        """The compiled form (see :mod:`pinadapt.simulation.compiled`): :math:`-\\Gamma` as values.
+        """The compiled form (see :mod:`pinadapt.simulation.compiled`).
 
-        ``build(P)`` gives an object whose ``rates(Y, s, theta_hat)`` is :meth:`rates`'s
-        :math:`-\\Gamma Y^T s` as CasADi expressions.
+        The values are :math:`-\\Gamma` then :math:`\\Gamma^{-1}` (diagonals when
+        :math:`\\Gamma` is diagonal). ``build(P)`` gives an object whose
+        ``rates(Y, s, theta_hat)`` is :meth:`rates`'s :math:`-\\Gamma Y^T s` and whose
+        ``lyapunov(theta_hat, theta_true)`` is :meth:`lyapunov`, as CasADi expressions.
         """
         minus = self._minus_diagonal
         diagonal = minus is not None
-        values = minus if minus is not None else self._minus_gamma.ravel()
         p = self.Gamma.shape[0]
+        if minus is not None:
+            values = np.concatenate((minus, np.diag(self.Gamma_inv)))
+        else:
+            values = np.concatenate((self._minus_gamma.ravel(), self.Gamma_inv.ravel()))
+        size = p if diagonal else p * p
 
         def build(P: Any) -> Any:
             import casadi as ca
 
+            gain, inverse = P[:size], P[size:]
+
             def rates(Y: Any, s: Any, theta_hat: Any) -> Any:
                 gradient = ca.mtimes(Y.T, s)
                 if diagonal:
-                    return P * gradient
-                return ca.mtimes(ca.reshape(P, p, p).T, gradient)
+                    return gain * gradient
+                return ca.mtimes(ca.reshape(gain, p, p).T, gradient)
 
-            return SimpleNamespace(rates=rates)
+            def lyapunov(theta_hat: Any, theta_true: Any) -> Any:
+                tilde = theta_hat - theta_true
+                if diagonal:
+                    return 0.5 * ca.dot(tilde, inverse * tilde)
+                return 0.5 * ca.dot(tilde, ca.mtimes(ca.reshape(inverse, p, p).T, tilde))
 
-        return ("gradient", diagonal), np.array(values, dtype=float), build
+            return SimpleNamespace(rates=rates, lyapunov=lyapunov)
+
+        return ("gradient", diagonal, 2), np.array(values, dtype=float), build

@@ -33,16 +33,15 @@ does not know: ``backend="auto"`` then runs the Python path and says why.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
-from .cache import CompileError
+from .cache import CompileError, load
 
 __all__ = ["CHUNK", "CompileError", "Plan", "prepare", "run"]
-
-_NO_STATE = np.zeros(0)
 
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
@@ -57,10 +56,19 @@ _NUMERIC = {
 
 
 class Plan:
-    """A loop ready to compile: its parts, layout and a display name."""
+    """A loop ready to compile: its parts, layout, display name and runtime values.
 
-    def __init__(self, parts: Any, layout: Any, name: str) -> None:
+    ``values`` is ``P``: the components' values then, when known, the payload events' times
+    and the true parameters of each segment (``truths``), from which the compiled loop
+    evaluates :math:`V` and the log's :math:`\\theta`.
+    """
+
+    def __init__(
+        self, parts: Any, layout: Any, name: str, values: np.ndarray,
+        truths: list[np.ndarray] | None,
+    ) -> None:  # fmt: skip
         self.parts, self.layout, self.name = parts, layout, name
+        self.values, self.truths = values, truths
 
 
 def prepare(
@@ -102,13 +110,31 @@ def prepare(
         parts = gather(plant, controller, trajectory, dt)
     except NotImplementedError as error:
         return None, str(error)
+    truths = _truths(plant, controller.parameterization)
+    values = parts.values
+    if truths is not None:
+        values = np.concatenate((values, np.array(plant.event_times, dtype=float), *truths))
     layout = Layout(
-        nq=plant.nq, nv=plant.nv, p=controller.n_params, n_values=parts.values.size,
-        lyapunov=lyapunov,
+        nq=plant.nq, nv=plant.nv, p=controller.n_params, n_values=values.size,
+        lyapunov=lyapunov and truths is not None, segments=0 if truths is None else len(truths),
     )  # fmt: skip
     robot = getattr(plant, "robot", None)
     name = robot.name if robot is not None else type(plant).__name__
-    return Plan(parts, layout, name), None
+    return Plan(parts, layout, name, values, truths), None
+
+
+def _truths(plant: Any, parameterization: Any) -> list[np.ndarray] | None:
+    """The true parameters of each payload segment (``None`` if the plant cannot say)."""
+    events = sorted(float(t) for t in plant.event_times)
+    if list(plant.event_times) != events:
+        return None  # the truth block assumes sorted events (the plant sorts its own)
+    truths = []
+    for start in (0.0, *events):
+        truth = plant.true_parameters(start, parameterization)
+        if truth is None:
+            return None
+        truths.append(np.asarray(truth, dtype=float).ravel())
+    return truths
 
 
 def _not_compiled(role: str, component: Any) -> str | None:
@@ -151,33 +177,44 @@ def run(
 ) -> None:
     """Run the loop, feeding ``state`` (the Python path's run record: log, stats, x, step).
 
+    The compiled loop writes the logged rows straight into one table whose columns become the
+    log's arrays, and keeps the statistics itself; between chunks of :data:`CHUNK` steps this
+    function only updates the run record (so Ctrl-C and a divergence leave it consistent).
+
     Raises:
         loop._DivergedError: As the Python loop, at the same step.
         PinadaptError: The compiled step failed.
     """
     from ...exceptions import PinadaptError
     from ..loop import _blown, _DivergedError
-    from .cache import load
 
     library = load(plan.parts, plan.layout, name=plan.name, status=status)
     layout = plan.layout
     nq, n = layout.nq, layout.nv
     x = np.array(state.x, dtype=float)
-    values = np.ascontiguousarray(plan.parts.values, dtype=float)
-    rows = np.empty((min(CHUNK, steps + 1), layout.nrow))
-    sink = _Sink(state, plant, controller, layout, steps=steps, dt=dt, log_every=log_every)
+    values = np.ascontiguousarray(plan.values, dtype=float)
+    log, stats = state.log, state.stats
+    table = _log_table(log, plan, steps=steps, dt=dt, log_every=log_every)
+    row = np.zeros(layout.nrow)
+    acc = np.zeros(3 * n + 2)
+    event_k = _first_step_at(stats.event, dt, steps)
     limit_sq = limit * limit
     k = 0
     while k <= steps:
-        count = min(CHUNK, steps + 1 - k)
-        code, done = library.run(x, values, k, count, steps, limit_sq, rows)
+        code, done = library.run(
+            x, values, k, CHUNK, last=steps, limit_sq=limit_sq, every=log_every,
+            event_k=event_k, log=table, row=row, acc=acc,
+        )  # fmt: skip
         if code < 0:
             raise PinadaptError(f"the compiled step failed at step {k + done}")
-        sink.consume(rows[:done], k)
-        last = k + done - 1
-        if code == 1:  # the torque of row `done` diverged: that step is not counted
+        last = k + done - 1  # the last step counted
+        stats.sq_before[:], stats.sq_after[:] = acc[:n], acc[n : 2 * n]
+        stats.peak_tau[:] = acc[2 * n : 3 * n]
+        stats.count_before, stats.count_after = int(acc[3 * n]), int(acc[3 * n + 1])
+        log.size = _logged(last, log_every, steps)
+        if code == 1:  # the torque of step k + done diverged: that step is not counted
             state.step, state.time = k + done, (k + done) * dt
-            raise _DivergedError((k + done) * dt, "tau", rows[done, layout.column("tau")].copy())
+            raise _DivergedError((k + done) * dt, "tau", row[layout.column("tau")].copy())
         state.x = x.copy()
         if code == 2:
             state.step, state.time = last + 1, last * dt
@@ -190,64 +227,54 @@ def run(
         progress(steps, steps)
 
 
-class _Sink:
-    """Turns compiled rows into the Python path's log rows and statistics."""
+def _first_step_at(event: float | None, dt: float, steps: int) -> int:
+    """The first step ``k`` with ``k·dt >= event`` (as the Python loop's statistics)."""
+    if event is None:
+        return steps + 1
+    k = max(0, math.floor(event / dt) - 2)
+    while k * dt < event and k <= steps:
+        k += 1
+    return k
 
-    def __init__(
-        self, state: Any, plant: Any, controller: Any, layout: Any, *, steps: int, dt: float,
-        log_every: int,
-    ) -> None:  # fmt: skip
-        self.state, self.plant, self.controller, self.layout = state, plant, controller, layout
-        self.steps, self.dt, self.log_every = steps, dt, log_every
-        self.events = np.sort(np.array(plant.event_times, dtype=float))
-        self.truths: dict[int, np.ndarray | None] = {}
 
-    def _truth(self, segment: int, t: float) -> np.ndarray | None:
-        if segment not in self.truths:
-            truth = self.plant.true_parameters(t, self.controller.parameterization)
-            self.truths[segment] = None if truth is None else np.asarray(truth, dtype=float)
-        return self.truths[segment]
+def _logged(last: int, every: int, steps: int) -> int:
+    """How many log rows the steps ``0 … last`` fill."""
+    if last < 0:
+        return 0
+    return last // every + 1 + (1 if last == steps and steps % every else 0)
 
-    def consume(self, block: np.ndarray, k0: int) -> None:
-        if block.shape[0] == 0:
-            return
-        layout, stats, log = self.layout, self.state.stats, self.state.log
-        ks = np.arange(k0, k0 + block.shape[0])
-        t = ks * self.dt
-        e, tau = block[:, layout.column("e")], block[:, layout.column("tau")]
-        after = t >= stats.event if stats.event is not None else np.zeros(t.shape, dtype=bool)
-        squares = e * e
-        stats.sq_after += squares[after].sum(axis=0)
-        stats.sq_before += squares[~after].sum(axis=0)
-        stats.count_after += int(np.count_nonzero(after))
-        stats.count_before += int(after.size - np.count_nonzero(after))
-        np.maximum(stats.peak_tau, np.abs(tau).max(axis=0), out=stats.peak_tau)
 
-        keep = (ks % self.log_every == 0) | (ks == self.steps)
-        chosen, times = block[keep], t[keep]
-        m = chosen.shape[0]
-        if m == 0:
-            return
-        i = log.size
-        log.t[i : i + m] = times
-        for name, column in (("q", "angles"), ("q_d", "q_d"), ("e", "e"), ("qdot", "qdot")):
-            getattr(log, name)[i : i + m] = chosen[:, layout.column(column)]
-        log.theta_hat[i : i + m] = theta = chosen[:, layout.column("theta")]
-        log.tau[i : i + m] = chosen[:, layout.column("tau")]
-        segments = np.searchsorted(self.events, times, side="right")
-        for segment in np.unique(segments):
-            where = np.flatnonzero(segments == segment)
-            truth = self._truth(int(segment), float(times[where[0]]))
-            if truth is None:
-                continue
-            log.theta_true[i + where] = truth
-            if layout.lyapunov:
-                law = self.controller.law
-                rows = getattr(law, "lyapunov_rows", None)
-                if rows is not None:
-                    term = rows(theta[where], truth)
-                else:  # one call per row (laws without internal state here)
-                    term = np.array([law.lyapunov(th, truth, _NO_STATE) for th in theta[where]])
-                energy = chosen[where, layout.column("ke")][:, 0]
-                log.lyapunov[i + where] = energy + term
-        log.size += m
+def _log_table(log: Any, plan: Plan, *, steps: int, dt: float, log_every: int) -> np.ndarray:
+    """One table for the compiled loop's rows; ``log``'s arrays become views of its columns.
+
+    The times and true parameters of every logged row are known before the run, so they are
+    filled here (the Python loop writes the same numbers row by row).
+    """
+    layout = plan.layout
+    ks = np.arange(0, steps + 1, log_every)
+    if steps % log_every:
+        ks = np.append(ks, steps)
+    table = np.empty((ks.size, layout.nrow))
+    for name, column in (("q", "angles"), ("q_d", "q_d"), ("e", "e"), ("qdot", "qdot")):
+        setattr(log, name, table[:, layout.column(column)])
+    log.theta_hat, log.tau = table[:, layout.column("theta")], table[:, layout.column("tau")]
+    log.t = ks * dt
+    if layout.lyapunov:
+        log.lyapunov = table[:, layout.column("V")][:, 0]
+    else:
+        log.lyapunov[:] = math.nan
+    if plan.truths is None:
+        log.theta_true[:] = math.nan
+    else:
+        edges = np.searchsorted(log.t, _events(plan), side="left")
+        bounds = [0, *(int(b) for b in edges), ks.size]
+        for segment, truth in enumerate(plan.truths):
+            log.theta_true[bounds[segment] : bounds[segment + 1]] = truth
+    return table
+
+
+def _events(plan: Plan) -> np.ndarray:
+    """The payload events' times, from the truth block of ``plan.values``."""
+    layout = plan.layout
+    start = layout.n_values - layout.n_truth
+    return plan.values[start : start + layout.segments - 1]

@@ -8,11 +8,13 @@ Every component of a run offers ``symbolic() -> (key, values, build)`` (see
 :math:`\hat\theta` clipped to its box after the step.
 
 The stage is one CasADi ``SX`` function called four times from an ``MX`` step, so the
-generated C holds it once (4x less C to compile than an inlined step).
+generated C holds it once (4x less C to compile than an inlined step); the trajectory is
+evaluated once per distinct time (stages 2 and 3 share theirs), as the Python loop does.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 from dataclasses import dataclass
@@ -25,7 +27,7 @@ from ..._validation import FloatArray
 
 #: Bumped whenever the generated code changes for the same key (the sources of the
 #: components and of the generator are also part of the key, see :func:`gather`).
-CODE_VERSION = 2
+CODE_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -33,7 +35,10 @@ class Layout:
     """Sizes of the compiled step's vectors.
 
     A logged row is ``angles(q) (nv), qdot (nv), theta_hat (p), q_d (nv), e (nv), tau (nv)``
-    then ``0.5 s^T M s`` when the Lyapunov function is logged.
+    then :math:`V = \\tfrac12 s^T M s + V_\\theta` when the Lyapunov function is logged.
+    ``P`` ends with the true parameters of each of the plant's ``segments`` (the payload
+    events' times, then one :math:`\\theta` per segment) when they are known (``segments``
+    is then at least 1), which :math:`V` needs.
     """
 
     nq: int
@@ -41,6 +46,7 @@ class Layout:
     p: int
     n_values: int
     lyapunov: bool
+    segments: int = 0
 
     @property
     def nx(self) -> int:
@@ -52,11 +58,16 @@ class Layout:
         """Row size."""
         return 5 * self.nv + self.p + (1 if self.lyapunov else 0)
 
+    @property
+    def n_truth(self) -> int:
+        """Size of the true-parameter block at the end of ``P``."""
+        return (self.segments - 1) + self.segments * self.p if self.segments else 0
+
     def column(self, name: str) -> slice:
         """Where ``name`` sits in a row."""
         n, p = self.nv, self.p
         starts = {"angles": (0, n), "qdot": (n, n), "theta": (2 * n, p), "q_d": (2 * n + p, n)}
-        starts |= {"e": (3 * n + p, n), "tau": (4 * n + p, n), "ke": (5 * n + p, 1)}
+        starts |= {"e": (3 * n + p, n), "tau": (4 * n + p, n), "V": (5 * n + p, 1)}
         start, size = starts[name]
         return slice(start, start + size)
 
@@ -90,15 +101,8 @@ def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
         ("plant", plant),
         ("controller", controller),
     )
-    files = {Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py"}
-    for _, component in (*components, ("law", getattr(controller, "law", None))):
-        for klass in type(component).__mro__:
-            source = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
-            if source and "pinadapt" in source:
-                files.add(Path(source))
-    digest = hashlib.sha256()
-    for file in sorted(files):
-        digest.update(file.read_bytes())
+    classes = tuple(type(c) for _, c in (*components, ("law", getattr(controller, "law", None))))
+    sources = _sources_digest(_source_files(classes))
     for role, component in components:
         key, vals, build = component.symbolic()
         vals = np.asarray(vals, dtype=float).ravel()
@@ -106,9 +110,38 @@ def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
         values.append(vals)
         sizes.append(vals.size)
         builders.append(build)
-    return Parts(
-        tuple(keys), np.concatenate(values), tuple(sizes), tuple(builders), digest.hexdigest()
-    )
+    return Parts(tuple(keys), np.concatenate(values), tuple(sizes), tuple(builders), sources)
+
+
+@functools.lru_cache(maxsize=64)
+def _source_files(classes: tuple[type, ...]) -> tuple[Path, ...]:
+    """The pinadapt source files the compiled code of these components depends on."""
+    here = Path(__file__)
+    files = {here, here.with_name("cache.py"), here.parents[2] / "model" / "symbolic.py"}
+    for cls in classes:
+        for klass in cls.__mro__:
+            source = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
+            if source and "pinadapt" in source:
+                files.add(Path(source))
+    return tuple(sorted(files))
+
+
+_DIGESTS: dict[tuple[tuple[str, int, int], ...], str] = {}
+
+
+def _sources_digest(files: tuple[Path, ...]) -> str:
+    """SHA-256 of the files' contents, remembered per (path, mtime, size) in this process."""
+    stamps = []
+    for file in files:
+        info = file.stat()
+        stamps.append((str(file), info.st_mtime_ns, info.st_size))
+    key = tuple(stamps)
+    if key not in _DIGESTS:
+        digest = hashlib.sha256()
+        for file in files:
+            digest.update(file.read_bytes())
+        _DIGESTS[key] = digest.hexdigest()
+    return _DIGESTS[key]
 
 
 def step_function(parts: Parts, layout: Layout) -> Any:
@@ -124,15 +157,18 @@ def step_function(parts: Parts, layout: Layout) -> Any:
     regressor = parts.builders[1](pieces[2])
     plant = parts.builders[2](pieces[3])
     controller = parts.builders[3](pieces[4])
-    control = controller.control
 
-    t, x = SX.sym("t"), SX.sym("x", layout.nx)
+    t = SX.sym("t")
+    trajectory = ca.Function("desired", [t, P], list(desired_of(t)), {"cse": True})
+
+    x = SX.sym("x", layout.nx)
+    desired = (SX.sym("q_d", n), SX.sym("qdot_d", n), SX.sym("qddot_d", n))
     q, qdot, theta = x[:nq], x[nq : nq + n], x[nq + n :]
-    desired = desired_of(t)
-    tau, update, e, s = control(q, qdot, desired, theta, regressor)
+    tau, update, e, s = controller.control(q, qdot, desired, theta, regressor)
     accel = plant.acceleration(t, q, qdot, tau)
-    stage_outputs = [ca.vertcat(qdot, accel, update), tau, e, desired[0], s]
-    stage = ca.Function("stage", [t, x, P], stage_outputs, {"cse": True})
+    stage = ca.Function(
+        "stage", [t, x, P, *desired], [ca.vertcat(qdot, accel, update), tau, e, s], {"cse": True}
+    )
 
     h, kvec = SX.sym("h"), SX.sym("k", n + n + p)
     moved = ca.vertcat(plant.integrate(q, h * kvec[:n]), x[nq:] + h * kvec[n:])
@@ -141,7 +177,8 @@ def step_function(parts: Parts, layout: Layout) -> Any:
     row_parts = [plant.angles(q), qdot, theta]
     sv = SX.sym("s", n)
     if layout.lyapunov:
-        row_parts.append(plant.kinetic_energy(t, q, sv))
+        term = _law_term(controller, theta, t, P, layout)
+        row_parts.append(plant.kinetic_energy(t, q, sv) + term)
     log_row = ca.Function("log_row", [t, x, P, sv], [ca.vertcat(*row_parts)], {"cse": True})
     clipped = ca.vertcat(x[: nq + n], controller.clip(theta))
     clip = ca.Function("clip", [x, P], [clipped])
@@ -150,12 +187,29 @@ def step_function(parts: Parts, layout: Layout) -> Any:
     dt = Pm[0]
     tm = km * dt
     h2, h6 = 0.5 * dt, dt / 6.0
-    k1, tau1, e1, qd1, s1 = stage(tm, xm, Pm)
-    k2 = stage(tm + h2, advance(xm, h2, k1), Pm)[0]
-    k3 = stage(tm + h2, advance(xm, h2, k2), Pm)[0]
-    k4 = stage(tm + dt, advance(xm, dt, k3), Pm)[0]
+    now, middle, end = (trajectory(time, Pm) for time in (tm, tm + h2, tm + dt))
+    k1, tau1, e1, s1 = stage(tm, xm, Pm, *now)
+    k2 = stage(tm + h2, advance(xm, h2, k1), Pm, *middle)[0]  # stages 2 and 3 share t
+    k3 = stage(tm + h2, advance(xm, h2, k2), Pm, *middle)[0]
+    k4 = stage(tm + dt, advance(xm, dt, k3), Pm, *end)[0]
     x_next = advance(xm, h6, k1 + 2.0 * k2 + 2.0 * k3 + k4)
     x_next = clip(x_next, Pm)
     base = log_row(tm, xm, Pm, s1)
-    row = ca.vertcat(base[: 2 * n + p], qd1, e1, tau1, base[2 * n + p :])
+    row = ca.vertcat(base[: 2 * n + p], now[0], e1, tau1, base[2 * n + p :])
     return ca.Function("pinadapt_step", [xm, km, Pm], [x_next, row])
+
+
+def _law_term(controller: Any, theta: Any, t: Any, P: Any, layout: Layout) -> Any:
+    """:math:`V_\\theta(\\hat\\theta, \\theta(t))`, the truth of ``t``'s segment from ``P``."""
+    import casadi as ca
+
+    if not layout.segments:
+        return ca.SX(float("nan"))
+    p, start = layout.p, layout.n_values - layout.n_truth
+    events = P[start : start + layout.segments - 1]
+    truths = P[start + layout.segments - 1 : layout.n_values]
+    truth = truths[:p]
+    for j in range(1, layout.segments):  # the last event with t >= its time, as the plant
+        truth = ca.if_else(t >= events[j - 1], truths[j * p : (j + 1) * p], truth)
+    term = controller.lyapunov(theta, truth)
+    return ca.SX(float("nan")) if term is None else term
