@@ -221,3 +221,79 @@ def test_cli_says_which_backend_ran(tmp_path: Path) -> None:
     assert lines == ["pinadapt: backend: compiled"]
     summary = (tmp_path / "out" / "summary.json").read_text(encoding="utf-8")
     assert '"backend": "compiled"' in summary
+
+
+def test_full_gain_matrix_lyapunov_and_decimated_log_across_a_payload(planar_2r: Robot) -> None:
+    """A full Γ (V's term in C from Γ⁻¹) and log_every=7 across a payload: the Python rows."""
+    from pinadapt.control.controller import SlotineLi
+
+    ex = _arm(planar_2r, 0.4)
+    p = ex.controller.n_params
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(p, p))
+    Gamma = 0.5 * np.eye(p) + 0.01 * A @ A.T  # symmetric positive definite, not diagonal
+    old = ex.controller
+    new = SlotineLi(
+        old.parameterization, Lambda=old.Lambda, K_D=old.K_D, Gamma=Gamma, lower=old.lower,
+        upper=old.upper,
+    )  # fmt: skip
+    compiled, python = _both(dataclasses.replace(ex, controller=new), log_every=7)
+    assert np.all(np.isfinite(compiled.lyapunov))
+    assert compiled.t.size == python.t.size == 400 // 7 + 2  # every 7th step and the last
+    _assert_same_run(compiled, python)
+
+
+def test_divergence_at_the_python_loops_step() -> None:
+    """A loop that blows up raises DivergenceError at the same time, with the same partial log."""
+    from pinadapt import DivergenceError
+    from pinadapt.control.controller import SlotineLi
+    from pinadapt.lesson.parameterization import LessonParameterization
+
+    ex = lesson_experiment(t_final=2.0)
+    wild = SlotineLi(LessonParameterization(), Lambda=lesson.LAMBDA, K_D=2e4, Gamma=1e6)
+    ex = dataclasses.replace(ex, controller=wild, dt=0.01)  # RK4 unstable at this step
+    errors = []
+    for backend in ("compiled", "python"):
+        with pytest.raises(DivergenceError) as caught:
+            ex.run(backend=backend)
+        errors.append(caught.value)
+    (a, b) = errors
+    assert a.time == b.time and a.quantity == b.quantity
+    assert a.partial.t.size == b.partial.t.size > 0
+    _assert_same_run(a.partial, b.partial)
+
+
+def test_interrupt_between_chunks_keeps_a_consistent_partial_log() -> None:
+    """Ctrl-C (a KeyboardInterrupt from the progress callback) leaves the steps run so far."""
+    from pinadapt import SimulationInterrupted
+    from pinadapt.simulation import compiled as backend
+
+    def interrupt(done: int, total: int) -> None:
+        raise KeyboardInterrupt
+
+    ex = physical_lesson_experiment(t_final=2 * backend.CHUNK * 1e-3)
+    with pytest.raises(SimulationInterrupted) as caught:
+        ex.run(backend="compiled", progress=interrupt)
+    partial = caught.value.partial
+    assert partial.summary.partial and partial.summary.steps == backend.CHUNK
+    assert partial.t.size == backend.CHUNK
+    full = ex.run(backend="python")
+    np.testing.assert_allclose(partial.theta_hat, full.theta_hat[: backend.CHUNK], rtol=1e-10)
+
+
+def test_compiler_without_native_flags_falls_back_to_portable_code(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """A compiler that refuses -march=native still builds the loop (portable flags)."""
+    real = subprocess.run(["sh", "-c", "command -v cc"], capture_output=True, text=True)
+    wrapper = tmp_path / "cc-no-native"
+    wrapper.write_text(
+        "#!/bin/sh\nfor a in \"$@\"; do [ \"$a\" = -march=native ] && exit 1; done\n"
+        f"echo \"$@\" >> {tmp_path / 'calls'}\nexec {real.stdout.strip()} \"$@\"\n"
+    )
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("CC", str(wrapper))
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
+    ex = lesson_experiment(t_final=0.05)
+    _assert_same_run(*_both(ex))
+    assert "-march=native" not in (tmp_path / "calls").read_text()
