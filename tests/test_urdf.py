@@ -281,6 +281,42 @@ def test_link_inertials_match_pinocchio(chain_dir):
     assert len(chain.kinds) == 2
 
 
+@pytest.mark.parametrize("example", ["planar_2r", "panda", "ur5", "kinova", "z1", "so101"])
+def test_describe_urdf_reads_what_yourdfpy_reads(example, chain_dir):
+    """The lxml reader gives yourdfpy's links, joints and inertials, on arms and a random chain."""
+    from pinadapt.model.urdf import describe_urdf
+
+    robot = Robot.from_example(example)
+    path, _ = write_random_chain(chain_dir, 78, kinds=("revolute", "prismatic"), tip=False)
+    for text in (robot.urdf, read_urdf_text(path)):
+        light, full = describe_urdf(text), parse_urdf(text)
+        assert [link.name for link in light.robot.links] == [
+            link.name for link in full.robot.links
+        ]
+        got = [(j.name, j.type, j.parent, j.child) for j in light.robot.joints]
+        assert got == [(j.name, j.type, j.parent, j.child) for j in full.robot.joints]
+        for a, b in zip(light.robot.joints, full.robot.joints, strict=True):
+            if a.axis is not None:
+                np.testing.assert_allclose(a.axis, b.axis, atol=1e-15)
+        pairs = zip(link_inertials(light), link_inertials(full), strict=True)
+        for a, b in pairs:
+            assert (a.link, a.mass) == (b.link, b.mass)
+            np.testing.assert_allclose(a.com, b.com, atol=1e-15)
+            np.testing.assert_allclose(a.inertia, b.inertia, rtol=1e-12, atol=1e-15)
+
+
+def test_describe_urdf_names_a_missing_attribute():
+    """A joint without its child, or a mass that is not a number, is an invalid URDF."""
+    from pinadapt.model.urdf import describe_urdf
+
+    with pytest.raises(URDFError, match="without its <child>"):
+        describe_urdf('<robot name="r"><link name="a"/><joint name="j" type="fixed">'
+                      '<parent link="a"/></joint></robot>')  # fmt: skip
+    with pytest.raises(URDFError, match="invalid URDF"):
+        describe_urdf('<robot name="r"><link name="a"><inertial><mass value="heavy"/>'
+                      "</inertial></link></robot>")  # fmt: skip
+
+
 # --------------------------------------------------------------------------- payload links
 def test_attach_payload_link_matches_with_payload(planar_2r, tmp_path, rng):
     """The URDF edited by attach_payload_link loads and has the dynamics of with_payload."""

@@ -26,7 +26,7 @@ from ..exceptions import (
 from .chain import end_of_chain
 from .payload import Payload
 from .regressor import SlotineLiRegressor
-from .urdf import check_inertial, check_structure, link_inertials, parse_urdf, read_urdf_text
+from .urdf import check_inertial, check_structure, describe_urdf, link_inertials, read_urdf_text
 
 #: Names of the 10 standard parameters of a body, in Pinocchio's order: mass, first moment
 #: m·c [kg·m], inertia about the joint frame origin [kg·m²].
@@ -219,7 +219,7 @@ class Robot:
         """
         file = Path(path)
         text = read_urdf_text(file)
-        description = parse_urdf(text, file)
+        description = describe_urdf(text, file)
         check_structure(description, file)
         for inertial in link_inertials(description):
             check_inertial(inertial)

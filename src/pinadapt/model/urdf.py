@@ -1,4 +1,4 @@
-"""Reading, checking and editing URDF files (with yourdfpy), before Pinocchio sees them.
+"""Reading, checking and editing URDF files (lxml; yourdfpy to edit), before Pinocchio sees them.
 
 Pinocchio does all the dynamics; this module makes sure what it is handed is a safe,
 well-formed URDF whose inertials are physical, and turns problems into readable
@@ -13,6 +13,7 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,6 +31,7 @@ if TYPE_CHECKING:  # yourdfpy pulls in trimesh: about a second, so it is importe
 MAX_URDF_BYTES = 32 * 1024 * 1024
 
 _DTD = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+_PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False)
 
 
 class InertiaWarning(UserWarning):
@@ -83,11 +85,8 @@ def check_urdf_text(raw: bytes | str, path: str | Path | None = None) -> str:
         raise URDFError(path, "file is empty")
     if _DTD.search(data):
         raise URDFError(path, "document type declarations (<!DOCTYPE>/<!ENTITY>) are not allowed")
-    parser = etree.XMLParser(
-        resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False
-    )
     try:
-        root = etree.fromstring(data, parser=parser)
+        root = etree.fromstring(data, parser=_PARSER)
     except etree.XMLSyntaxError as error:
         raise URDFError(path, f"not well-formed XML ({error})") from None
     if root.tag != "robot":
@@ -119,10 +118,98 @@ def parse_urdf(text: str, path: str | Path | None = None) -> yourdfpy.URDF:
     return urdf
 
 
+def describe_urdf(text: str, path: str | Path | None = None) -> Any:
+    """The links, joints and inertials of checked URDF text, read with lxml.
+
+    What :func:`check_structure` and :func:`link_inertials` read, in the attributes of
+    yourdfpy's ``URDF`` (``.robot.links``, ``.robot.joints``, ``origin`` as 4 x 4), without
+    importing yourdfpy: its trimesh costs about two seconds of every command's start-up.
+
+    Raises:
+        URDFError: An element without its name or link, or a number that is not one.
+    """
+    root = etree.fromstring(text.encode("utf-8"), parser=_PARSER)
+    try:
+        links = [_link(element) for element in root.iterfind("link")]
+        joints = [_joint(element) for element in root.iterfind("joint")]
+    except (KeyError, ValueError, TypeError) as error:
+        raise URDFError(path, f"invalid URDF ({type(error).__name__}: {error})") from None
+    if not links:
+        raise URDFError(path, "it has no links")
+    return SimpleNamespace(robot=SimpleNamespace(links=links, joints=joints))
+
+
+def _required(element: Any, name: str) -> str:
+    value = element.get(name)
+    if value is None:
+        raise KeyError(f"<{element.tag}> without its '{name}' attribute")
+    return str(value)
+
+
+def _numbers(element: Any, name: str, default: str, size: int) -> FloatArray:
+    text = default if element is None else (element.get(name) or default)
+    values = np.array([float(v) for v in text.split()], dtype=float)
+    if values.shape != (size,):
+        raise ValueError(f"{name}='{text}' is not {size} numbers")
+    return values
+
+
+def _origin(element: Any) -> FloatArray:
+    """The 4 x 4 transform of an ``<origin xyz rpy>`` (URDF's fixed-axis roll, pitch, yaw)."""
+    xyz = _numbers(element, "xyz", "0 0 0", 3)
+    roll, pitch, yaw = _numbers(element, "rpy", "0 0 0", 3)
+    cr, sr, cp, sp, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (np.cos, np.sin))
+    transform = np.eye(4)
+    transform[:3, :3] = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    transform[:3, 3] = xyz
+    return transform
+
+
+def _link(element: Any) -> SimpleNamespace:
+    inertial = element.find("inertial")
+    if inertial is not None:
+        mass = inertial.find("mass")
+        tensor = inertial.find("inertia")
+        matrix = None
+        if tensor is not None:
+            i = {k: float(tensor.get(k, "0")) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+            matrix = np.array(
+                [
+                    [i["ixx"], i["ixy"], i["ixz"]],
+                    [i["ixy"], i["iyy"], i["iyz"]],
+                    [i["ixz"], i["iyz"], i["izz"]],
+                ]
+            )
+        inertial = SimpleNamespace(
+            origin=_origin(inertial.find("origin")),
+            mass=None if mass is None else float(_required(mass, "value")),
+            inertia=matrix,
+        )
+    return SimpleNamespace(name=_required(element, "name"), inertial=inertial)
+
+
+def _joint(element: Any) -> SimpleNamespace:
+    parent, child, axis = element.find("parent"), element.find("child"), element.find("axis")
+    for role, link in (("parent", parent), ("child", child)):
+        if link is None:
+            raise KeyError(f"joint '{element.get('name')}' without its <{role}>")
+    return SimpleNamespace(
+        name=_required(element, "name"),
+        type=_required(element, "type"),
+        parent=_required(parent, "link"),
+        child=_required(child, "link"),
+        axis=None if axis is None else _numbers(axis, "xyz", "1 0 0", 3),
+    )
+
+
 _JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
 
-def check_structure(urdf: yourdfpy.URDF, path: str | Path | None = None) -> None:
+def check_structure(urdf: Any, path: str | Path | None = None) -> None:
     """Check that links and joints form one tree, with readable messages.
 
     Raises:
@@ -174,7 +261,7 @@ def check_structure(urdf: yourdfpy.URDF, path: str | Path | None = None) -> None
         )
 
 
-def link_inertials(urdf: yourdfpy.URDF) -> list[LinkInertial]:
+def link_inertials(urdf: Any) -> list[LinkInertial]:
     """The inertials of all links that have one, in file order."""
     result = []
     for link in urdf.robot.links:
