@@ -258,7 +258,8 @@ def test_divergence_at_the_python_loops_step() -> None:
             ex.run(backend=backend)
         errors.append(caught.value)
     (a, b) = errors
-    assert a.time == b.time and a.quantity == b.quantity
+    assert a.time == b.time
+    assert a.quantity == b.quantity
     assert a.partial.t.size == b.partial.t.size > 0
     _assert_same_run(a.partial, b.partial)
 
@@ -275,7 +276,8 @@ def test_interrupt_between_chunks_keeps_a_consistent_partial_log() -> None:
     with pytest.raises(SimulationInterrupted) as caught:
         ex.run(backend="compiled", progress=interrupt)
     partial = caught.value.partial
-    assert partial.summary.partial and partial.summary.steps == backend.CHUNK
+    assert partial.summary.partial
+    assert partial.summary.steps == backend.CHUNK
     assert partial.t.size == backend.CHUNK
     full = ex.run(backend="python")
     np.testing.assert_allclose(partial.theta_hat, full.theta_hat[: backend.CHUNK], rtol=1e-10)
@@ -288,8 +290,8 @@ def test_compiler_without_native_flags_falls_back_to_portable_code(
     real = subprocess.run(["sh", "-c", "command -v cc"], capture_output=True, text=True)
     wrapper = tmp_path / "cc-no-native"
     wrapper.write_text(
-        "#!/bin/sh\nfor a in \"$@\"; do [ \"$a\" = -march=native ] && exit 1; done\n"
-        f"echo \"$@\" >> {tmp_path / 'calls'}\nexec {real.stdout.strip()} \"$@\"\n"
+        '#!/bin/sh\nfor a in "$@"; do [ "$a" = -march=native ] && exit 1; done\n'
+        f'echo "$@" >> {tmp_path / "calls"}\nexec {real.stdout.strip()} "$@"\n'
     )
     wrapper.chmod(0o755)
     monkeypatch.setenv("CC", str(wrapper))

@@ -97,7 +97,8 @@ _DRIVER = textwrap.dedent(
 
     if moment == "trimesh":
         # Inside trimesh's `try: from . import path / except BaseException`, imported
-        # through yourdfpy while the robot loads: where a Ctrl-C used to vanish.
+        # through yourdfpy when a URDF is edited (loading one no longer imports it): where a
+        # Ctrl-C used to vanish.
         class Finder:
             def find_spec(self, name, path=None, target=None):
                 if name == "trimesh.path":
@@ -106,6 +107,14 @@ _DRIVER = textwrap.dedent(
                 return None
 
         sys.meta_path.insert(0, Finder())
+        from pinadapt.model.urdf import parse_urdf
+
+        try:
+            parse_urdf('<robot name="r"><link name="a"/></robot>')
+        except KeyboardInterrupt:
+            print("pinadapt: interrupted", file=sys.stderr)
+            sys.exit(130)
+        sys.exit(0)  # the SIGINT was lost
     elif moment == "setup":
         import pinadapt.simulation.experiment as experiment
 
@@ -172,6 +181,20 @@ def _interrupt_at(moment: str, out: Path) -> tuple[int, str]:
     process.stdin.flush()
     _, stderr = process.communicate(timeout=120)
     return process.returncode, stderr
+
+
+def test_loading_an_arm_does_not_import_trimesh() -> None:
+    """`pinadapt run planar_2r` never imports yourdfpy's trimesh (seconds of start-up)."""
+    code = (
+        "import sys, tempfile\n"
+        "from pinadapt.cli.main import main\n"
+        "out = tempfile.mkdtemp()\n"
+        "assert main(['run', 'planar_2r', '--t-final', '0.05', '--out', out, '--quiet']) == 0\n"
+        "print(sorted(m for m in ('trimesh', 'yourdfpy') if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
 
 
 @pytest.mark.parametrize("moment", ["trimesh", "setup", "simulation", "writing"])

@@ -290,9 +290,7 @@ def test_describe_urdf_reads_what_yourdfpy_reads(example, chain_dir):
     path, _ = write_random_chain(chain_dir, 78, kinds=("revolute", "prismatic"), tip=False)
     for text in (robot.urdf, read_urdf_text(path)):
         light, full = describe_urdf(text), parse_urdf(text)
-        assert [link.name for link in light.robot.links] == [
-            link.name for link in full.robot.links
-        ]
+        assert [link.name for link in light.robot.links] == [link.name for link in full.robot.links]
         got = [(j.name, j.type, j.parent, j.child) for j in light.robot.joints]
         assert got == [(j.name, j.type, j.parent, j.child) for j in full.robot.joints]
         for a, b in zip(light.robot.joints, full.robot.joints, strict=True):
