@@ -1787,6 +1787,14 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("--quick", action="store_true", help="smoke run (< 1 minute)")
     parser.add_argument(
+        "--compile-budget",
+        type=float,
+        default=COMPILE_BUDGET_S,
+        metavar="S",
+        help="compiled cost growth: skip the larger chains once one took longer than S"
+        f" seconds to compile (default {COMPILE_BUDGET_S:g})",
+    )
+    parser.add_argument(
         "--long", action="store_true", help="add the 1-hour 1 kHz memory run (several minutes)"
     )
     parser.add_argument(
@@ -1843,6 +1851,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"unknown sections {sorted(unknown)}; known: {', '.join(SECTIONS)}", file=sys.stderr)
         return 2
     settings = Settings.make(args.quick)
+    global COMPILE_BUDGET_S  # a command-line setting of this script
+    COMPILE_BUDGET_S = args.compile_budget
     plot = Path(args.plot) if args.plot else (None if args.quick else BENCH_DIR / "scaling.png")
     results = Results(machine=machine_info())
     results.config = {
