@@ -1,4 +1,4 @@
-"""Symbolic dynamics (CasADi) against Pinocchio: rnea, aba, regressor, energy, configurations."""
+"""Symbolic dynamics (CasADi) against Pinocchio: rnea, aba, regressor, products, energy, q."""
 
 from __future__ import annotations
 
@@ -22,6 +22,8 @@ def _functions(robot: Robot) -> ca.Function:
     q, qdot = ca.SX.sym("q", robot.nq), ca.SX.sym("qdot", robot.nv)
     v, a = ca.SX.sym("v", robot.nv), ca.SX.sym("a", robot.nv)
     pi = ca.SX.sym("pi", 10 * robot.n_bodies)
+    s = ca.SX.sym("s", robot.nv)
+    torque, gradient = arm.regressor_products(q, 0.5 * (qdot + v), 0.5 * (qdot - v), a, pi, s)
     outputs = [
         arm.rnea(q, qdot, a, pi),
         arm.aba(q, qdot, a, pi),
@@ -30,8 +32,10 @@ def _functions(robot: Robot) -> ca.Function:
         arm.integrate(q, qdot),
         arm.difference(q, arm.integrate(q, qdot)),
         arm.angles(arm.configuration(a)),
+        torque,
+        gradient,
     ]
-    return ca.Function("dynamics", [q, qdot, v, a, pi], outputs)
+    return ca.Function("dynamics", [q, qdot, v, a, pi, s], outputs)
 
 
 def _relative(actual: object, expected: object) -> float:
@@ -45,8 +49,9 @@ def _check(robot: Robot, rng: np.random.Generator, states: int = 4) -> None:
     pi = robot.standard_parameters().values
     for _ in range(states):
         q, qdot, v, a = random_state(robot, rng)
-        out = [np.array(x) for x in f(q, qdot, v, a, pi)]
-        out[6] = np.array(f(q, qdot, v, 3.0 * a, pi)[6])
+        s = rng.normal(size=robot.nv)
+        out = [np.array(x) for x in f(q, qdot, v, a, pi, s)]
+        out[6] = np.array(f(q, qdot, v, 3.0 * a, pi, s)[6])
         assert _relative(out[0].ravel(), pin.rnea(model, data, q, qdot, a)) < RTOL
         assert _relative(out[1].ravel(), pin.aba(model, data, q, qdot, a)) < RTOL
         assert _relative(out[2], robot.regressor(q, qdot, v, a)) < RTOL
@@ -56,6 +61,9 @@ def _check(robot: Robot, rng: np.random.Generator, states: int = 4) -> None:
         assert _relative(out[5].ravel(), qdot) < RTOL
         wrapped = np.array(robot.angles(robot.configuration(3.0 * a)))
         assert _relative(out[6].ravel(), wrapped) < RTOL
+        Y = robot.regressor(q, qdot, v, a)  # the O(n) products equal the matrix's
+        assert _relative(out[7].ravel(), Y @ pi) < RTOL
+        assert _relative(out[8].ravel(), Y.T @ s) < RTOL
 
 
 def test_examples_match_pinocchio(example_robot: Robot, rng: np.random.Generator) -> None:
@@ -75,7 +83,7 @@ def test_payload_inertias_are_inputs(ur5: Robot, rng: np.random.Generator) -> No
     heavy = ur5.with_payload(point_mass(2.0, ur5.body_names[-1], (0.1, 0.0, 0.05)))
     f = _functions(ur5)
     q, qdot, v, a = random_state(ur5, rng)
-    out = f(q, qdot, v, a, heavy.standard_parameters().values)
+    out = f(q, qdot, v, a, heavy.standard_parameters().values, np.zeros(ur5.nv))
     assert _relative(np.array(out[1]).ravel(), heavy.forward_dynamics(q, qdot, a)) < RTOL
 
 

@@ -338,13 +338,21 @@ class SlotineLi:
                 qdot_r = qdot_d - apply(0, e)
                 qddot_r = qddot_d - apply(0, edot)
                 s = qdot - qdot_r
-                if getattr(regressor, "split", None) is not None:
+                products = getattr(regressor, "products", None)
+                if products is not None and getattr(law, "rates_from", None) is not None:
+                    # Y θ and Yᵀ s in O(n) (the same sums as with Y, in another order)
                     y = 0.5 * s
-                    Y = regressor.split(q, qdot - y, y, qddot_r)
+                    torque, gradient = products(q, qdot - y, y, qddot_r, theta, s)
+                    tau = torque - apply(1, s)
+                    update = law.rates_from(gradient, theta)
                 else:
-                    Y = regressor(q, qdot, qdot_r, qddot_r)
-                tau = ca.mtimes(Y, theta) - apply(1, s)
-                update = law.rates(Y, s, theta)
+                    if getattr(regressor, "split", None) is not None:
+                        y = 0.5 * s
+                        Y = regressor.split(q, qdot - y, y, qddot_r)
+                    else:
+                        Y = regressor(q, qdot, qdot_r, qddot_r)
+                    tau = ca.mtimes(Y, theta) - apply(1, s)
+                    update = law.rates(Y, s, theta)
                 if self._bounded:
                     lower, upper = parts[3], parts[4]
                     out = ca.logic_or(

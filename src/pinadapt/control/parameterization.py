@@ -172,6 +172,20 @@ class _SymbolicRegressor:
         """:math:`Y(q, \\dot q, v, a)`."""
         return self.split(q, 0.5 * (qdot + v), 0.5 * (qdot - v), a)
 
+    def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
+        """:math:`(Y\\theta, Y^T s)` of :meth:`split`'s :math:`Y`, in O(n), without forming it.
+
+        :math:`\\theta` sits in the standard parameters' ``columns`` (the others zero), so
+        :math:`Y\\theta` is the full regressor times that vector.
+        """
+        import casadi as ca
+
+        pi = ca.SX.zeros(10 * self.arm.nb)
+        for k, column in enumerate(self.columns):
+            pi[column] = theta[k]
+        tau, gradient = self.arm.regressor_products(q, x, y, a, pi, s)
+        return tau, gradient[self.columns]
+
     def error(self, q: Any, q_d: Any) -> Any:
         """:math:`q \\ominus q_d` (as the controller: ``pin.difference`` for continuous joints)."""
         if not self.arm.continuous:

@@ -336,10 +336,11 @@ class SymbolicArm:
             energy = energy + ca.dot(v[i], ca.mtimes(inertias[i], v[i]))
         return 0.5 * energy
 
-    def regressor(self, q: Any, x: Any, y: Any, a: Any) -> Any:
-        """The Slotine–Li regressor from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`.
+    def _blocks(self, q: Any, x: Any, y: Any, a: Any) -> tuple[list[_Transform], list[Any]]:
+        """The transforms and each body's 6 x 10 regressor block :math:`B_j`.
 
-        :math:`Y(q, \\dot q, v, a)\\,\\pi = M a + C(q, \\dot q) v + g`, ``nv`` x ``10·nb``.
+        :math:`B_j \\pi_j` is body :math:`j`'s wrench in its own frame, from :math:`x` and
+        :math:`y` as in :meth:`regressor`.
         """
         X = self.transforms(q)
         vx, vjx = self._velocities(X, x)
@@ -362,6 +363,14 @@ class SymbolicArm:
             ax.append(axi)
             ay.append(ayi)
             blocks.append(_body_regressor(vx[i], axi) - _body_regressor(vy[i], ayi))
+        return X, blocks
+
+    def regressor(self, q: Any, x: Any, y: Any, a: Any) -> Any:
+        """The Slotine–Li regressor from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`.
+
+        :math:`Y(q, \\dot q, v, a)\\,\\pi = M a + C(q, \\dot q) v + g`, ``nv`` x ``10·nb``.
+        """
+        X, blocks = self._blocks(q, x, y, a)
         # Y[i, body j] = S_i^T X_{i<-j}^* B_j = (X_{j<-i} S_i)^T B_j: each ancestor's axis is
         # carried down to body j (one motion transform per pair) rather than the 6 x 10 block
         # up to every ancestor.
@@ -376,6 +385,34 @@ class SymbolicArm:
             for i, axis in here.items():
                 Y[self.idx_v[i], 10 * j : 10 * j + 10] = ca.mtimes(axis.T, blocks[j])
         return Y
+
+    def regressor_products(self, q: Any, x: Any, y: Any, a: Any, pi: Any, s: Any) -> Any:
+        """:math:`(Y \\pi, Y^T s)` for :meth:`regressor`'s :math:`Y`, in O(n), without forming it.
+
+        :math:`Y\\pi` is the backward pass of the recursive Newton–Euler algorithm on the body
+        wrenches :math:`B_j \\pi_j`; the block of body :math:`j` in :math:`Y^T s` is
+        :math:`B_j^T w_j`, where :math:`w_j = \\sum_{i \\preceq j} X_{j \\leftarrow i} S_i s_i`
+        is the forward (velocity-like) pass of :math:`s` (Featherstone, *Rigid Body Dynamics
+        Algorithms*, 2008, ch. 5; the same products as :meth:`regressor` term by term).
+        """
+        X, blocks = self._blocks(q, x, y, a)
+        f = [ca.mtimes(blocks[j], pi[10 * j : 10 * j + 10]) for j in range(self.nb)]
+        tau = [SX(0)] * self.nv
+        for j in reversed(range(self.nb)):
+            tau[self.idx_v[j]] = ca.dot(self._subspace(j), f[j])
+            parent = self.parents[j]
+            if parent:
+                f[parent - 1] = f[parent - 1] + X[j].act_force(f[j])
+        w: list[Any] = []
+        gradient = []
+        for j in range(self.nb):
+            parent = self.parents[j]
+            wj = self._subspace(j) * s[self.idx_v[j]]
+            if parent:
+                wj = X[j].act_inv_motion(w[parent - 1]) + wj
+            w.append(wj)
+            gradient.append(ca.mtimes(blocks[j].T, wj))
+        return ca.vertcat(*tau), ca.vertcat(*gradient)
 
     # ------------------------------------------------------------------ configurations
     def integrate(self, q: Any, dq: Any) -> Any:

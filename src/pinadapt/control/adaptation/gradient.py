@@ -88,7 +88,8 @@ class Gradient(AdaptationLaw):
 
         The values are :math:`-\\Gamma` then :math:`\\Gamma^{-1}` (diagonals when
         :math:`\\Gamma` is diagonal). ``build(P)`` gives an object whose
-        ``rates(Y, s, theta_hat)`` is :meth:`rates`'s :math:`-\\Gamma Y^T s` and whose
+        ``rates(Y, s, theta_hat)`` is :meth:`rates`'s :math:`-\\Gamma Y^T s` (and
+        ``rates_from(Y^T s, theta_hat)`` the same from the product), and whose
         ``lyapunov(theta_hat, theta_true)`` is :meth:`lyapunov`, as CasADi expressions.
         """
         minus = self._minus_diagonal
@@ -105,11 +106,14 @@ class Gradient(AdaptationLaw):
 
             gain, inverse = P[:size], P[size:]
 
-            def rates(Y: Any, s: Any, theta_hat: Any) -> Any:
-                gradient = ca.mtimes(Y.T, s)
+            def rates_from(gradient: Any, theta_hat: Any) -> Any:
+                """:math:`-\\Gamma g` from :math:`g = Y^T s`."""
                 if diagonal:
                     return gain * gradient
                 return ca.mtimes(ca.reshape(gain, p, p).T, gradient)
+
+            def rates(Y: Any, s: Any, theta_hat: Any) -> Any:
+                return rates_from(ca.mtimes(Y.T, s), theta_hat)
 
             def lyapunov(theta_hat: Any, theta_true: Any) -> Any:
                 tilde = theta_hat - theta_true
@@ -117,6 +121,6 @@ class Gradient(AdaptationLaw):
                     return 0.5 * ca.dot(tilde, inverse * tilde)
                 return 0.5 * ca.dot(tilde, ca.mtimes(ca.reshape(inverse, p, p).T, tilde))
 
-            return SimpleNamespace(rates=rates, lyapunov=lyapunov)
+            return SimpleNamespace(rates=rates, rates_from=rates_from, lyapunov=lyapunov)
 
         return ("gradient", diagonal, 2), np.array(values, dtype=float), build
