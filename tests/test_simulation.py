@@ -285,10 +285,16 @@ def test_full_gains_run() -> None:
 
 
 def test_one_hour_run_keeps_the_log_bounded() -> None:
-    """A 1-hour simulated run completes with a decimated log whose size does not grow per step."""
+    """A 1-hour simulated run completes with a decimated log whose size does not grow per step.
+
+    The compiled loop where it is available (hours are what it is for; the Python loop's
+    decimation is tested above on shorter runs), else the Python loop (about 2 minutes).
+    """
     from pinadapt.lesson.experiment import lesson_experiment
 
-    result = lesson_experiment(t_final=3600.0, dt=0.02).run(log_every=500, lyapunov=False)
+    result = lesson_experiment(t_final=3600.0, dt=0.02).run(
+        log_every=500, lyapunov=False, backend="auto"
+    )
     assert result.summary.partial is False
     assert result.summary.steps == 180_000
     assert result.t.shape == (361,)
