@@ -51,9 +51,9 @@ def test_planar_design_is_at_rest_within_limits_and_reproducible(planar_2r: Robo
         np.testing.assert_allclose(point.qdot, 0.0, atol=1e-9)
         np.testing.assert_allclose(point.qddot, 0.0, atol=1e-9)
     _assert_within_limits(planar_2r, trajectory, DESIGN_PERIOD)
-    again = excite(planar_2r, duration=DESIGN_PERIOD)
-    np.testing.assert_array_equal(again.sin, trajectory.sin)
-    np.testing.assert_array_equal(again.cos, trajectory.cos)
+    fresh, again = (excite(planar_2r, duration=DESIGN_PERIOD) for _ in range(2))
+    np.testing.assert_array_equal(again.sin, fresh.sin)  # the seed fixes the design
+    np.testing.assert_array_equal(again.cos, fresh.cos)
     designed = trajectory_excitation(planar_2r, trajectory, DESIGN_PERIOD)
     former = trajectory_excitation(planar_2r, _sines(planar_2r), DESIGN_PERIOD)
     assert set(designed.unexcited) < set(former.unexcited)
@@ -81,13 +81,35 @@ def test_design_is_ten_times_better_conditioned(name: str, request: pytest.Fixtu
 
 def test_cache_is_reused_and_kept_in_the_cache_dir(planar_2r: Robot) -> None:
     """A second request reads the cached file, which lives under PINADAPT_CACHE_DIR."""
-    first = cached_design(planar_2r, duration=DESIGN_PERIOD)
-    files = list((cache_dir() / "trajectories").glob("planar_2r-*.toml"))
+    moon = Robot.from_urdf(planar_2r.source, gravity=(0.0, 0.0, -1.62), name="moon_2r")
+    first = cached_design(moon, duration=DESIGN_PERIOD)  # no shipped design: designed now
+    files = list((cache_dir() / "trajectories").glob("moon_2r-*.toml"))
     assert len(files) == 1
     stamp = files[0].stat().st_mtime_ns
-    second = cached_design(planar_2r, duration=DESIGN_PERIOD)
+    second = cached_design(moon, duration=DESIGN_PERIOD)
     assert files[0].stat().st_mtime_ns == stamp
     np.testing.assert_array_equal(first.sin, second.sin)
+
+
+def test_example_arms_ship_their_designs() -> None:
+    """Every example arm's default design ships with pinadapt, at rest and within its limits.
+
+    A failure here means the design, an example URDF or the version changed: run
+    ``python benchmarks/designs.py`` and commit the files.
+    """
+    from pinadapt.excitation.cache import SHIPPED, design_file_name
+    from pinadapt.model.robot import EXAMPLES
+
+    for name in sorted(EXAMPLES):
+        robot = Robot.from_example(name)
+        path = SHIPPED / design_file_name(robot, {"duration": DESIGN_PERIOD})
+        assert path.is_file(), f"{name}: {path.name} is not shipped"
+        trajectory = cached_design(robot, duration=DESIGN_PERIOD)
+        assert trajectory.nv == robot.nv
+        assert trajectory.at_rest
+        _assert_within_limits(robot, trajectory, DESIGN_PERIOD)
+    files = {p.name for p in SHIPPED.glob("*.toml")}
+    assert len(files) == len(EXAMPLES), sorted(files)  # no stale designs left beside them
 
 
 def test_too_few_harmonics_is_a_clear_error(planar_2r: Robot) -> None:

@@ -5,6 +5,7 @@ Designing takes seconds to a minute, so ``run`` designs once per arm and keeps t
 ``trajectories/<arm>-<key>.toml``. The key hashes everything the design depends on (the arm's
 kinematics, inertias and limits, the design settings and the pinadapt version), so a changed
 URDF gets a new design. Files are written atomically; an unwritable cache only costs time.
+The example arms' designs for the default settings ship with pinadapt (:data:`SHIPPED`).
 """
 
 from __future__ import annotations
@@ -54,6 +55,18 @@ def design_key(robot: Robot, settings: dict[str, Any]) -> str:
     return digest.hexdigest()[:16]
 
 
+#: Designs of the example arms for :func:`~pinadapt.arm_experiment`'s default settings,
+#: shipped with pinadapt (``python benchmarks/designs.py`` writes them again), so that their
+#: first run does not wait for an optimisation.
+SHIPPED = Path(__file__).with_name("designs")
+
+
+def design_file_name(robot: Robot, settings: dict[str, Any]) -> str:
+    """``<arm>-<key>.toml``: where the design of ``robot`` for ``settings`` is kept."""
+    slug = "".join(c if c.isalnum() or c in "-_" else "_" for c in robot.name) or "robot"
+    return f"{slug}-{design_key(robot, settings)}.toml"
+
+
 def cached_design(
     robot: Robot,
     *,
@@ -63,10 +76,13 @@ def cached_design(
 ) -> FourierTrajectory:
     """The designed trajectory of ``robot`` for ``settings`` (of :func:`excite`).
 
-    Read from the cache when there, else designed now and cached.
+    Read from the cache when there (or from the designs shipped for the example arms), else
+    designed now and cached.
     """
-    slug = "".join(c if c.isalnum() or c in "-_" else "_" for c in robot.name) or "robot"
-    path = cache_dir() / "trajectories" / f"{slug}-{design_key(robot, settings)}.toml"
+    name = design_file_name(robot, settings)
+    path = cache_dir() / "trajectories" / name
+    if not path.is_file() and (SHIPPED / name).is_file():
+        path = SHIPPED / name  # the example arms' designs come with pinadapt
     if path.is_file():
         try:
             trajectory = FourierTrajectory.read(path)
