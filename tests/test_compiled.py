@@ -298,4 +298,6 @@ def test_compiler_without_native_flags_falls_back_to_portable_code(
     monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
     ex = lesson_experiment(t_final=0.05)
     _assert_same_run(*_both(ex))
-    assert "-march=native" not in (tmp_path / "calls").read_text()
+    calls = (tmp_path / "calls").read_text()
+    assert "-march=native" not in calls
+    assert "-O2" in calls

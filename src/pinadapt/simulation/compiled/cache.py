@@ -27,10 +27,14 @@ from .build import Layout, Parts, step_function
 
 #: Compiler flags (``CC`` chooses the compiler, default ``cc``).
 CFLAGS = ("-O2", "-fPIC", "-shared")
-#: Tried first: code for this processor (AVX, FMA: about a third faster on the Panda). The
-#: cache key then includes the processor (:func:`machine`), so a cache folder shared between
-#: machines never hands one another's code; a compiler that refuses it falls back to CFLAGS.
+#: Tried first, in this order, each falling back to the next set when the compiler refuses
+#: it: code for this processor (AVX, FMA: about a third faster on the Panda; the cache key
+#: then includes the processor, :func:`machine`, so that a cache folder shared between
+#: machines never hands one another's code), and GCC's global CSE and partial-redundancy
+#: passes off (CasADi's code is common-subexpression-free already: half the compile time of
+#: a large arm, the same speed).
 NATIVE = ("-march=native",)
+LEAN = ("-fno-gcse", "-fno-tree-pre")
 
 _DRIVER = r"""
 #include <string.h>
@@ -230,7 +234,7 @@ def load(
         PinadaptError: Compilation failed (the compiler's last lines are in the message).
     """
     command = compiler()
-    key = parts.digest(layout, (*command, *CFLAGS, *NATIVE, machine()))
+    key = parts.digest(layout, (*command, *CFLAGS, *NATIVE, *LEAN, machine()))
     if key in _LOADED:
         return _LOADED[key]
     folder = cache_dir()
@@ -281,7 +285,7 @@ def _compile(
         c_file = Path(scratch) / "loop.c"
         c_file.write_text(source, encoding="utf-8")
         partial = Path(scratch) / target.name
-        for flags in ((*NATIVE, *CFLAGS), CFLAGS):
+        for flags in ((*NATIVE, *LEAN, *CFLAGS), (*LEAN, *CFLAGS), CFLAGS):
             try:
                 done = subprocess.run(
                     [*command, *flags, "-o", str(partial), str(c_file), "-lm"],
