@@ -225,6 +225,13 @@ TARGETS = (
         "× faster",
     ),
     Target(
+        "`replay --physical` whole process, compiled (warm) vs `--baseline-src` (as filed)",
+        "fast.replay.warm_vs_baseline",
+        ">=",
+        2.0,
+        "× faster",
+    ),
+    Target(
         "compiled = Python loop (max relative difference, all setups)",
         "fast.max_rel_diff",
         "<=",
@@ -1178,11 +1185,21 @@ def _compiled_loop(
     return diff
 
 
-def _replay_physical(backend: str, scratch: Path, cache: Path | None) -> tuple[float, float]:
+#: ``--baseline-src DIR``: another checkout's ``src`` whose `replay --physical` is timed too.
+BASELINE_SRC: Path | None = None
+
+
+def _replay_physical(
+    backend: str, scratch: Path, cache: Path | None, *, src: Path | None = None
+) -> tuple[float, float]:
     out = Path(tempfile.mkdtemp(prefix="replay-", dir=scratch))
-    command = [*replay_command(out), "--physical", "--backend", backend]
+    command = [*replay_command(out), "--physical"]
+    if src is None:
+        command += ["--backend", backend]
     env = _env()
     env.pop("PINADAPT_BACKEND", None)
+    if src is not None:  # that checkout's code (same interpreter and dependencies)
+        env["PYTHONPATH"] = str(src)
     if cache is not None:
         env["PINADAPT_CACHE_DIR"] = str(cache)
     cpu0 = _children_cpu()
@@ -1203,11 +1220,17 @@ def _bench_replay_processes(results: Results, repeats: int) -> None:
         warm = scratch / "warm-cache"
         _replay_physical("compiled", scratch, warm)  # fills the warm cache
         samples: dict[str, list[tuple[float, float]]] = {"python": [], "cold": [], "warm": []}
-        for i in range(repeats):  # alternated, so that load drifts hit all three
+        if BASELINE_SRC is not None:
+            samples["baseline"] = []
+        for i in range(repeats):  # alternated, so that load drifts hit all of them
             log(f"[compiled] replay --physical processes, round {i + 1}/{repeats}")
             samples["python"].append(_replay_physical("python", scratch, warm))
             samples["cold"].append(_replay_physical("compiled", scratch, scratch / f"cold{i}"))
             samples["warm"].append(_replay_physical("compiled", scratch, warm))
+            if BASELINE_SRC is not None:
+                samples["baseline"].append(
+                    _replay_physical("python", scratch, scratch / f"base{i}", src=BASELINE_SRC)
+                )
     for name, runs in samples.items():
         wall_s, cpu_s = medians(runs)
         results.put(f"fast.replay.{name}_wall_s", f"replay --physical {name} wall", wall_s, "s")
@@ -1217,6 +1240,13 @@ def _bench_replay_processes(results: Results, repeats: int) -> None:
         value = results.get(f"fast.replay.{name}_wall_s") or math.nan
         results.put(f"fast.replay.{name}_ratio", f"replay --physical {name} vs Python",
                     python / value, "× faster", "higher")  # fmt: skip
+    if BASELINE_SRC is not None:
+        results.notes["replay_baseline_src"] = str(BASELINE_SRC)
+        baseline = results.get("fast.replay.baseline_wall_s") or math.nan
+        for name in ("cold", "warm"):
+            value = results.get(f"fast.replay.{name}_wall_s") or math.nan
+            results.put(f"fast.replay.{name}_vs_baseline", f"replay --physical {name} vs baseline",
+                        baseline / value, "× faster", "higher")  # fmt: skip
 
 
 def _bench_compiled_chains(results: Results, settings: Settings) -> None:
@@ -1329,15 +1359,22 @@ def compiled_table(results: Results) -> str:
     parts = [table(["setup", "first use [s]", "step [µs]", "step CPU [µs]", "× real time",
                     "× real time (CPU)",
                     "Python step [µs]", "speed-up", "max rel. diff"], rows)]  # fmt: skip
+    baseline = results.notes.get("replay_baseline_src")
+    keys = [("python", "Python backend"), ("cold", "compiled, cold cache"),
+            ("warm", "compiled, warm cache")]  # fmt: skip
+    if baseline:
+        keys.append(("baseline", f"`{baseline}` (Python loop)"))
     replay = [
         [name, fmt(results.get(f"fast.replay.{key}_wall_s")),
          fmt(results.get(f"fast.replay.{key}_cpu_s")),
          fmt(results.get(f"fast.replay.{key}_ratio")) if key != "python" else "1"]
-        for key, name in (("python", "Python (today's)"), ("cold", "compiled, cold cache"),
-                          ("warm", "compiled, warm cache"))
+        + ([fmt(results.get(f"fast.replay.{key}_vs_baseline")) if key in ("cold", "warm")
+            else ("1" if key == "baseline" else "")] if baseline else [])
+        for key, name in keys
     ]  # fmt: skip
+    header = ["backend", "wall [s]", "CPU [s]", "vs Python backend"]
     parts += ["", "`pinadapt replay --physical` whole process:", "",
-              table(["backend", "wall [s]", "CPU [s]", "vs Python"], replay)]  # fmt: skip
+              table(header + (["vs baseline"] if baseline else []), replay)]  # fmt: skip
     chains = json.loads(results.notes.get("compiled_chains", "[]"))
     if chains:
         chain_rows = [
@@ -1787,6 +1824,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("--quick", action="store_true", help="smoke run (< 1 minute)")
     parser.add_argument(
+        "--baseline-src",
+        metavar="DIR",
+        help="also time `replay --physical` with another checkout's src/ on PYTHONPATH (e.g. a"
+        " git worktree of the commit an issue was filed at)",
+    )
+    parser.add_argument(
         "--compile-budget",
         type=float,
         default=COMPILE_BUDGET_S,
@@ -1851,8 +1894,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"unknown sections {sorted(unknown)}; known: {', '.join(SECTIONS)}", file=sys.stderr)
         return 2
     settings = Settings.make(args.quick)
-    global COMPILE_BUDGET_S  # a command-line setting of this script
+    global COMPILE_BUDGET_S, BASELINE_SRC  # command-line settings of this script
     COMPILE_BUDGET_S = args.compile_budget
+    BASELINE_SRC = Path(args.baseline_src).resolve() if args.baseline_src else None
     plot = Path(args.plot) if args.plot else (None if args.quick else BENCH_DIR / "scaling.png")
     results = Results(machine=machine_info())
     results.config = {
