@@ -4,8 +4,9 @@ The loop the Python path runs (controller and plant in each RK4 stage, configura
 their manifold, :math:`\hat\theta` clipped after each step, every step's error and torque in
 the statistics, logged rows with the Lyapunov function) is written once more as CasADi
 expressions by the components themselves, generated as C, compiled with the system compiler
-and run about 2000 steps per call; logs, statistics, divergence checks, Ctrl-C and progress
-are handled between calls, so results equal the Python path's to round-off.
+and run about 2000 steps per call. The C loop also keeps the statistics, checks divergence
+and writes the logged rows straight into the log; Ctrl-C and progress are handled between
+calls. Results equal the Python path's to round-off.
 
 **The protocol.** A component is compiled when its class offers
 
@@ -18,12 +19,15 @@ are handled between calls, so results equal the Python path's to round-off.
 - ``build(P)``: given the CasADi symbols of ``values``, the compiled form, by role:
 
   * trajectory: ``desired(t) -> (q_d, qdot_d, qddot_d)``;
-  * parameterisation: ``regressor(q, qdot, v, a)``, optionally ``split(q, x, y, a)``, and
-    ``error(q, q_d)``;
+  * parameterisation: ``regressor(q, qdot, v, a)``, optionally ``split(q, x, y, a)`` and
+    ``products(q, x, y, a, theta, s) -> (Y theta, Y^T s)`` (then the controller never forms
+    :math:`Y`), and ``error(q, q_d)``;
   * plant: ``acceleration(t, q, qdot, tau)``, ``kinetic_energy(t, q, v)``,
     ``integrate(q, dq)``, ``angles(q)``;
   * controller: ``control(q, qdot, desired, theta_hat, regressor) -> (tau, theta_hat_dot,
-    e, s)`` and ``clip(theta_hat)``.
+    e, s)``, ``clip(theta_hat)`` and ``lyapunov(theta_hat, theta_true)`` (the law's term);
+  * law: ``rates(Y, s, theta_hat)``, optionally ``rates_from(Y^T s, theta_hat)``, and
+    ``lyapunov(theta_hat, theta_true)``.
 
 ``symbolic()`` raises ``NotImplementedError(reason)`` for a configuration it cannot express.
 A component whose numeric methods are overridden below the class that defines ``symbolic``
