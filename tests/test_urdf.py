@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-import time
+import tracemalloc
 import warnings
 
 import numpy as np
@@ -119,10 +119,14 @@ def test_not_xml(tmp_path, content):
 def test_billion_laughs_refused_fast(tmp_path):
     """An entity-expansion bomb is refused (document type declaration) without expanding it."""
     path = write(tmp_path, BILLION_LAUGHS)
-    start = time.perf_counter()
-    with pytest.raises(URDFError, match="document type declarations"):
-        Robot.from_urdf(path)
-    assert time.perf_counter() - start < 1.0
+    tracemalloc.start()
+    try:
+        with pytest.raises(URDFError, match="document type declarations"):
+            Robot.from_urdf(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1e6  # expanding it would take 3 GB: memory, not a wall-clock budget
 
 
 @pytest.mark.parametrize(
