@@ -6,6 +6,7 @@ Usage (from the repository root, venv active, about 5-40 min per module on one c
     python benchmarks/mutation.py regressor plant      # some of them
     python benchmarks/mutation.py --report             # only the table of the last runs
     python benchmarks/mutation.py --jobs 2 controller  # two mutants at a time
+    python benchmarks/mutation.py gradient --mutant 'pinadapt.*rates__mutmut_3'  # rerun some
 
 mutmut's configuration (which files may be mutated, which test files run) is the
 ``[tool.mutmut]`` table of ``pyproject.toml``. mutmut records which tests reach each
@@ -53,7 +54,39 @@ MODULES = {
     "plant": ("pinadapt.simulation.plant", ["test_plant.py", "test_simulation.py"]),
     "controller": ("pinadapt.control.controller", ["test_controller.py", "test_simulation.py"]),
     "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
+    "gradient": (
+        "pinadapt.control.adaptation.gradient",
+        [
+            "test_adaptation_laws.py",
+            "test_adaptation_robust.py",
+            "test_controller.py",
+            "test_simulation.py",
+        ],
+    ),
+    "none": ("pinadapt.control.adaptation.none", ["test_adaptation_laws.py"]),
+    "robust": (
+        "pinadapt.control.adaptation.robust",
+        ["test_adaptation_robust.py", "test_adaptation_laws.py", "test_bregman.py"],
+    ),
+    "base": (
+        "pinadapt.control.adaptation.base",
+        [
+            "test_adaptation_laws.py",
+            "test_adaptation_robust.py",
+            "test_adaptation_composite.py",
+            "test_controller.py",
+        ],
+    ),
+    "composite": (
+        "pinadapt.control.adaptation.composite",
+        ["test_adaptation_composite.py", "test_adaptation_laws.py"],
+    ),
+    "bregman": ("pinadapt.control.adaptation.bregman", ["test_bregman.py"]),
 }
+
+#: Tests left out of every mutation run: each takes minutes and checks long-run bookkeeping
+#: (log size over an hour) that the faster tests of the same code already reach.
+SLOW = ["tests/test_simulation.py::test_one_hour_run_keeps_the_log_bounded"]
 
 _LINE = re.compile(r"^\s*(pinadapt\.[\w.ǁ]+): (.+)$")
 
@@ -84,16 +117,19 @@ def workspace(short: str, *, fresh: bool) -> Path:
     config = tomllib.loads(text)["tool"]["mutmut"]
     config["only_mutate"] = ["src/" + module.replace(".", "/") + ".py"]
     config["pytest_add_cli_args_test_selection"] = [f"tests/{name}" for name in tests]
+    config["pytest_add_cli_args"] = [*config.get("pytest_add_cli_args", [])] + [
+        arg for test in SLOW for arg in ("--deselect", test)
+    ]
     lines = ["[tool.mutmut]"]
     lines += [f"{key} = {json.dumps(value)}" for key, value in config.items()]
     (folder / "pyproject.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return folder
 
 
-def run(short: str, jobs: int, *, fresh: bool) -> None:
-    """Run mutmut on every mutant of one module, in its workspace."""
+def run(short: str, jobs: int, *, fresh: bool, only: list[str] | None = None) -> None:
+    """Run mutmut on every mutant of one module (or those matching ``only``), in its workspace."""
     folder = workspace(short, fresh=fresh)
-    command = ["mutmut", "run", "--max-children", str(jobs)]
+    command = ["mutmut", "run", "--max-children", str(jobs), *(only or [])]
     print(f"$ cd {folder.relative_to(ROOT)} && {' '.join(command)}", flush=True)
     subprocess.run(command, cwd=folder, env=_environment(), check=False)
 
@@ -161,14 +197,22 @@ def main() -> int:
     parser.add_argument(
         "--fresh", action="store_true", help="forget earlier results (after the code changed)"
     )
+    parser.add_argument(
+        "--mutant",
+        action="append",
+        metavar="PATTERN",
+        help="rerun only these mutants (fnmatch patterns, one module; e.g. after adding a test)",
+    )
     args = parser.parse_args()
     modules = args.modules or list(MODULES)
     unknown = sorted(set(modules) - set(MODULES))
     if unknown:
         parser.error(f"unknown module(s) {unknown}; choose from {', '.join(MODULES)}")
+    if args.mutant and len(modules) != 1:
+        parser.error("--mutant needs exactly one module")
     if not args.report:
         for short in modules:
-            run(short, args.jobs, fresh=args.fresh)
+            run(short, args.jobs, fresh=args.fresh, only=args.mutant)
     return report(modules)
 
 

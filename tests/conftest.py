@@ -7,6 +7,7 @@ Robots are shared between tests, so tests must not modify them (``Robot`` method
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -26,9 +27,14 @@ def compiled_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
 
     Tests of other modules run the Python backend (``PINADAPT_BACKEND=python``, also for
     the CLI's subprocesses) so that they compile nothing; the compiled backend's tests pass
-    ``backend=`` explicitly and share the compiled artefacts through this folder.
+    ``backend=`` explicitly and share the compiled artefacts through this folder. Loops an
+    earlier session of the same process loaded are forgotten, so that a mutation run's forked
+    sessions compile the mutated code instead of reusing the original's library.
     """
     folder = tmp_path_factory.mktemp("pinadapt-cache")
+    loaded = sys.modules.get("pinadapt.simulation.compiled.cache")
+    if loaded is not None:  # a session forked from one that loaded loops (mutmut): compile anew
+        loaded._LOADED.clear()
     saved = {k: os.environ.get(k) for k in ("PINADAPT_CACHE_DIR", "PINADAPT_BACKEND")}
     os.environ["PINADAPT_CACHE_DIR"] = str(folder)
     os.environ["PINADAPT_BACKEND"] = "python"

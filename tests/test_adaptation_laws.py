@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pinadapt import SlotineLi, lesson
+from pinadapt import Robot, SlotineLi, lesson
 from pinadapt.control.adaptation import (
     LAWS,
     Composite,
@@ -67,7 +67,7 @@ def test_none_keeps_the_estimate_fixed() -> None:
     np.testing.assert_array_equal(result.theta_hat, np.tile(ex.theta_hat0, (result.t.size, 1)))
 
 
-def test_none_with_the_true_model_has_a_falling_v(planar_2r: object) -> None:
+def test_none_with_the_true_model_has_a_falling_v(planar_2r: Robot) -> None:
     """PD + exact feedforward: V = ½ sᵀMs never rises (Slotine and Li 1987)."""
     ex = arm_experiment(planar_2r, t_final=1.0, law="none", prior="true", trajectory="sines")
     result = ex.run()
@@ -118,3 +118,22 @@ def test_gradient_reproduces_the_physical_replay_before_the_law_family() -> None
     rows = table[::20]
     scale = np.maximum(np.abs(reference).max(axis=0), 1e-300)
     np.testing.assert_array_less(np.abs(rows - reference) / scale, 1e-12)
+
+
+@pytest.mark.parametrize("full", [False, True], ids=["diagonal", "full"])
+def test_compiled_gradient_law_equals_the_python_loop(full: bool) -> None:
+    """The compiled -Γ Yᵀs and its logged V (lyapunov_rows) equal the Python loop's, either Γ."""
+    pytest.importorskip("casadi")
+    from pinadapt.lesson.experiment import lesson_experiment
+
+    # the lesson's physical setup has a full Γ (K⁺ᵀ Γ_lesson K⁺), its θ-space one a diagonal Γ
+    ex = physical_lesson_experiment(t_final=0.3) if full else lesson_experiment(t_final=0.3)
+    Gamma = ex.controller.Gamma
+    assert bool(np.any(Gamma - np.diag(np.diag(Gamma)))) is full
+    compiled, python = ex.run(backend="compiled"), ex.run(backend="python")
+    assert (compiled.summary.backend, python.summary.backend) == ("compiled", "python")
+    for name in ("theta_hat", "tau", "lyapunov"):
+        a, b = getattr(compiled, name), getattr(python, name)
+        scale = float(np.max(np.abs(b)))
+        assert np.max(np.abs(a - b)) <= 1e-10 * scale, name
+    assert np.ptp(python.theta_hat, axis=0).max() > 0.0  # the estimate moved
