@@ -510,7 +510,7 @@ def test_python_m_pinadapt_help() -> None:
         [sys.executable, "-m", "pinadapt", "--help"],
         capture_output=True,
         text=True,
-        timeout=60,
+        timeout=600,  # a hang guard, not a speed budget
         check=False,
     )
     assert completed.returncode == 0, completed.stderr

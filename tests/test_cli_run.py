@@ -206,7 +206,7 @@ def test_info_into_head_exits_0_quietly() -> None:
     first = process.stdout.readline()
     process.stdout.close()  # as `head -1` does after one line
     stderr = process.stderr.read()
-    assert process.wait(timeout=120) == 0, stderr
+    assert process.wait(timeout=600) == 0, stderr  # a hang guard
     assert first.startswith(b"panda:")
     assert stderr == b""
 

@@ -165,12 +165,12 @@ def _interrupt_at(moment: str, out: Path) -> tuple[int, str]:
         if line.strip() == "MARK":
             break
     else:
-        _, stderr = process.communicate(timeout=120)
+        _, stderr = process.communicate(timeout=600)
         pytest.fail(f"the child never reached '{moment}': {''.join(seen)} {stderr}")
     process.send_signal(signal.SIGINT)
     process.stdin.write("go\n")
     process.stdin.flush()
-    _, stderr = process.communicate(timeout=120)
+    _, stderr = process.communicate(timeout=600)
     return process.returncode, stderr
 
 

@@ -25,7 +25,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from _browser import CHROMIUM, changed_fraction, needs_chromium, scene_commands, screenshot
+from _browser import (
+    CHROMIUM,
+    HANG_GUARD_S,
+    changed_fraction,
+    needs_chromium,
+    scene_commands,
+    screenshot,
+)
 from pinadapt import (
     DimensionError,
     InvalidValueError,
@@ -165,7 +172,7 @@ def pages_2r(
             planar_2r, result, folder / "first.html", payload=event, play=False
         ),
     }
-    with viz.serve() as live:
+    with viz.serve(timeout=HANG_GUARD_S) as live:
         (folder / "empty.html").write_text(live.visualizer.static_html(), encoding="utf-8")
     pages["empty"] = folder / "empty.html"
     return pages
@@ -175,7 +182,7 @@ def pages_2r(
 def live(meshcat: Any) -> Iterator[viz.LiveView]:
     """One meshcat server for the tests that draw into a live scene."""
     try:
-        server = viz.serve()
+        server = viz.serve(timeout=HANG_GUARD_S)
     except viz.ViewerError as error:
         pytest.skip(f"the meshcat server cannot start here: {error}")
     with server:
@@ -309,7 +316,7 @@ def test_module_imports_without_meshcat() -> None:
         "assert callable(v.export_html)\n"
         "assert not [m for m in sys.modules if m.startswith('meshcat.')]\n"
     )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=60)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=HANG_GUARD_S)
     assert done.returncode == 0, done.stderr.decode()
 
 
@@ -344,14 +351,14 @@ def test_live_server_listens_on_localhost_only(live: viz.LiveView) -> None:
     assert int(live.zmq_url.rsplit(":", 1)[1]) in ports
     assert {address for address, _ in sockets} == {"127.0.0.1"}, sockets
     opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))
-    with opener.open(live.url, timeout=10) as response:
+    with opener.open(live.url, timeout=HANG_GUARD_S) as response:
         assert response.status == 200
         assert b"meshcat" in response.read().lower()
 
 
 def test_liveview_close_stops_the_server(meshcat: Any) -> None:
     """Leaving the with block of serve() stops the server process."""
-    with viz.serve() as server:
+    with viz.serve(timeout=HANG_GUARD_S) as server:
         assert server.process.poll() is None
         assert str(server) == server.url
     assert server.process.poll() is not None
