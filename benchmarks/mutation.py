@@ -52,7 +52,10 @@ MODULES = {
         ["test_base_parameters.py", "test_parameterization.py"],
     ),
     "plant": ("pinadapt.simulation.plant", ["test_plant.py", "test_simulation.py"]),
-    "controller": ("pinadapt.control.controller", ["test_controller.py", "test_simulation.py"]),
+    "controller": (
+        "pinadapt.control.controller",
+        ["test_controller.py", "test_simulation.py", "test_actuators.py", "test_digital.py"],
+    ),
     "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
     "gradient": (
         "pinadapt.control.adaptation.gradient",

@@ -10,10 +10,11 @@ from pinadapt.control.adaptation import (
     LAWS,
     Composite,
     Gradient,
+    LawInput,
     NoAdaptation,
     make_law,
 )
-from pinadapt.exceptions import InvalidValueError, UnknownNameError
+from pinadapt.exceptions import DimensionError, InvalidValueError, UnknownNameError
 from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.simulation.experiment import arm_experiment
@@ -137,3 +138,24 @@ def test_compiled_gradient_law_equals_the_python_loop(full: bool) -> None:
         scale = float(np.max(np.abs(b)))
         assert np.max(np.abs(a - b)) <= 1e-10 * scale, name
     assert np.ptp(python.theta_hat, axis=0).max() > 0.0  # the estimate moved
+
+
+def test_gradient_gamma_forms_and_their_checks() -> None:
+    """A scalar Γ becomes γ I when bound, a vector its diagonal; bad sizes and signs are refused."""
+    param = LessonParameterization()
+    q, qdot, a = np.array([0.3, -0.2]), np.array([0.5, 0.1]), np.array([1.0, -2.0])
+    Y, s = param(q, qdot, qdot, a), np.array([0.02, -0.01])
+    inputs = LawInput(0.0, q, qdot, s, Y, np.zeros(2), param)
+    scalar = Gradient(2.5)
+    scalar.bind(param)
+    np.testing.assert_array_equal(scalar.Gamma, 2.5 * np.eye(5))
+    np.testing.assert_allclose(scalar.Gamma_inv, np.eye(5) / 2.5, rtol=1e-15)
+    np.testing.assert_allclose(scalar.rates(inputs, np.ones(5), np.zeros(0))[0], -2.5 * Y.T @ s)
+    vector = Gradient([1.0, 2.0, 3.0, 4.0, 5.0])
+    vector.bind(param)
+    np.testing.assert_array_equal(vector.Gamma, np.diag([1.0, 2.0, 3.0, 4.0, 5.0]))
+    with pytest.raises(DimensionError, match=r"^'Gamma' must have shape \(5, 5\), got \(3, 3\)"):
+        Gradient(np.eye(3)).bind(param)
+    for bad in (-1.0, [1.0, -2.0]):
+        with pytest.raises(InvalidValueError, match=r"^'Gamma' must be positive definite"):
+            Gradient(bad)
