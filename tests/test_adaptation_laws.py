@@ -159,3 +159,11 @@ def test_gradient_gamma_forms_and_their_checks() -> None:
     for bad in (-1.0, [1.0, -2.0]):
         with pytest.raises(InvalidValueError, match=r"^'Gamma' must be positive definite"):
             Gradient(bad)
+
+
+def test_none_has_no_gain_and_no_parameter_term() -> None:
+    """NoAdaptation's gain is the p x p zero matrix and its V term is 0 whatever θ̂ and θ."""
+    law = NoAdaptation()
+    theta_hat, theta = np.arange(1.0, 6.0), -np.ones(5)
+    np.testing.assert_array_equal(law.gain(theta_hat, np.zeros(0)), np.zeros((5, 5)))
+    assert law.lyapunov(theta_hat, theta, np.zeros(0)) == 0.0
