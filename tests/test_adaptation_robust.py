@@ -2,9 +2,23 @@
 
 from __future__ import annotations
 
-import numpy as np
+import copy
 
-from pinadapt.control.adaptation import DeadZone, Gradient, LawInput, Leakage, make_law
+import numpy as np
+import pytest
+
+from pinadapt import Robot
+from pinadapt.control.adaptation import (
+    Composite,
+    DeadZone,
+    Gradient,
+    LawInput,
+    Leakage,
+    NoAdaptation,
+    make_law,
+)
+from pinadapt.control.parameterization import StandardParameterization
+from pinadapt.exceptions import DimensionError, InvalidValueError
 from pinadapt.lesson.parameterization import LessonParameterization
 
 
@@ -57,3 +71,69 @@ def test_make_law_wraps_in_order_and_reports_settings() -> None:
     assert settings["law"] == "gradient"
     assert settings["leakage"] == 0.2
     assert settings["dead_zone"] == 0.01
+
+
+@pytest.mark.parametrize("modification", ["leakage", "dead zone"])
+def test_modifications_are_the_wrapped_law_but_for_its_rates(
+    planar_2r: Robot, modification: str
+) -> None:
+    """State, gain, V, projection, constraint, chart and options are the wrapped law's own."""
+    param = StandardParameterization(planar_2r)
+    inner = Composite(2.0, least_squares=True)
+    law = Leakage(inner, 0.3) if modification == "leakage" else DeadZone(inner, 1e-3)
+    law.bind(param)
+    p, rng = len(param.names), np.random.default_rng(5)
+    theta, truth = rng.normal(size=p), rng.normal(size=p)
+    q, qdot = np.array([0.3, -0.2]), np.array([0.5, 1.0])
+    z = law.initial_state(theta, q, qdot, param)
+    np.testing.assert_array_equal(z, inner.initial_state(theta, q, qdot, param))
+    assert law.state_size() == inner.state_size() == z.size
+    z[z.size - p * p :] += 0.01 * rng.normal(size=p * p)  # R ≠ Γ⁻¹ and not quite symmetric
+    np.testing.assert_array_equal(law.gain(theta, z), inner.gain(theta, z))
+    assert law.lyapunov(theta, truth, z) == inner.lyapunov(theta, truth, z)
+    update, blocked = rng.normal(size=p), np.arange(p) < 3
+    np.testing.assert_array_equal(
+        law.project(update, blocked, z), inner.project(update, blocked, z)
+    )
+    np.testing.assert_array_equal(law.constrain(theta, z.copy()), inner.constrain(theta, z.copy()))
+    rate = rng.normal(size=z.size)
+    assert law.follow(theta, z, update, rate) is rate
+    assert law.estimate(theta, z) is theta
+    assert (law.name, law.owns_estimate, law.kappa) == ("composite", False, inner.kappa)
+    np.testing.assert_array_equal(copy.deepcopy(law).gain(theta, z), inner.gain(theta, z))
+    Y = param(q, qdot, qdot, np.array([1.0, -2.0]))
+    inputs = LawInput(0.0, q, qdot, np.array([0.4, -0.3]), Y, np.array([1.0, 2.0]), param)
+    moved = theta + 0.5  # the leakage pulls back toward θ̂(0) = theta
+    wrapped, plain = law.rates(inputs, moved, z), inner.rates(inputs, moved, z)
+    leak = 0.3 * inner.gain(moved, z) @ (moved - theta) if modification == "leakage" else 0.0
+    np.testing.assert_allclose(wrapped[0], plain[0] - leak, rtol=1e-12)
+    np.testing.assert_array_equal(wrapped[1], plain[1])
+
+
+def test_leakage_uses_the_wrapped_laws_gain_and_estimate() -> None:
+    """Leakage subtracts σ G(θ̂) (θ̂ − θ0) with the law's own G, pulling to θ̂ before any prior."""
+    theta, prior = np.arange(5.0), np.ones(5)
+    inputs = _inputs(np.array([0.01, -0.02]))
+    frozen = Leakage(NoAdaptation(), 2.0, prior)
+    np.testing.assert_array_equal(frozen.rates(inputs, theta, np.zeros(0))[0], np.zeros(5))
+    np.testing.assert_array_equal(
+        DeadZone(NoAdaptation(), 0.1).gain(theta, np.zeros(0)), np.zeros((5, 5))
+    )
+    unset = Leakage(Gradient(np.eye(5)), 1.0)  # no prior and no initial_state yet: no pull
+    np.testing.assert_array_equal(
+        unset.rates(inputs, theta, np.zeros(0))[0], Gradient(np.eye(5)).rates(inputs, theta, ())[0]
+    )
+
+
+def test_dead_zone_boundary_and_refusals() -> None:
+    """‖s‖ = δ exactly is inside the zone; a non-law, negative widths and bad priors are refused."""
+    law = DeadZone(Gradient(np.eye(5)), 0.05)
+    assert np.all(law.rates(_inputs(np.array([0.05, 0.0])), np.ones(5), np.zeros(0))[0] == 0.0)
+    with pytest.raises(TypeError, match=r"^expected an AdaptationLaw, got float$"):
+        DeadZone(1.0, 0.1)  # type: ignore[arg-type]
+    with pytest.raises(InvalidValueError, match=r"^'dead zone' must be >= 0"):
+        DeadZone(Gradient(1.0), -0.1)
+    with pytest.raises(InvalidValueError, match=r"^'leakage' must be >= 0"):
+        Leakage(Gradient(1.0), -0.1)
+    with pytest.raises(DimensionError, match=r"^'leakage prior'"):
+        Leakage(Gradient(1.0), 0.1, np.ones((2, 2)))

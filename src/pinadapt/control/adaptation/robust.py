@@ -56,6 +56,10 @@ class _Modified(AdaptationLaw):
         """The inner law's."""
         return self.law.lyapunov(theta_hat, theta_true, state)
 
+    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
+        """The inner law's (a full-gain law projects in its own metric)."""
+        return self.law.project(update, blocked, state)
+
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The inner law's."""
         return self.law.constrain(theta_hat, state)
