@@ -8,8 +8,10 @@ import pytest
 
 from _chains import assert_relative_close, load_example
 from pinadapt import DimensionError, InvalidValueError, Robot, lesson
+from pinadapt.control.adaptation import Bregman, Composite, Gradient
 from pinadapt.control.controller import ControlOutput, SlotineLi
-from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.control.parameterization import BaseParameterization, StandardParameterization
+from pinadapt.control.payload_parameterization import sphere
 from pinadapt.control.trajectory import TrajectoryPoint
 from pinadapt.lesson.parameterization import LessonParameterization
 
@@ -324,3 +326,81 @@ def test_nan_bound_message_says_how_to_leave_a_bound_open() -> None:
     with pytest.raises(InvalidValueError) as info:
         _lesson_controller(lower=[0.0, np.nan, 0.0, 0.0, 0.0])
     assert str(info.value) == "'lower' must not be NaN (use ±inf for no bound)"
+
+
+def _standard_2r_point(planar_2r: Robot) -> tuple[StandardParameterization, tuple, TrajectoryPoint]:
+    param = StandardParameterization(planar_2r)
+    q, qdot = np.array([0.4, -0.7]), np.array([0.3, 0.2])
+    desired = TrajectoryPoint(q + 0.01, qdot - 0.02, np.array([0.4, -0.3]))
+    return param, (q, qdot), desired
+
+
+@pytest.mark.parametrize("name", ["gradient", "composite"])
+def test_law_rates_projects_exactly_the_outward_components(planar_2r: Robot, name: str) -> None:
+    """law_rates gives the law's projection of the components pushing out at their bounds only.
+
+    Each bound case is built from the unprojected update's signs: at a lower bound a negative
+    component is blocked and a positive one free, at an upper bound the reverse; the expected
+    update is the law's own projection of the blocked set, and __call__ agrees.
+    """
+    param, (q, qdot), desired = _standard_2r_point(planar_2r)
+    p, rng = len(param.names), np.random.default_rng(2)
+    law = Gradient(np.diag(rng.uniform(0.01, 0.05, p))) if name == "gradient" else None
+    law = law or Composite(0.03, least_squares=True)
+    theta = rng.normal(size=p)
+    free = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    z = free.initial_state(theta, q, qdot)
+    raw = free(q, qdot, desired, theta, z)
+    update0 = raw.theta_hat_dot
+    assert np.abs(update0).max() < 1.0  # |θ̂̇| < 1 where a mutated 0 → 1 would show
+    lower, upper = theta - 1.0, theta + 1.0
+    negative, positive = np.flatnonzero(update0 < 0.0), np.flatnonzero(update0 > 0.0)
+    assert min(negative.size, positive.size) >= 2
+    lower[negative[::2]] = theta[negative[::2]]  # blocked
+    upper[negative[1::2]] = theta[negative[1::2]]  # free: moving into the box
+    upper[positive[::2]] = theta[positive[::2]]  # blocked
+    lower[positive[1::2]] = theta[positive[1::2]]  # free
+    blocked = np.zeros(p, dtype=bool)
+    blocked[negative[::2]] = blocked[positive[::2]] = True
+    boxed = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law, lower=lower, upper=upper)
+    update, z_rate = boxed.law_rates(raw.law_input, theta, z)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(update, law.project(update0, blocked, z))
+    assert np.all(update[blocked] == 0.0)
+    moving = np.concatenate([negative[1::2], positive[1::2]])
+    assert np.all(update[moving] != 0.0)
+    out = boxed(q, qdot, desired, theta, z)
+    np.testing.assert_array_equal(out.theta_hat_dot, update)
+    np.testing.assert_array_equal(out.law_state_dot, z_rate)
+
+
+def test_a_law_that_owns_its_estimate_through_the_controller(planar_2r: Robot) -> None:
+    """With bregman and a box, initial_state, law_rates and lyapunov are the law's own.
+
+    law_rates and __call__ give the same θ̂̇ and ż (ż recomputed from the projected update),
+    and V = ½ sᵀMs + the law's term at θ̂ and θ = θ̂ − θ̃ (which depends on θ̂ itself).
+    """
+    param, (q, qdot), desired = _standard_2r_point(planar_2r)
+    p = len(param.names)
+    theta = np.concatenate([sphere(1.0, 0.1, (0.1, 0.0, 0.0)), sphere(0.8, 0.08, (0.1, 0.0, 0.0))])
+    truth = np.concatenate([sphere(1.3, 0.12), sphere(0.6, 0.1, (0.05, 0.01, 0.0))])
+    law = Bregman(np.full(p, 0.5))
+    law.bind(param)
+    free = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    z = free.initial_state(theta, q, qdot)
+    np.testing.assert_array_equal(z, law.initial_state(theta, q, qdot, param))
+    update0 = free(q, qdot, desired, theta, z).theta_hat_dot
+    k = int(np.argmax(np.abs(update0)))
+    lower, upper = np.full(p, -np.inf), np.full(p, np.inf)
+    (lower if update0[k] < 0.0 else upper)[k] = theta[k]
+    boxed = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law, lower=lower, upper=upper)
+    out = boxed(q, qdot, desired, theta, z)
+    assert out.theta_hat_dot[k] == 0.0
+    update, z_rate = boxed.law_rates(out.law_input, theta, z)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(update, out.theta_hat_dot)
+    np.testing.assert_allclose(z_rate, out.law_state_dot, rtol=1e-12, atol=1e-15)
+    assert not np.allclose(z_rate, free(q, qdot, desired, theta, z).law_state_dot)
+    s, M = np.array([0.2, -0.1]), planar_2r.mass_matrix(q)
+    V = boxed.lyapunov(s, M, theta - truth, theta_hat=theta, state=z)
+    expected = 0.5 * float(s @ M @ s) + law.lyapunov(theta, truth, z)
+    assert np.isfinite(expected)
+    assert pytest.approx(expected, rel=1e-12) == V
