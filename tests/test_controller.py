@@ -404,3 +404,40 @@ def test_a_law_that_owns_its_estimate_through_the_controller(planar_2r: Robot) -
     expected = 0.5 * float(s @ M @ s) + law.lyapunov(theta, truth, z)
     assert np.isfinite(expected)
     assert pytest.approx(expected, rel=1e-12) == V
+
+
+def test_affine_parameterisation_adds_the_known_arm(panda: Robot) -> None:
+    """With the payload's parameters, τ = M q̈r + C(q, q̇) q̇r + g − K_D s of the carrying arm."""
+    from pinadapt.control.payload_parameterization import PayloadParameterization
+    from pinadapt.model.payload import Payload
+
+    payload = Payload(mass=1.5, link="panda_link8", com=np.array([0.02, 0.01, 0.05]))
+    carrying = panda.with_payload(payload)
+    param = PayloadParameterization(panda, "panda_link8")
+    controller = SlotineLi(param, Lambda=4.0, K_D=15.0, Gamma=1.0)
+    rng = np.random.default_rng(4)
+    q, qdot = rng.uniform(-1.0, 1.0, 7), rng.normal(size=7)
+    desired = TrajectoryPoint(q + 0.05 * rng.normal(size=7), rng.normal(size=7), rng.normal(size=7))
+    out = controller(q, qdot, desired, param.true_parameters(carrying))
+    e = q - desired.q
+    qdot_r, qddot_r = desired.qdot - 4.0 * e, desired.qddot - 4.0 * (qdot - desired.qdot)
+    s = qdot - qdot_r
+    model, data = carrying.model, carrying.model.createData()
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    C = pin.computeCoriolisMatrix(model, data, q, qdot)
+    g = pin.computeGeneralizedGravity(model, data, q)
+    np.testing.assert_allclose(out.tau, M @ qddot_r + C @ qdot_r + g - 15.0 * s, atol=1e-9)
+
+
+def test_torque_limits_clip_both_signs(planar_2r: Robot) -> None:
+    """With limits at half the unlimited torque's size, each joint gets ±half, sign kept."""
+    param = BaseParameterization(planar_2r)
+    theta = param.true_parameters(planar_2r)
+    gains = {"Lambda": 5.0, "K_D": 20.0, "Gamma": 1.0}
+    q, qdot = np.array([0.3, 1.2]), np.array([0.5, -0.4])
+    desired = TrajectoryPoint(np.array([0.0, 2.5]), np.zeros(2), np.zeros(2))
+    free = SlotineLi(param, **gains)(q, qdot, desired, theta).tau  # type: ignore[arg-type]
+    assert free[0] * free[1] < 0.0  # one joint pushes each way
+    limited = SlotineLi(param, torque_limits=0.5 * np.abs(free), **gains)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(limited(q, qdot, desired, theta).tau, 0.5 * free)
