@@ -441,3 +441,19 @@ def test_torque_limits_clip_both_signs(planar_2r: Robot) -> None:
     assert free[0] * free[1] < 0.0  # one joint pushes each way
     limited = SlotineLi(param, torque_limits=0.5 * np.abs(free), **gains)  # type: ignore[arg-type]
     np.testing.assert_array_equal(limited(q, qdot, desired, theta).tau, 0.5 * free)
+
+
+def test_the_law_is_handed_the_applied_torque(planar_2r: Robot) -> None:
+    """With applied= (a delayed torque), the law's input and rates use it, not the command."""
+    param, (q, qdot), desired = _standard_2r_point(planar_2r)
+    law = Composite(0.5, least_squares=True)
+    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    theta = np.linspace(0.1, 1.0, len(param.names))
+    z = controller.initial_state(theta, q, qdot)
+    applied = np.array([3.0, -1.0])
+    out = controller(q, qdot, desired, theta, z, t=0.5, applied=applied)
+    assert out.law_input is not None
+    np.testing.assert_array_equal(out.law_input.tau, applied)
+    assert not np.array_equal(out.tau, applied)
+    by_hand = law.rates(out.law_input._replace(tau=applied), theta, z)[1]
+    np.testing.assert_array_equal(out.law_state_dot, by_hand)
