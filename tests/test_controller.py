@@ -371,6 +371,11 @@ def test_law_rates_projects_exactly_the_outward_components(planar_2r: Robot, nam
     out = boxed(q, qdot, desired, theta, z)
     np.testing.assert_array_equal(out.theta_hat_dot, update)
     np.testing.assert_array_equal(out.law_state_dot, z_rate)
+    only_lower = np.where(blocked & (update0 < 0.0), theta, -np.inf)  # no upper bound touched
+    floor = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law, lower=only_lower)
+    expected = law.project(update0, blocked & (update0 < 0.0), z)
+    np.testing.assert_array_equal(floor.law_rates(raw.law_input, theta, z)[0], expected)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(floor(q, qdot, desired, theta, z).theta_hat_dot, expected)
 
 
 def test_a_law_that_owns_its_estimate_through_the_controller(planar_2r: Robot) -> None:
