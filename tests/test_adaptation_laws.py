@@ -5,15 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pinadapt import SlotineLi, lesson
+from pinadapt import Robot, SlotineLi, lesson
 from pinadapt.control.adaptation import (
     LAWS,
     Composite,
     Gradient,
+    LawInput,
     NoAdaptation,
     make_law,
 )
-from pinadapt.exceptions import InvalidValueError, UnknownNameError
+from pinadapt.exceptions import DimensionError, InvalidValueError, UnknownNameError
 from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.simulation.experiment import arm_experiment
@@ -67,7 +68,7 @@ def test_none_keeps_the_estimate_fixed() -> None:
     np.testing.assert_array_equal(result.theta_hat, np.tile(ex.theta_hat0, (result.t.size, 1)))
 
 
-def test_none_with_the_true_model_has_a_falling_v(planar_2r: object) -> None:
+def test_none_with_the_true_model_has_a_falling_v(planar_2r: Robot) -> None:
     """PD + exact feedforward: V = ½ sᵀMs never rises (Slotine and Li 1987)."""
     ex = arm_experiment(planar_2r, t_final=1.0, law="none", prior="true", trajectory="sines")
     result = ex.run()
@@ -118,3 +119,51 @@ def test_gradient_reproduces_the_physical_replay_before_the_law_family() -> None
     rows = table[::20]
     scale = np.maximum(np.abs(reference).max(axis=0), 1e-300)
     np.testing.assert_array_less(np.abs(rows - reference) / scale, 1e-12)
+
+
+@pytest.mark.parametrize("full", [False, True], ids=["diagonal", "full"])
+def test_compiled_gradient_law_equals_the_python_loop(full: bool) -> None:
+    """The compiled -Γ Yᵀs and its logged V (lyapunov_rows) equal the Python loop's, either Γ."""
+    pytest.importorskip("casadi")
+    from pinadapt.lesson.experiment import lesson_experiment
+
+    # the lesson's physical setup has a full Γ (K⁺ᵀ Γ_lesson K⁺), its θ-space one a diagonal Γ
+    ex = physical_lesson_experiment(t_final=0.3) if full else lesson_experiment(t_final=0.3)
+    Gamma = ex.controller.Gamma
+    assert bool(np.any(Gamma - np.diag(np.diag(Gamma)))) is full
+    compiled, python = ex.run(backend="compiled"), ex.run(backend="python")
+    assert (compiled.summary.backend, python.summary.backend) == ("compiled", "python")
+    for name in ("theta_hat", "tau", "lyapunov"):
+        a, b = getattr(compiled, name), getattr(python, name)
+        scale = float(np.max(np.abs(b)))
+        assert np.max(np.abs(a - b)) <= 1e-10 * scale, name
+    assert np.ptp(python.theta_hat, axis=0).max() > 0.0  # the estimate moved
+
+
+def test_gradient_gamma_forms_and_their_checks() -> None:
+    """A scalar Γ becomes γ I when bound, a vector its diagonal; bad sizes and signs are refused."""
+    param = LessonParameterization()
+    q, qdot, a = np.array([0.3, -0.2]), np.array([0.5, 0.1]), np.array([1.0, -2.0])
+    Y, s = param(q, qdot, qdot, a), np.array([0.02, -0.01])
+    inputs = LawInput(0.0, q, qdot, s, Y, np.zeros(2), param)
+    scalar = Gradient(2.5)
+    scalar.bind(param)
+    np.testing.assert_array_equal(scalar.Gamma, 2.5 * np.eye(5))
+    np.testing.assert_allclose(scalar.Gamma_inv, np.eye(5) / 2.5, rtol=1e-15)
+    np.testing.assert_allclose(scalar.rates(inputs, np.ones(5), np.zeros(0))[0], -2.5 * Y.T @ s)
+    vector = Gradient([1.0, 2.0, 3.0, 4.0, 5.0])
+    vector.bind(param)
+    np.testing.assert_array_equal(vector.Gamma, np.diag([1.0, 2.0, 3.0, 4.0, 5.0]))
+    with pytest.raises(DimensionError, match=r"^'Gamma' must have shape \(5, 5\), got \(3, 3\)"):
+        Gradient(np.eye(3)).bind(param)
+    for bad in (-1.0, [1.0, -2.0]):
+        with pytest.raises(InvalidValueError, match=r"^'Gamma' must be positive definite"):
+            Gradient(bad)
+
+
+def test_none_has_no_gain_and_no_parameter_term() -> None:
+    """NoAdaptation's gain is the p x p zero matrix and its V term is 0 whatever θ̂ and θ."""
+    law = NoAdaptation()
+    theta_hat, theta = np.arange(1.0, 6.0), -np.ones(5)
+    np.testing.assert_array_equal(law.gain(theta_hat, np.zeros(0)), np.zeros((5, 5)))
+    assert law.lyapunov(theta_hat, theta, np.zeros(0)) == 0.0
