@@ -280,6 +280,13 @@ class SymbolicArm:
             a.append(ai)
             Iv = ca.mtimes(inertias[i], v[i])
             f.append(ca.mtimes(inertias[i], ai) + _force_cross(v[i], Iv))
+        return self._backward(X, f)
+
+    def _backward(self, X: list[_Transform], f: list[Any]) -> Any:
+        """RNEA's backward pass: the joint torques of body wrenches ``f`` (``f`` is consumed).
+
+        :math:`\\tau_i = S_i^T f_i`, each wrench added to its parent's from the tip inwards.
+        """
         tau = [SX(0)] * self.nv
         for i in reversed(range(self.nb)):
             tau[self.idx_v[i]] = ca.dot(self._subspace(i), f[i])
@@ -396,13 +403,9 @@ class SymbolicArm:
         Algorithms*, 2008, ch. 5; the same products as :meth:`regressor` term by term).
         """
         X, blocks = self._blocks(q, x, y, a)
-        f = [ca.mtimes(blocks[j], pi[10 * j : 10 * j + 10]) for j in range(self.nb)]
-        tau = [SX(0)] * self.nv
-        for j in reversed(range(self.nb)):
-            tau[self.idx_v[j]] = ca.dot(self._subspace(j), f[j])
-            parent = self.parents[j]
-            if parent:
-                f[parent - 1] = f[parent - 1] + X[j].act_force(f[j])
+        torque = self._backward(
+            X, [ca.mtimes(blocks[j], pi[10 * j : 10 * j + 10]) for j in range(self.nb)]
+        )
         w: list[Any] = []
         gradient = []
         for j in range(self.nb):
@@ -412,7 +415,7 @@ class SymbolicArm:
                 wj = X[j].act_inv_motion(w[parent - 1]) + wj
             w.append(wj)
             gradient.append(ca.mtimes(blocks[j].T, wj))
-        return ca.vertcat(*tau), ca.vertcat(*gradient)
+        return torque, ca.vertcat(*gradient)
 
     # ------------------------------------------------------------------ configurations
     def integrate(self, q: Any, dq: Any) -> Any:
