@@ -79,6 +79,7 @@ def test_design_is_ten_times_better_conditioned(name: str, request: pytest.Fixtu
     assert len(designed.unexcited) < len(former.unexcited)
 
 
+@pytest.mark.filterwarnings("ignore::pinadapt.excitation.design.ExcitationWarning")
 def test_cache_is_reused_and_kept_in_the_cache_dir(planar_2r: Robot) -> None:
     """A second request reads the cached file, which lives under PINADAPT_CACHE_DIR."""
     moon = Robot.from_urdf(planar_2r.source, gravity=(0.0, 0.0, -1.62), name="moon_2r")
@@ -91,6 +92,7 @@ def test_cache_is_reused_and_kept_in_the_cache_dir(planar_2r: Robot) -> None:
     np.testing.assert_array_equal(first.sin, second.sin)
 
 
+@pytest.mark.filterwarnings("ignore::pinadapt.excitation.design.ExcitationWarning")
 def test_example_arms_ship_their_designs() -> None:
     """Every example arm's default design ships with pinadapt, at rest and within its limits.
 
