@@ -81,6 +81,22 @@ def _mark_failures(axes: Any, x: np.ndarray, status: np.ndarray) -> None:
             )
 
 
+def _dress(
+    axes: Any, key: str, name: str, x: Any, shown: Any, categories: Sequence[str] | None
+) -> None:
+    """Labels, category ticks or log scales (where the values span decades), grid, legend."""
+    axes.set_xlabel(axis_label(key))
+    axes.set_ylabel(axis_label(name))
+    if categories is not None:
+        axes.set_xticks(range(len(categories)), categories, rotation=30)
+    elif _log_scale(x):
+        axes.set_xscale("log")
+    if _log_scale(shown):
+        axes.set_yscale("log")
+    axes.grid(True, alpha=0.4)
+    axes.legend(fontsize="small")
+
+
 def _lines(figure: Any, columns: Mapping[str, Any], key: str, names: Sequence[str]) -> None:
     x, categories = _positions(columns[key], key)
     order = np.argsort(x, kind="stable")
@@ -91,16 +107,7 @@ def _lines(figure: Any, columns: Mapping[str, Any], key: str, names: Sequence[st
         y = columns[name][order]
         axes.plot(x[order][ok], y[ok], "o-", markersize=4, label=f"ok ({int(ok.sum())})")
         _mark_failures(axes, x[order], status[order])
-        axes.set_xlabel(axis_label(key))
-        axes.set_ylabel(axis_label(name))
-        if categories is not None:
-            axes.set_xticks(range(len(categories)), categories, rotation=30)
-        elif _log_scale(x):
-            axes.set_xscale("log")
-        if _log_scale(y[ok]):
-            axes.set_yscale("log")
-        axes.grid(True, alpha=0.4)
-        axes.legend(fontsize="small")
+        _dress(axes, key, name, x, y[ok], categories)
 
 
 def _cell_values(spec: SweepSpec, key: str) -> list[Any]:
@@ -161,16 +168,7 @@ def _points(figure: Any, columns: Mapping[str, Any], swept: Sequence[str], main:
         y = columns[main]
         axes.plot(x[ok], y[ok], "o", markersize=3, alpha=0.7, label=f"ok ({int(ok.sum())})")
         _mark_failures(axes, x, status)
-        axes.set_xlabel(axis_label(key))
-        axes.set_ylabel(axis_label(main))
-        if categories is not None:
-            axes.set_xticks(range(len(categories)), categories, rotation=30)
-        elif _log_scale(x):
-            axes.set_xscale("log")
-        if _log_scale(y[ok]):
-            axes.set_yscale("log")
-        axes.grid(True, alpha=0.4)
-        axes.legend(fontsize="small")
+        _dress(axes, key, main, x, y[ok], categories)
 
 
 def _tick(value: Any) -> str:
