@@ -1,4 +1,4 @@
-"""Atomic file writes: a temporary sibling, fsync, then a rename over the target."""
+"""Files: atomic writes (a temporary sibling, fsync, then a rename) and TOML reading."""
 
 from __future__ import annotations
 
@@ -9,7 +9,26 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from .exceptions import OutputError
+from .exceptions import ConfigError, OutputError
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The table of the TOML file ``path``.
+
+    Raises:
+        ConfigError: The file cannot be read, or is not UTF-8 TOML (the parser's words).
+    """
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as error:
+        raise ConfigError(str(path), f"cannot read it ({error.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
+        raise ConfigError(str(path), f"invalid TOML ({error})") from None
 
 
 @contextlib.contextmanager

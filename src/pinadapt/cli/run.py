@@ -7,8 +7,10 @@ import math
 from pathlib import Path
 from typing import Any
 
+from .._files import read_toml
 from ..exceptions import ConfigError, InvalidValueError, did_you_mean
 from ..scenario import figures
+from ..scenario.settings import KIND_NAMES
 from ..simulation.statistics import check_windows
 from . import loop as loop_cli
 from .common import (
@@ -30,12 +32,6 @@ from .common import (
     robot_summary,
 )
 from .laws import TOML_KEYS, check_toml, law_settings, summary_keys
-
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
-
 
 _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
     "out": str,
@@ -65,15 +61,6 @@ _RUN_KEYS: dict[str, type | tuple[type, ...]] = {
 }
 
 
-_KIND_NAMES: dict[type | tuple[type, ...], str] = {
-    str: "a string",
-    int: "a whole number",
-    bool: "true or false",
-    list: "a list",
-    dict: "a table",
-}
-
-
 def load_config(path: Path) -> dict[str, Any]:
     """Read a ``run`` TOML config; unknown keys and wrong types are errors.
 
@@ -83,12 +70,7 @@ def load_config(path: Path) -> dict[str, Any]:
     Raises:
         ConfigError: Unreadable file, bad TOML, unknown key or wrong type.
     """
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise ConfigError(str(path), f"cannot read it ({error.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
-        raise ConfigError(str(path), f"invalid TOML ({error})") from None
+    data = read_toml(path)
     for key, value in data.items():
         if key not in _RUN_KEYS:
             raise ConfigError(
@@ -99,7 +81,7 @@ def load_config(path: Path) -> dict[str, Any]:
         expected = _RUN_KEYS[key]
         wrong_bool = isinstance(value, bool) != (expected is bool)
         if wrong_bool or not isinstance(value, expected):
-            kind = _KIND_NAMES.get(expected, "a number")
+            kind = KIND_NAMES.get(expected, "a number")
             raise ConfigError(str(path), f"'{key}' must be {kind}, got {value!r}")
     if "log_every" in data and data["log_every"] < 1:
         raise ConfigError(str(path), f"'log_every' must be >= 1, got {data['log_every']}")

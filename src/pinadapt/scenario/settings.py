@@ -72,7 +72,8 @@ KEYS: dict[str, Key] = {
     "backend": Key(str, "run", "backend"),
 }
 
-_KIND_NAMES: dict[type | tuple[type, ...], str] = {
+#: How a TOML value's expected type is named in error messages.
+KIND_NAMES: dict[type | tuple[type, ...], str] = {
     str: "a string",
     int: "a whole number",
     bool: "true or false",
@@ -105,7 +106,7 @@ def check_value(source: str, key: str, value: Any) -> Any:
         raise unknown_key(source, key, KEYS)
     wrong_bool = isinstance(value, bool) != (spec.kind is bool)
     if wrong_bool or not isinstance(value, spec.kind):
-        kind = _KIND_NAMES.get(spec.kind, "a number")
+        kind = KIND_NAMES.get(spec.kind, "a number")
         raise ConfigError(source, f"'{key}' must be {kind}, got {value!r}")
     if spec.check is not None and (problem := spec.check(value)) is not None:
         raise ConfigError(source, f"'{key}' {problem}")

@@ -33,13 +33,9 @@ from typing import Any
 
 import numpy as np
 
+from .._files import read_toml
 from ..exceptions import ConfigError
 from ..scenario import KEYS, NUMBER, check_settings, check_value, closest, scenario_id
-
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
 
 #: Distributions of ``[random]``: name → what its two-element list means.
 DISTRIBUTIONS: dict[str, str] = {
@@ -103,14 +99,7 @@ class SweepSpec:
         Raises:
             ConfigError: Unreadable file, bad TOML or any problem :meth:`from_mapping` finds.
         """
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as error:
-            raise ConfigError(str(path), f"cannot read it ({error.strerror})") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
-            raise ConfigError(str(path), f"invalid TOML ({error})") from None
-        return cls.from_mapping(data, source=str(path))
+        return cls.from_mapping(read_toml(path), source=str(path))
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "sweep") -> SweepSpec:
