@@ -70,13 +70,13 @@ _EXPORTS: dict[str, str] = {
     "ScenarioResult": "scenario",
     "Sensors": "simulation.sensors",
     "SimulationInterrupted": "exceptions",
-    "SimulationResult": "simulation.loop",
+    "SimulationResult": "simulation.result",
     "SlotineLi": "control.controller",
     "SlotineLiRegressor": "model.regressor",
     "StandardParameterization": "control.parameterization",
     "StandardParameters": "model.robot",
     "SumOfSines": "control.trajectory",
-    "Summary": "simulation.loop",
+    "Summary": "simulation.result",
     "SweepSpec": "sweeps.spec",
     "Trajectory": "control.trajectory",
     "TrajectoryPoint": "control.trajectory",
@@ -294,8 +294,9 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.experiment import Experiment, arm_experiment
     from .simulation.friction import FrictionPlant
     from .simulation.hardware import LoopOptions, with_loop
-    from .simulation.loop import SimulationResult, Summary, simulate
+    from .simulation.loop import simulate
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
+    from .simulation.result import SimulationResult, Summary
     from .simulation.sensors import Sensors
     from .simulation.statistics import WindowStatistics, window_statistics
     from .sweeps.runner import sweep

@@ -43,7 +43,7 @@ def _view(args: argparse.Namespace) -> int:
 
 def _result_from_columns(columns: dict[str, np.ndarray], summary: dict[str, Any]) -> Any:
     """Rebuild a :class:`SimulationResult` from a results CSV (for ``view``)."""
-    from ..simulation.loop import SimulationResult, Summary
+    from ..simulation.result import SimulationResult, Summary
 
     def block(prefix: str) -> np.ndarray:
         keys = sorted(
