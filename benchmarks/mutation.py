@@ -57,6 +57,7 @@ MODULES = {
         ["test_controller.py", "test_simulation.py", "test_actuators.py", "test_digital.py"],
     ),
     "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
+    "result": ("pinadapt.simulation.result", ["test_simulation.py", "test_output.py"]),
     "gradient": (
         "pinadapt.control.adaptation.gradient",
         [
