@@ -10,7 +10,7 @@ from pinadapt import Robot
 from pinadapt.control.adaptation import Composite, LawInput
 from pinadapt.control.adaptation.composite import _momentum_regressor, _rest_regressor
 from pinadapt.control.parameterization import StandardParameterization
-from pinadapt.exceptions import InvalidValueError
+from pinadapt.exceptions import DimensionError, InvalidValueError
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
@@ -122,3 +122,102 @@ def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot
     assert np.all(projected[blocked] == 0.0)
     residual = R @ (projected - update)
     np.testing.assert_allclose(residual[~blocked], 0.0, atol=1e-10)
+
+
+def test_prediction_error_vanishes_with_an_affine_parameterisation(planar_2r: Robot) -> None:
+    """With a payload's parameterisation (Y θ + b), the filtered b enters as + b_f: no drift."""
+    from pinadapt import PinocchioPlant, SlotineLi, SumOfSines, simulate
+    from pinadapt.control.payload_parameterization import PayloadParameterization
+    from pinadapt.model.payload import Payload
+
+    payload = Payload(mass=0.7, link="tip", com=np.array([0.03, 0.02, 0.0]))
+    carrying = planar_2r.with_payload(payload)
+    param = PayloadParameterization(planar_2r, "tip")
+    theta = param.true_parameters(carrying)
+    law = Composite(np.eye(10), kappa=1.0, filter_rate=20.0, least_squares=False)
+    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    trajectory = SumOfSines.exciting(np.zeros(2), np.full(2, 0.5), base_frequency=1.0, seed=1)
+    result = simulate(
+        PinocchioPlant(carrying),
+        controller,
+        trajectory,
+        theta_hat0=theta,
+        t_final=0.5,
+        dt=1e-3,
+        qdot0=trajectory(0.0).qdot,
+    )
+    assert np.abs(result.theta_hat - theta).max() < 1e-8 * float(np.abs(theta).max())
+
+
+def _still_filters(law: Composite, param: StandardParameterization, R: np.ndarray) -> tuple:
+    """A state whose filtered regressor Y_f is 0 (W[Y_p] = Y_p, W[Y_r] = 0) and whose R is R."""
+    p = len(param.names)
+    q, qdot = np.array([0.4, 0.9]), np.array([1.0, -0.5])
+    z = law.initial_state(np.zeros(p), q, qdot, param)
+    z[-p * p :] = R.ravel()
+    Y = param(q, qdot, qdot, np.zeros(2))
+    return z, LawInput(0.0, q, qdot, np.zeros(2), Y, np.zeros(2), param)
+
+
+@pytest.mark.parametrize(("max_gain", "factor"), [(10.0, 1.0 - 2.0 / 10.0), (1.5, 0.0)])
+def test_bounded_gain_forgetting_rate(planar_2r: Robot, max_gain: float, factor: float) -> None:
+    """Ṙ = −λ₀ (1 − ‖P‖/k₀)⁺ R with ‖P‖ = 1/λ_min(R) (Slotine and Li 1991, §8.7)."""
+    param = StandardParameterization(planar_2r)
+    p = len(param.names)
+    law = Composite(1.0, kappa=3.0, forgetting=2.0, max_gain=max_gain)
+    law.bind(param)
+    rng = np.random.default_rng(2)
+    Q = np.linalg.qr(rng.normal(size=(p, p)))[0]
+    eigenvalues = np.linspace(0.5, 4.0, p)  # λ_min(R) = 0.5: ‖P‖ = 2
+    R = Q @ np.diag(eigenvalues) @ Q.T
+    z, inputs = _still_filters(law, param, R)
+    update, rate = law.rates(inputs, np.zeros(p), z)
+    np.testing.assert_allclose(update, 0.0, atol=1e-12)  # s = 0 and Y_f = 0
+    expected = -2.0 * factor * R
+    np.testing.assert_allclose(rate[-p * p :].reshape(p, p), expected, atol=1e-9)
+
+
+def test_lyapunov_is_half_the_information_norm(planar_2r: Robot) -> None:
+    """V_θ = ½ θ̃ᵀ R θ̃ with least squares and ½ θ̃ᵀ Γ⁻¹ θ̃ with a constant gain."""
+    param = StandardParameterization(planar_2r)
+    p = len(param.names)
+    rng = np.random.default_rng(4)
+    A = rng.normal(size=(p, p))
+    R = A @ A.T + np.eye(p)
+    theta_hat, theta = rng.normal(size=p), rng.normal(size=p)
+    tilde = theta_hat - theta
+    adapted = Composite(1.0)
+    adapted.bind(param)
+    z, _ = _still_filters(adapted, param, R)
+    assert adapted.lyapunov(theta_hat, theta, z) == pytest.approx(0.5 * tilde @ R @ tilde)
+    gains = np.linspace(1.0, 3.0, p)
+    constant = Composite(gains, least_squares=False)
+    constant.bind(param)
+    z = constant.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    assert constant.lyapunov(theta_hat, theta, z) == pytest.approx(0.5 * tilde @ (tilde / gains))
+    np.testing.assert_allclose(constant.gain(theta_hat, z), np.diag(gains))
+
+
+def test_gain_bound_default_and_refusals(planar_2r: Robot) -> None:
+    """k₀ defaults to 1000 ‖Γ‖; k₀ < ‖Γ‖ is refused with least squares only; names are exact."""
+    param = StandardParameterization(planar_2r)
+    p = len(param.names)
+    gains = np.arange(1.0, p + 1.0)  # ‖Γ‖ = p, second largest p - 1
+    law = Composite(gains)
+    law.bind(param)
+    assert law.max_gain == pytest.approx(1000.0 * p)
+    Composite(gains, max_gain=float(p)).bind(param)  # k₀ = ‖Γ‖ is allowed
+    Composite(gains, max_gain=0.5, least_squares=False).bind(param)  # k₀ unused
+    with pytest.raises(
+        InvalidValueError, match=rf"^'max_gain' \(0.5\) must be at least ‖Gamma‖ = {p}$"
+    ):
+        Composite(gains, max_gain=0.5).bind(param)
+    with pytest.raises(InvalidValueError, match=r"^'Gamma' must be "):
+        Composite(-gains).bind(param)
+    law = Composite(1.0)
+    law.bind(param)
+    with pytest.raises(
+        DimensionError,
+        match=rf"^'composite state' must have shape \({law.state_size()},\), got \(3,\)$",
+    ):
+        law.gain(np.zeros(p), np.zeros(3))

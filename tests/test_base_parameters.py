@@ -231,14 +231,46 @@ def test_from_standard_wrong_size(planar_base):
 @pytest.mark.parametrize("tolerance", [0.0, 1.0, -1e-3, 2.0])
 def test_invalid_tolerance(planar_2r, tolerance):
     """A tolerance outside (0, 1) raises InvalidValueError."""
-    with pytest.raises(InvalidValueError, match="tolerance"):
+    with pytest.raises(InvalidValueError, match=r"^'tolerance' must be in \(0, 1\), got "):
         BaseParameters.from_robot(planar_2r, tolerance=tolerance)
 
 
 def test_invalid_samples(planar_2r):
-    """Zero samples raise InvalidValueError."""
-    with pytest.raises(InvalidValueError, match="samples"):
+    """Zero samples raise InvalidValueError; one sample (two torque rows) is accepted."""
+    with pytest.raises(InvalidValueError, match=r"^'samples' must be >= 1, got 0$"):
         BaseParameters.from_robot(planar_2r, samples=0)
+    assert BaseParameters.from_robot(planar_2r, samples=1).rank <= planar_2r.nv
+
+
+def test_tolerance_reaches_the_rank_decision(panda):
+    """from_robot's tolerance is the one the QR's rank test uses (a coarse one keeps fewer)."""
+    fine = BaseParameters.from_robot(panda)
+    coarse = BaseParameters.from_robot(panda, tolerance=0.5)
+    assert coarse.tolerance == 0.5
+    assert coarse.rank < fine.rank
+    assert np.all(coarse.pivots[: coarse.rank] > 0.5)
+    assert np.all(coarse.pivots[coarse.rank :] <= 0.5)
+
+
+def _parse_combination(name: str, names: tuple[str, ...]) -> np.ndarray:
+    """The coefficient row a base parameter's readable name stands for."""
+    row = np.zeros(len(names))
+    for i, token in enumerate(name.replace("- ", "-").replace("+ ", "+").split(" ")):
+        sign = -1.0 if token.startswith("-") else 1.0
+        token = token.lstrip("+-")
+        factor, _, standard = token.rpartition("·")
+        row[names.index(standard)] += sign * (float(factor) if factor else 1.0)
+        assert i > 0 or sign > 0, "a base parameter's leading term has coefficient +1"
+    return row
+
+
+def test_names_read_back_as_the_rows_of_k(example_robot):
+    """Each readable name parses back into its row of K (signs, 6 digits, the lead term first)."""
+    base = BaseParameters.from_robot(example_robot)
+    for name, row, lead in zip(base.names, base.K, base.independent, strict=True):
+        parsed = _parse_combination(name, base.standard_names)
+        np.testing.assert_allclose(parsed, row, rtol=1e-5, atol=1e-12)
+        assert name.split(" ")[0] == base.standard_names[lead]
 
 
 def test_from_regressor_needs_a_matrix():
@@ -278,3 +310,47 @@ def test_property_base_reconstruction_on_generated_chains(tmp_path_factory, seed
     for _ in range(3):
         Y = robot.regressor(*random_state(robot, rng))
         assert_relative_close(base.reduce(Y) @ base.from_standard(pi), Y @ pi, rtol=1e-9)
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1.0, 1e9])
+def test_from_regressor_is_scale_invariant(scale):
+    """Rank, columns and K of c·W are those of W for any c (the pivots are relative)."""
+    rng = np.random.default_rng(8)
+    A = rng.normal(size=(12, 3))
+    W = np.column_stack([A[:, 0], A[:, 1], A[:, 0] + 2.0 * A[:, 1], A[:, 2], -A[:, 2]])
+    base = BaseParameters.from_regressor(scale * W)
+    assert base.rank == 3
+    assert base.independent == (0, 1, 3)
+    np.testing.assert_allclose(base.K[:, [2, 4]], [[1.0, 0.0], [2.0, 0.0], [0.0, -1.0]], atol=1e-9)
+    single = BaseParameters.from_regressor(scale * np.outer(A[:, 0], [1.0, 2.0]))  # rank 1
+    assert single.rank == 1
+    assert single.pivots[0] == 1.0
+
+
+def test_from_regressor_of_zeros_has_rank_zero():
+    """A zero regressor identifies nothing: rank 0, pivots 0 (not NaN), K empty."""
+    base = BaseParameters.from_regressor(np.zeros((4, 3)))
+    assert base.rank == 0
+    np.testing.assert_array_equal(base.pivots, np.zeros(3))
+    assert base.K.shape == (0, 3)
+
+
+def test_pivoted_choice_when_the_unpivoted_qr_disagrees():
+    """Columns that each add a direction but together span one: the pivoted QR's column is kept.
+
+    Column 0 is (δ, 0) and column 1 is (1, δ): the unpivoted QR sees two new directions of size
+    δ = 5e-5 each (above the 1e-8 tolerance), but the pivoted one a second pivot δ² below it.
+    """
+    delta = 5e-5
+    base = BaseParameters.from_regressor(np.array([[delta, 1.0], [0.0, delta]]))
+    assert base.rank == 1
+    assert base.independent == (1,)
+    np.testing.assert_allclose(base.K, [[delta / (1.0 + delta**2), 1.0]], rtol=1e-12)
+    wide = np.array([[delta, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, delta]])
+    assert BaseParameters.from_regressor(wide).independent == (1, 2)
+
+
+def test_from_regressor_wrong_dimension_message():
+    """A 1-D W names the expected 2-D shape exactly."""
+    with pytest.raises(DimensionError, match=r"^'W' must have shape \(-1, -1\), got \(5,\)$"):
+        BaseParameters.from_regressor(np.zeros(5))

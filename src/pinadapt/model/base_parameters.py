@@ -182,16 +182,11 @@ def _sample_span(kind: str) -> float:
 
 
 def _combination(row: FloatArray, names: tuple[str, ...] | list[str], lead: int) -> str:
-    """Readable ``a + 2.46364·b - 0.5·c`` for one row of K (its leading term ``lead`` first)."""
-    terms = []
-    for index in [lead, *(int(i) for i in np.flatnonzero(row) if i != lead)]:
+    """Readable ``a + 2.46364·b - 0.5·c`` for one row of K, led by its term ``lead`` (= 1)."""
+    terms = [names[lead]]
+    for index in (int(i) for i in np.flatnonzero(row) if i != lead):
         coefficient = float(row[index])
-        sign = "-" if coefficient < 0 else "+"
         magnitude = abs(coefficient)
         text = names[index] if abs(magnitude - 1.0) < 1e-12 else f"{magnitude:.6g}·{names[index]}"
-        terms.append((sign, text))
-    if not terms:
-        return "0"
-    first_sign, first = terms[0]
-    head = first if first_sign == "+" else f"-{first}"
-    return " ".join([head, *(f"{s} {t}" for s, t in terms[1:])])
+        terms.append(f"{'-' if coefficient < 0 else '+'} {text}")
+    return " ".join(terms)
