@@ -221,3 +221,16 @@ def test_gain_bound_default_and_refusals(planar_2r: Robot) -> None:
         match=rf"^'composite state' must have shape \({law.state_size()},\), got \(3,\)$",
     ):
         law.gain(np.zeros(p), np.zeros(3))
+
+
+def test_defaults_and_non_finite_gamma() -> None:
+    """κ = 100, λ_f = 15 1/s, λ₀ = 2 1/s, least squares by default; a non-finite Γ is refused."""
+    law = Composite(1.0)
+    assert (law.kappa, law.filter_rate, law.forgetting, law.least_squares) == (
+        100.0,
+        15.0,
+        2.0,
+        True,
+    )
+    with pytest.raises(InvalidValueError, match=r"^'Gamma' must be finite$"):
+        Composite([1.0, np.inf])

@@ -342,9 +342,11 @@ def test_pivoted_choice_when_the_unpivoted_qr_disagrees():
     δ = 5e-5 each (above the 1e-8 tolerance), but the pivoted one a second pivot δ² below it.
     """
     delta = 5e-5
-    base = BaseParameters.from_regressor(np.array([[delta, 1.0], [0.0, delta]]))
+    base = BaseParameters.from_regressor(np.array([[delta, 1.0], [0.0, delta]]), ("a", "b"))
     assert base.rank == 1
     assert base.independent == (1,)
+    assert base.standard_names == ("a", "b")
+    assert base.names == ("b + 5e-05·a",)
     np.testing.assert_allclose(base.K, [[delta / (1.0 + delta**2), 1.0]], rtol=1e-12)
     wide = np.array([[delta, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, delta]])
     assert BaseParameters.from_regressor(wide).independent == (1, 2)
