@@ -96,12 +96,15 @@ def test_information_grows_along_excitation(planar_2r: Robot) -> None:
 
 
 @pytest.mark.parametrize(
-    ("option", "value"), [("kappa", 0.0), ("filter_rate", -1.0), ("forgetting", -0.1)]
+    ("option", "value"),
+    [("kappa", 0.0), ("filter_rate", -1.0), ("forgetting", -0.1), ("max_gain", 0.0)],
 )
 def test_bad_options_are_refused(option: str, value: float) -> None:
-    """Non-positive κ or λ_f and negative forgetting are refused where the law is built."""
-    with pytest.raises(InvalidValueError, match=option):
+    """Non-positive κ, λ_f or k₀ and negative forgetting are refused where the law is built."""
+    with pytest.raises(InvalidValueError, match=rf"^'{option}' must be "):
         Composite(1.0, **{option: value})
+    with pytest.raises(InvalidValueError, match=r"^'least_squares' must be true or false, got 1$"):
+        Composite(1.0, least_squares=1)  # type: ignore[arg-type]
 
 
 def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot) -> None:
