@@ -351,3 +351,78 @@ def _check_logged_lyapunov(
         tilde = result.theta_hat[i] - result.theta_true[i]
         expected = 0.5 * s @ M @ s + 0.5 * tilde @ Gamma_inv @ tilde
         assert result.lyapunov[i] == pytest.approx(expected, rel=1e-10, abs=1e-12)
+
+
+class _FailingPlant(LessonPlant):
+    """The lesson's plant whose joint-2 acceleration becomes ``value`` from t = 0.05 s on."""
+
+    def __init__(self, value: float) -> None:
+        super().__init__(steps=())
+        self.value = value
+
+    def acceleration(self, t, q, qdot, tau):  # type: ignore[no-untyped-def]
+        """The lesson's acceleration, broken on joint 2 late in the run."""
+        accel = np.array(super().acceleration(t, q, qdot, tau), dtype=float)
+        if t >= 0.05:
+            accel[1] = self.value
+        return accel
+
+
+def test_divergence_names_the_part_and_components_that_blew_up() -> None:
+    """A NaN acceleration of joint 2 is reported as q̇'s component 1; a huge one as 'exploded'."""
+    # RK4's last stage of the step to 0.05 s sees the broken acceleration first: q̇ changes
+    # by dt/6 times it in that step, q not yet.
+    with pytest.raises(DivergenceError) as info:
+        _run(plant=_FailingPlant(math.nan), backend="python")
+    assert info.value.quantity == "qdot"
+    assert "qdot is not finite (components [1])" in str(info.value)
+    assert info.value.time == pytest.approx(0.05)
+    with pytest.raises(DivergenceError) as info:
+        _run(plant=_FailingPlant(1.2e14), backend="python")
+    assert info.value.quantity == "qdot"  # 1.2e14 · dt / 6 = 2e10 rad/s
+    assert "qdot exploded (max |value| 2e+10)" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("part", "expected"),
+    [(0, "q"), (2, "qdot"), (4, "theta_hat"), (None, "state")],
+)
+def test_blown_picks_the_first_part_at_the_limit(part: int | None, expected: str) -> None:
+    """_blown blames q, q̇ or θ̂ (whichever first reaches |·| = DIVERGENCE_LIMIT), else 'state'."""
+    from pinadapt.simulation.loop import DIVERGENCE_LIMIT, _blown
+
+    x = np.full(6, 1e5)  # q (2), qdot (2), theta_hat (2): each well below the limit
+    if part is not None:
+        x[part] = DIVERGENCE_LIMIT  # exactly at the limit counts as blown
+    name, values = _blown(x, 2, 2)
+    assert name == expected
+    slices = {"q": x[:2], "qdot": x[2:4], "theta_hat": x[4:], "state": x}
+    np.testing.assert_array_equal(values, slices[expected])
+
+
+def test_loop_options_name_what_the_compiled_loop_lacks(planar_2r: Robot) -> None:
+    """Torque limits and a control rate reach the compiled backend's reason for falling back."""
+    from pinadapt.control.digital import Sampling
+    from pinadapt.simulation.loop import _loop_options
+
+    base = BaseParameterization(planar_2r)
+    limited = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits=[7.0, 3.0])
+    assert _loop_options(None, limited) == {"torque_limits": [7.0, 3.0]}
+    free = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0)
+    assert _loop_options(None, free) == {}
+    pytest.importorskip("casadi")
+    result = simulate(
+        PinocchioPlant(planar_2r), free, LessonTrajectory(), theta_hat0=np.zeros(len(base.names)),
+        t_final=0.01, dt=1e-3, sampling=Sampling(rate=500.0), backend="auto",
+    )  # fmt: skip
+    assert result.summary.backend == "python"
+    assert result.summary.backend_reason == "the option control_rate=500.0 is not compiled"
+
+
+def test_status_lines_go_to_stderr(capsys: pytest.CaptureFixture[str]) -> None:
+    """The default status callback prints 'pinadapt: <message>' on stderr, nothing on stdout."""
+    from pinadapt.simulation.loop import _print_status
+
+    _print_status("compiling")
+    captured = capsys.readouterr()
+    assert (captured.out, captured.err) == ("", "pinadapt: compiling\n")
