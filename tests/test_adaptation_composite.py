@@ -237,3 +237,22 @@ def test_defaults_and_non_finite_gamma() -> None:
     )
     with pytest.raises(InvalidValueError, match=r"^'Gamma' must be finite$"):
         Composite([1.0, np.inf])
+
+
+def test_filtered_regressors_of_a_parameterisation_without_a_robot(planar_2r: Robot) -> None:
+    """The lesson's own regressor (no ``robot``: plain q ± h q̇) gives the same Y_p θ and Y_r θ."""
+    from pinadapt import lesson
+    from pinadapt.lesson.parameterization import LessonParameterization
+
+    own, standard = LessonParameterization(), StandardParameterization(planar_2r)
+    assert getattr(own, "robot", None) is None
+    pi = planar_2r.standard_parameters().values
+    theta = lesson.parameter_map(planar_2r) @ pi
+    q, qdot = np.array([0.4, -1.1]), np.array([0.8, 1.7])
+    for regressor in (_momentum_regressor, _rest_regressor):
+        np.testing.assert_allclose(
+            regressor(own, q, qdot)[:, :-1] @ theta,
+            regressor(standard, q, qdot)[:, :-1] @ pi,
+            rtol=1e-7,
+            atol=1e-9,
+        )
