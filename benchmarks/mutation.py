@@ -7,6 +7,7 @@ Usage (from the repository root, venv active, about 5-40 min per module on one c
     python benchmarks/mutation.py --report             # only the table of the last runs
     python benchmarks/mutation.py --jobs 2 controller  # two mutants at a time
     python benchmarks/mutation.py gradient --mutant 'pinadapt.*rates__mutmut_3'  # rerun some
+    python benchmarks/mutation.py composite --recheck  # survivors against tests added since
 
 mutmut's configuration (which files may be mutated, which test files run) is the
 ``[tool.mutmut]`` table of ``pyproject.toml``. mutmut records which tests reach each
@@ -17,11 +18,20 @@ mutants are checked by the tests of that module and of the code that calls it. R
 Surviving mutants are judged by hand: each one is either killed by a new test or listed in
 ``benchmarks/mutation_equivalent.toml`` with the reason it cannot change any result. The kill
 rate is killed / (mutants - judged equivalent); survivors that are not judged are printed.
+
+``--recheck`` tests the survivors of a finished run against the tests added or changed since
+that run (test functions whose code differs from the run's commit): mutmut resets every
+verdict of a function when a test file that reaches it changes, so a plain rerun after new
+tests costs the whole module again. A survivor passed every older test, so only a new or
+changed test can kill it; each one runs in its own pytest process on mutmut's mutated copy
+(``MUTANT_UNDER_TEST``), and the verdicts go to ``mutants/<module>/rechecks.json``, which
+the report counts.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import re
@@ -154,6 +164,75 @@ def results(short: str) -> dict[str, str]:
     return {m.group(1): m.group(2) for m in map(_LINE.match, out.splitlines()) if m}
 
 
+def changed_tests(commit: str, files: list[str]) -> list[str]:
+    """Node ids of the test functions in ``files`` that are new or changed since ``commit``."""
+    ids = []
+    for name in files:
+        path = ROOT / "tests" / name
+        old = subprocess.run(
+            ["git", "show", f"{commit}:tests/{name}"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=False,
+        ).stdout
+        before = {f.name: ast.dump(f) for f in _test_functions(old)}
+        for function in _test_functions(path.read_text(encoding="utf-8")):
+            if before.get(function.name) != ast.dump(function):
+                ids.append(f"tests/{name}::{function.name}")
+    return ids
+
+
+def _test_functions(source: str) -> list[ast.FunctionDef]:
+    """The module-level ``test_*`` functions of a test file's source ([] if it does not parse)."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return []
+    return [
+        node
+        for node in tree.body
+        if isinstance(node, ast.FunctionDef) and node.name.startswith("test_")
+    ]
+
+
+def recheck(short: str) -> None:
+    """Test each unjudged survivor of a finished run against the tests added since the run."""
+    folder = WORK / short
+    stats = json.loads((folder / "mutants" / "mutmut-stats.json").read_text(encoding="utf-8"))
+    tests = changed_tests(stats["git_commit"], MODULES[short][1])
+    judged = equivalent()
+    done = _rechecks(short)
+    survivors = [
+        k
+        for k, v in results(short).items()
+        if v == "survived" and k not in judged and k not in done
+    ]
+    print(f"{short}: {len(survivors)} survivors against {len(tests)} new or changed tests")
+    if not tests:
+        return
+    env = _environment()
+    env["PYTHONPATH"] = str(folder / "mutants" / "src")
+    for name in survivors:
+        env["MUTANT_UNDER_TEST"] = name
+        code = subprocess.run(
+            [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            check=False,
+        ).returncode
+        done[name] = {0: "survived", 1: "killed"}.get(code, f"pytest exit {code}")
+        print(f"  {name}: {done[name]}", flush=True)
+        (folder / "rechecks.json").write_text(json.dumps(done, indent=1), encoding="utf-8")
+
+
+def _rechecks(short: str) -> dict[str, str]:
+    """Verdicts of ``--recheck`` for one module's survivors (``killed``, ``survived``, ...)."""
+    path = WORK / short / "rechecks.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+
+
 def equivalent() -> dict[str, str]:
     """Mutants judged equivalent, with the reason (``benchmarks/mutation_equivalent.toml``)."""
     if not EQUIVALENT.is_file():
@@ -175,6 +254,9 @@ def report(modules: list[str]) -> int:
         mine = results(short)
         if not mine:
             continue
+        for name, verdict in _rechecks(short).items():
+            if mine.get(name) == "survived" and verdict == "killed":
+                mine[name] = "killed"
         checked = {k: v for k, v in mine.items() if v != "not checked"}
         counts = Counter(checked.values())
         eq = sum(1 for k, v in checked.items() if k in judged and v != "killed")
@@ -207,6 +289,11 @@ def main() -> int:
         metavar="PATTERN",
         help="rerun only these mutants (fnmatch patterns, one module; e.g. after adding a test)",
     )
+    parser.add_argument(
+        "--recheck",
+        action="store_true",
+        help="test the survivors of the last runs against the tests added since (see above)",
+    )
     args = parser.parse_args()
     modules = args.modules or list(MODULES)
     unknown = sorted(set(modules) - set(MODULES))
@@ -214,7 +301,10 @@ def main() -> int:
         parser.error(f"unknown module(s) {unknown}; choose from {', '.join(MODULES)}")
     if args.mutant and len(modules) != 1:
         parser.error("--mutant needs exactly one module")
-    if not args.report:
+    if args.recheck:
+        for short in modules:
+            recheck(short)
+    elif not args.report:
         for short in modules:
             run(short, args.jobs, fresh=args.fresh, only=args.mutant)
     return report(modules)
