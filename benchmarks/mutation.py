@@ -95,7 +95,10 @@ MODULES = {
         "pinadapt.control.adaptation.composite",
         ["test_adaptation_composite.py", "test_adaptation_laws.py"],
     ),
-    "bregman": ("pinadapt.control.adaptation.bregman", ["test_bregman.py"]),
+    "bregman": (
+        "pinadapt.control.adaptation.bregman",
+        ["test_bregman.py", "test_adaptation_laws.py"],
+    ),
 }
 
 #: Tests left out of every mutation run: each takes minutes and checks long-run bookkeeping

@@ -167,3 +167,19 @@ def test_none_has_no_gain_and_no_parameter_term() -> None:
     theta_hat, theta = np.arange(1.0, 6.0), -np.ones(5)
     np.testing.assert_array_equal(law.gain(theta_hat, np.zeros(0)), np.zeros((5, 5)))
     assert law.lyapunov(theta_hat, theta, np.zeros(0)) == 0.0
+
+
+@pytest.mark.parametrize("name", sorted(LAWS))
+@pytest.mark.parametrize("modification", [{}, {"leakage": 0.1}, {"dead_zone": 0.01}])
+def test_state_size_is_the_size_of_the_initial_state(
+    planar_2r: Robot, name: str, modification: dict[str, float]
+) -> None:
+    """Every law (bare or modified) declares the size of the state it starts from."""
+    from pinadapt.control.parameterization import StandardParameterization
+
+    param = StandardParameterization(planar_2r)
+    law = make_law(name, Gamma=1.0, **modification)  # type: ignore[arg-type]
+    law.bind(param)
+    theta = planar_2r.standard_parameters().values
+    state = law.initial_state(theta, np.array([0.2, 0.4]), np.array([0.5, -1.0]), param)
+    assert state.shape == (law.state_size(),)

@@ -153,3 +153,45 @@ def test_refusals(panda: Robot) -> None:
         Bregman(1.0, gamma=0.0)
     settings = make_law("bregman", Gamma=2.0, options={"gamma": 5.0}).settings()
     assert (settings["law"], settings["gamma"], settings["euclidean"]) == ("bregman", 5.0, True)
+
+
+def _body(eigenvalues: list[float], seed: int) -> np.ndarray:
+    """The standard parameters of a body whose pseudo-inertia has these eigenvalues."""
+    from pinadapt.model.pseudo_inertia import standard_from_pseudo_inertia
+
+    Q = np.linalg.qr(np.random.default_rng(seed).normal(size=(4, 4)))[0]
+    return standard_from_pseudo_inertia(Q @ np.diag(eigenvalues) @ Q.T)
+
+
+def test_lyapunov_over_two_bodies_and_the_degenerate_threshold(planar_2r: Robot) -> None:
+    """V_θ sums each body's divergence; a body is degenerate below 1e-12 of its largest eigenvalue.
+
+    Closed form per body: (log det Ĵ − log det J + tr(Ĵ⁻¹ J) − 4)/γ, plus ½ θ̃ᵀ Γ⁻¹ θ̃.
+    """
+    param = StandardParameterization(planar_2r)
+    gains = np.linspace(1.0, 2.0, 20)
+    law = Bregman(gains, gamma=7.0)
+    law.bind(param)
+    hat = np.concatenate([_body([0.3, 0.5, 0.8, 2.0], 1), _body([0.1, 0.2, 0.4, 1.5], 2)])
+    state = law.initial_state(hat, np.zeros(2), np.zeros(2), param)
+    # A thin body far from the threshold's scale: smallest eigenvalue 1e-10 of the largest (10).
+    truth = np.concatenate([_body([1e-9, 0.1, 3.0, 10.0], 3), _body([0.2, 0.3, 0.5, 1.0], 4)])
+    expected = 0.0
+    for cut in (slice(0, 10), slice(10, 20)):
+        J_hat, J = pseudo_inertia(hat[cut]), pseudo_inertia(truth[cut])
+        expected += np.linalg.slogdet(J_hat)[1] - np.linalg.slogdet(J)[1]
+        expected += np.trace(np.linalg.solve(J_hat, J)) - 4.0
+    tilde = hat - truth
+    expected = expected / 7.0 + 0.5 * tilde @ (tilde / gains)
+    assert law.lyapunov(hat, truth, state) == pytest.approx(expected, rel=1e-9)
+    # Smallest eigenvalue 5e-13 of the largest (10), 5e-12 of the second smallest: degenerate.
+    flat = np.concatenate([_body([5e-12, 1e-1, 3.0, 10.0], 3), truth[10:]])
+    assert law.lyapunov(hat, flat, state) == math.inf
+
+
+def test_defaults_and_gamma_message() -> None:
+    """γ = 1000 and the Euclidean term by default; a Γ that is not positive is named."""
+    law = Bregman(1.0)
+    assert (law.gamma, law.euclidean) == (1000.0, True)
+    with pytest.raises(InvalidValueError, match=r"^'Gamma' must be "):
+        Bregman(-1.0)
