@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pinadapt import InertiaError, InvalidValueError, Robot
+from pinadapt import DimensionError, InertiaError, InvalidValueError, Robot
 from pinadapt.control.adaptation import Bregman, DeadZone, LawInput, Leakage, make_law
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.gains import suggest_gains
@@ -189,9 +189,59 @@ def test_lyapunov_over_two_bodies_and_the_degenerate_threshold(planar_2r: Robot)
     assert law.lyapunov(hat, flat, state) == math.inf
 
 
-def test_defaults_and_gamma_message() -> None:
-    """γ = 1000 and the Euclidean term by default; a Γ that is not positive is named."""
+def test_defaults_and_option_messages(planar_2r: Robot) -> None:
+    """γ = 1000 and the Euclidean term by default; bad Γ, γ and euclidean are named exactly."""
     law = Bregman(1.0)
     assert (law.gamma, law.euclidean) == (1000.0, True)
     with pytest.raises(InvalidValueError, match=r"^'Gamma' must be "):
         Bregman(-1.0)
+    with pytest.raises(InvalidValueError, match=r"^'Gamma' must be "):
+        Bregman([1.0, -1.0])  # checked again when bind sizes it
+    with pytest.raises(DimensionError, match=r"^'Gamma' must have shape \(20,\), got \(5,\)$"):
+        Bregman(np.ones(5)).bind(StandardParameterization(planar_2r))
+    with pytest.raises(InvalidValueError, match=r"^'gamma' must be "):
+        Bregman(1.0, gamma=-2.0)
+    with pytest.raises(InvalidValueError, match=r"^'euclidean' must be true or false, got 0$"):
+        Bregman(1.0, euclidean=0)  # type: ignore[arg-type]
+
+
+class _Bodies:
+    """A stand-in parameterisation: ``p`` parameters and the given ``bodies``."""
+
+    def __init__(self, p: int, bodies: tuple[tuple[str, slice], ...]) -> None:
+        self.names = tuple(f"p{i}" for i in range(p))
+        self.nv = 2
+        self.bodies = bodies
+
+
+@pytest.mark.parametrize(
+    "param",
+    [
+        _Bodies(20, (("a", slice(0, 10)),)),  # whole bodies that do not cover every parameter
+        _Bodies(10, (("a", slice(0, 5)), ("b", slice(5, 10)))),  # covering, not whole bodies
+        _Bodies(10, ()),
+    ],
+    ids=["uncovered", "not-whole", "none"],
+)
+def test_parameters_must_be_whole_bodies(param: _Bodies) -> None:
+    """Binding refuses parameters that are not exactly a set of whole bodies, naming the type."""
+    message = (
+        r"^'parameterization' bregman needs --adapt standard or payload \(parameters that are"
+        r" whole bodies\); _Bodies has none$"
+    )
+    with pytest.raises(InvalidValueError, match=message):
+        Bregman(1.0).bind(param)
+
+
+def test_a_point_mass_prior_is_refused(panda: Robot) -> None:
+    """A prior on the boundary (a point mass at the frame: eigenvalue exactly 0) is no body."""
+    law, _ = _bound_law(panda)
+    point = np.zeros(10)
+    point[0] = 1.0
+    message = (
+        r"^inertia of 'payload at panda_link8': the initial estimate is not physically"
+        r" consistent \(smallest eigenvalue of its pseudo-inertia 0 <= 0\); bregman needs every"
+        r" body's prior to be a rigid body$"
+    )
+    with pytest.raises(InertiaError, match=message):
+        law.check_prior(point)
