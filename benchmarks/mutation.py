@@ -8,6 +8,7 @@ Usage (from the repository root, venv active, about 5-40 min per module on one c
     python benchmarks/mutation.py --jobs 2 controller  # two mutants at a time
     python benchmarks/mutation.py gradient --mutant 'pinadapt.*rates__mutmut_3'  # rerun some
     python benchmarks/mutation.py composite --recheck  # survivors against tests added since
+    python benchmarks/mutation.py loop --sample 100    # 100 random unchecked mutants
 
 mutmut's configuration (which files may be mutated, which test files run) is the
 ``[tool.mutmut]`` table of ``pyproject.toml``. mutmut records which tests reach each
@@ -101,6 +102,12 @@ MODULES = {
     ),
 }
 
+#: Modules whose code is in no compiled form (the C loop is built from the trajectory, the
+#: parameterisation, the plant, the controller and the law): their mutants cannot change a
+#: compiled loop, so their runs keep one cache of compiled loops for every mutant instead of
+#: compiling afresh in each (``PINADAPT_TEST_CACHE_DIR``, read by ``tests/conftest.py``).
+SHARED_CACHE = {"base_parameters", "loop", "result"}
+
 #: Tests left out of every mutation run: each takes minutes and checks long-run bookkeeping
 #: (log size over an hour) that the faster tests of the same code already reach.
 SLOW = ["tests/test_simulation.py::test_one_hour_run_keeps_the_log_bounded"]
@@ -108,10 +115,13 @@ SLOW = ["tests/test_simulation.py::test_one_hour_run_keeps_the_log_bounded"]
 _LINE = re.compile(r"^\s*(pinadapt\.[\w.ǁ]+): (.+)$")
 
 
-def _environment() -> dict[str, str]:
+def _environment(short: str | None = None) -> dict[str, str]:
     """The environment for mutmut, without PYTHONPATH (mutmut puts its mutated copy first)."""
     env = dict(os.environ)
     env.pop("PYTHONPATH", None)
+    env.pop("PINADAPT_TEST_CACHE_DIR", None)
+    if short in SHARED_CACHE:
+        env["PINADAPT_TEST_CACHE_DIR"] = str(WORK / short / "compiled-cache")
     return env
 
 
@@ -148,7 +158,24 @@ def run(short: str, jobs: int, *, fresh: bool, only: list[str] | None = None) ->
     folder = workspace(short, fresh=fresh)
     command = ["mutmut", "run", "--max-children", str(jobs), *(only or [])]
     print(f"$ cd {folder.relative_to(ROOT)} && {' '.join(command)}", flush=True)
-    subprocess.run(command, cwd=folder, env=_environment(), check=False)
+    subprocess.run(command, cwd=folder, env=_environment(short), check=False)
+
+
+def sample(short: str, size: int, seed: int, jobs: int) -> None:
+    """Run a random sample of ``size`` mutants among those of ``short`` not checked yet.
+
+    The first call on a module only generates its mutants and runs the clean tests (a
+    pattern that matches no mutant); the sample is drawn from the unchecked ones, seeded.
+    """
+    import random
+
+    if not results(short):
+        run(short, jobs, fresh=False, only=["pinadapt.no-such-mutant"])
+    unchecked = sorted(k for k, v in results(short).items() if v == "not checked")
+    chosen = random.Random(seed).sample(unchecked, min(size, len(unchecked)))
+    print(f"{short}: {len(chosen)} of {len(unchecked)} unchecked mutants (seed {seed})")
+    if chosen:
+        run(short, jobs, fresh=False, only=sorted(chosen))
 
 
 def results(short: str) -> dict[str, str]:
@@ -214,7 +241,7 @@ def recheck(short: str) -> None:
     print(f"{short}: {len(survivors)} survivors against {len(tests)} new or changed tests")
     if not tests:
         return
-    env = _environment()
+    env = _environment(short)
     env["PYTHONPATH"] = str(folder / "mutants" / "src")
     for name in survivors:
         env["MUTANT_UNDER_TEST"] = name
@@ -293,6 +320,13 @@ def main() -> int:
         help="rerun only these mutants (fnmatch patterns, one module; e.g. after adding a test)",
     )
     parser.add_argument(
+        "--sample",
+        type=int,
+        metavar="N",
+        help="run N random unchecked mutants of each module (an estimate of its kill rate)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
+    parser.add_argument(
         "--recheck",
         action="store_true",
         help="test the survivors of the last runs against the tests added since (see above)",
@@ -307,6 +341,9 @@ def main() -> int:
     if args.recheck:
         for short in modules:
             recheck(short)
+    elif args.sample:
+        for short in modules:
+            sample(short, args.sample, args.seed, args.jobs)
     elif not args.report:
         for short in modules:
             run(short, args.jobs, fresh=args.fresh, only=args.mutant)

@@ -30,8 +30,13 @@ def compiled_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     ``backend=`` explicitly and share the compiled artefacts through this folder. Loops an
     earlier session of the same process loaded are forgotten, so that a mutation run's forked
     sessions compile the mutated code instead of reusing the original's library.
+    ``PINADAPT_TEST_CACHE_DIR`` names a folder kept across sessions instead: the mutation runs
+    of modules that no compiled form contains (``benchmarks/mutation.py``) set it, so that
+    their mutants do not each compile the same loops again.
     """
-    folder = tmp_path_factory.mktemp("pinadapt-cache")
+    kept = os.environ.get("PINADAPT_TEST_CACHE_DIR")
+    folder = Path(kept) if kept else tmp_path_factory.mktemp("pinadapt-cache")
+    folder.mkdir(parents=True, exist_ok=True)
     loaded = sys.modules.get("pinadapt.simulation.compiled.cache")
     if loaded is not None:  # a session forked from one that loaded loops (mutmut): compile anew
         loaded._LOADED.clear()
