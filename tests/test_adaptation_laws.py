@@ -183,3 +183,20 @@ def test_state_size_is_the_size_of_the_initial_state(
     theta = planar_2r.standard_parameters().values
     state = law.initial_state(theta, np.array([0.2, 0.4]), np.array([0.5, -1.0]), param)
     assert state.shape == (law.state_size(),)
+
+
+def test_settings_are_json_ready_options(planar_2r: Robot) -> None:
+    """settings() gives the law's name and each option's value, arrays as lists (for JSON)."""
+    import json
+
+    from pinadapt.control.parameterization import StandardParameterization
+
+    law = Composite(np.linspace(1.0, 2.0, 20), kappa=3.0, least_squares=False)
+    law.bind(StandardParameterization(planar_2r))
+    settings = law.settings()
+    assert settings == json.loads(json.dumps(settings))
+    assert settings["law"] == "composite"
+    assert settings["kappa"] == 3.0
+    assert settings["least_squares"] is False
+    assert settings["Gamma"] == np.diag(np.linspace(1.0, 2.0, 20)).tolist()
+    assert list(settings) == ["law", *Composite.options]
