@@ -68,7 +68,10 @@ MODULES = {
         ["test_controller.py", "test_simulation.py", "test_actuators.py", "test_digital.py"],
     ),
     "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
-    "result": ("pinadapt.simulation.result", ["test_simulation.py", "test_output.py"]),
+    "result": (
+        "pinadapt.simulation.result",
+        ["test_simulation.py", "test_output.py", "test_sampled.py"],
+    ),
     "gradient": (
         "pinadapt.control.adaptation.gradient",
         [
@@ -194,18 +197,25 @@ def results(short: str) -> dict[str, str]:
     return {m.group(1): m.group(2) for m in map(_LINE.match, out.splitlines()) if m}
 
 
-def changed_tests(commit: str, files: list[str]) -> list[str]:
-    """Node ids of the test functions in ``files`` that are new or changed since ``commit``."""
+def changed_tests(commit: str, files: list[str], ran: set[str]) -> list[str]:
+    """Node ids of the test functions in ``files`` that are new or changed since ``commit``.
+
+    Every test of a file that was not among the run's test files (``ran``) counts as new.
+    """
     ids = []
     for name in files:
         path = ROOT / "tests" / name
-        old = subprocess.run(
-            ["git", "show", f"{commit}:tests/{name}"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=False,
-        ).stdout
+        old = (
+            subprocess.run(
+                ["git", "show", f"{commit}:tests/{name}"],
+                cwd=ROOT,
+                capture_output=True,
+                text=True,
+                check=False,
+            ).stdout
+            if f"tests/{name}" in ran
+            else ""
+        )
         before = {f.name: ast.dump(f) for f in _test_functions(old)}
         for function in _test_functions(path.read_text(encoding="utf-8")):
             if before.get(function.name) != ast.dump(function):
@@ -230,7 +240,9 @@ def recheck(short: str) -> None:
     """Test each unjudged survivor of a finished run against the tests added since the run."""
     folder = WORK / short
     stats = json.loads((folder / "mutants" / "mutmut-stats.json").read_text(encoding="utf-8"))
-    tests = changed_tests(stats["git_commit"], MODULES[short][1])
+    config = tomllib.loads((folder / "pyproject.toml").read_text(encoding="utf-8"))["tool"]
+    ran = set(config["mutmut"]["pytest_add_cli_args_test_selection"])
+    tests = changed_tests(stats["git_commit"], MODULES[short][1], ran)
     judged = equivalent()
     done = _rechecks(short)
     survivors = [

@@ -65,5 +65,14 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     ex = with_loop(arm_experiment(kinova, t_final=0.05, trajectory="sines"), options)  # type: ignore[arg-type]
     result = ex.run()
     assert result.q_measured is not None
+    assert result.qdot_measured is not None
     assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
     assert result.summary.control_period == pytest.approx(0.002)
+    # The measurements close the table: qMeasured1..n, then qdotMeasured1..n.
+    columns = result.columns()
+    n = result.nv
+    names = [f"qMeasured{i + 1}" for i in range(n)] + [f"qdotMeasured{i + 1}" for i in range(n)]
+    assert list(columns)[-2 * n :] == names
+    for i in range(n):
+        np.testing.assert_array_equal(columns[f"qMeasured{i + 1}"], result.q_measured[:, i])
+        np.testing.assert_array_equal(columns[f"qdotMeasured{i + 1}"], result.qdot_measured[:, i])

@@ -426,3 +426,22 @@ def test_status_lines_go_to_stderr(capsys: pytest.CaptureFixture[str]) -> None:
     _print_status("compiling")
     captured = capsys.readouterr()
     assert (captured.out, captured.err) == ("", "pinadapt: compiling\n")
+
+
+def test_summary_as_dict_is_every_field_json_ready() -> None:
+    """Summary.as_dict has every field with its value, arrays as lists; columns() ends with V."""
+    result = _run(t_final=0.05)
+    summary = result.summary
+    as_dict = summary.as_dict()
+    assert list(as_dict) == [f.name for f in dataclasses.fields(summary)]
+    for name, value in as_dict.items():
+        expected = getattr(summary, name)
+        if isinstance(expected, np.ndarray):
+            assert value == expected.tolist()
+        else:
+            assert value == expected or (value is None and expected is None)
+    assert json.loads(json.dumps(as_dict)) == as_dict
+    columns = result.columns()
+    assert list(columns)[-1] == "V"
+    np.testing.assert_array_equal(columns["V"], result.lyapunov)
+    assert "V" not in result.columns(lyapunov=False)
