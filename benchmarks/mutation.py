@@ -67,7 +67,10 @@ MODULES = {
         "pinadapt.control.controller",
         ["test_controller.py", "test_simulation.py", "test_actuators.py", "test_digital.py"],
     ),
-    "loop": ("pinadapt.simulation.loop", ["test_simulation.py", "test_experiment.py"]),
+    "loop": (
+        "pinadapt.simulation.loop",
+        ["test_simulation.py", "test_experiment.py", "test_sampled.py"],
+    ),
     "result": (
         "pinadapt.simulation.result",
         ["test_simulation.py", "test_output.py", "test_sampled.py"],
