@@ -65,7 +65,13 @@ MODULES = {
     "plant": ("pinadapt.simulation.plant", ["test_plant.py", "test_simulation.py"]),
     "controller": (
         "pinadapt.control.controller",
-        ["test_controller.py", "test_simulation.py", "test_actuators.py", "test_digital.py"],
+        [
+            "test_controller.py",
+            "test_simulation.py",
+            "test_actuators.py",
+            "test_digital.py",
+            "test_compiled.py",
+        ],
     ),
     "loop": (
         "pinadapt.simulation.loop",
@@ -167,17 +173,23 @@ def run(short: str, jobs: int, *, fresh: bool, only: list[str] | None = None) ->
     subprocess.run(command, cwd=folder, env=_environment(short), check=False)
 
 
-def sample(short: str, size: int, seed: int, jobs: int) -> None:
+def sample(short: str, size: int, seed: int, jobs: int, patterns: list[str] | None = None) -> None:
     """Run a random sample of ``size`` mutants among those of ``short`` not checked yet.
 
     The first call on a module only generates its mutants and runs the clean tests (a
-    pattern that matches no mutant); the sample is drawn from the unchecked ones, seeded.
+    pattern that matches no mutant); the sample is drawn, seeded, from the unchecked ones
+    (those matching one of ``patterns``, fnmatch, if given).
     """
+    import fnmatch
     import random
 
     if not results(short):
         run(short, jobs, fresh=False, only=["pinadapt.no-such-mutant"])
-    unchecked = sorted(k for k, v in results(short).items() if v == "not checked")
+    unchecked = sorted(
+        k
+        for k, v in results(short).items()
+        if v == "not checked" and (not patterns or any(fnmatch.fnmatch(k, p) for p in patterns))
+    )
     chosen = random.Random(seed).sample(unchecked, min(size, len(unchecked)))
     print(f"{short}: {len(chosen)} of {len(unchecked)} unchecked mutants (seed {seed})")
     if chosen:
@@ -351,14 +363,14 @@ def main() -> int:
     unknown = sorted(set(modules) - set(MODULES))
     if unknown:
         parser.error(f"unknown module(s) {unknown}; choose from {', '.join(MODULES)}")
-    if args.mutant and len(modules) != 1:
+    if args.mutant and len(modules) != 1 and not args.sample:
         parser.error("--mutant needs exactly one module")
     if args.recheck:
         for short in modules:
             recheck(short)
     elif args.sample:
         for short in modules:
-            sample(short, args.sample, args.seed, args.jobs)
+            sample(short, args.sample, args.seed, args.jobs, args.mutant)
     elif not args.report:
         for short in modules:
             run(short, args.jobs, fresh=args.fresh, only=args.mutant)
