@@ -344,7 +344,7 @@ def main() -> int:
         "--mutant",
         action="append",
         metavar="PATTERN",
-        help="rerun only these mutants (fnmatch patterns, one module; e.g. after adding a test)",
+        help="rerun only these mutants (fnmatch, one module); with --sample: draw from them",
     )
     parser.add_argument(
         "--sample",
