@@ -75,7 +75,14 @@ MODULES = {
     ),
     "loop": (
         "pinadapt.simulation.loop",
-        ["test_simulation.py", "test_experiment.py", "test_sampled.py"],
+        [
+            "test_simulation.py",
+            "test_experiment.py",
+            "test_sampled.py",
+            "test_adaptation_laws.py",
+            "test_bregman.py",
+            "test_actuators.py",
+        ],
     ),
     "result": (
         "pinadapt.simulation.result",

@@ -259,6 +259,21 @@ def test_progress_is_reported_to_the_end(backend: str) -> None:
     assert [c[0] for c in calls] == sorted(c[0] for c in calls)
 
 
+@pytest.mark.parametrize("steps", [150, 1000])
+def test_python_loop_reports_progress_every_steps_over_200(steps: int) -> None:
+    """The Python loop calls progress at every max(1, steps // 200)-th step, then at the end."""
+    calls: list[tuple[int, int]] = []
+    _run(t_final=steps * 1e-3, lyapunov=False, progress=lambda k, n: calls.append((k, n)))
+    every = max(1, steps // 200)
+    assert calls == [(k, steps) for k in range(0, steps, every)] + [(steps, steps)]
+
+
+def test_default_start_is_the_desired_configuration() -> None:
+    """Without q0 the run starts at q_d(0), from the plant's neutral (a plant with no robot)."""
+    result = _run(q0=None, t_final=0.0)
+    np.testing.assert_allclose(result.q[0], LessonTrajectory()(0.0).q, atol=1e-15)
+
+
 def test_rk4_is_fourth_order(backend: str) -> None:
     """Halving dt divides the closed loop's error at t = 1 s by about 16."""
 

@@ -89,8 +89,9 @@ def simulate(
             step, decimated so that the log has at most ``MAX_LOG_ROWS`` rows (memory stays
             bounded on long runs; the summary statistics always use every step).
         lyapunov: Whether to evaluate V at logged steps (one kinetic-energy pass per row).
-        progress: Called as ``progress(step, steps)`` about 200 times over the run (the
-            compiled loop: after every chunk of steps).
+        progress: Called as ``progress(step, steps)`` about 200 times over the run: the
+            Python loop at every ``max(1, steps // 200)``-th step and at the end (the compiled
+            loop: after every chunk of steps, and at the end).
         fast: ``False`` forces the Python loop (as ``backend="python"``).
         backend: ``"compiled"``: the loop generated as C and compiled (cached; needs
             casadi, ``pip install 'pinadapt[fast]'``, and a C compiler); ``"python"``: the
