@@ -460,3 +460,37 @@ def test_summary_as_dict_is_every_field_json_ready() -> None:
     assert list(columns)[-1] == "V"
     np.testing.assert_array_equal(columns["V"], result.lyapunov)
     assert "V" not in result.columns(lyapunov=False)
+
+
+def test_divergence_at_the_first_step_gives_an_empty_log() -> None:
+    """A torque beyond the limit at t = 0 (q far off) leaves zero rows and an empty summary."""
+    with pytest.raises(DivergenceError) as info:
+        _run(q0=np.array([1e9, 0.0]), backend="python")
+    partial = info.value.partial
+    assert info.value.time == 0.0
+    assert partial.t.size == 0
+    assert partial.theta_hat.shape == (0, 5)
+    summary = partial.summary
+    assert math.isnan(summary.final_error_norm)
+    assert summary.theta_hat_final.shape == (0,)
+    assert summary.theta_true_final is None
+    assert summary.t_final == 0.0
+    assert summary.lyapunov_max_rise is None
+
+
+class _UnknownTruthPlant(LessonPlant):
+    """The lesson's plant that does not know the true parameters in the estimate's terms."""
+
+    def true_parameters(self, t, parameterization):  # type: ignore[no-untyped-def]
+        """Unknown: ``None``."""
+        return None
+
+
+def test_unknown_truth_is_nan_in_the_log_and_none_in_the_summary() -> None:
+    """Without true parameters the log's θ and V are NaN and the summary has no θ or V rise."""
+    result = _run(plant=_UnknownTruthPlant(steps=()), t_final=0.02)
+    assert np.all(np.isnan(result.theta_true))
+    assert np.all(np.isnan(result.lyapunov))
+    assert result.summary.theta_true_final is None
+    assert result.summary.lyapunov_max_rise is None
+    np.testing.assert_array_equal(result.summary.theta_hat_final, result.theta_hat[-1])
