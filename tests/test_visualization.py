@@ -216,7 +216,7 @@ def test_simplify_merges_vertices_of_dense_meshes() -> None:
     faces = np.concatenate(
         [np.stack([i, i + 1, i + n], -1), np.stack([i + 1, i + n + 1, i + n], -1)]
     ).reshape(-1, 3)
-    merged, kept = viz._simplify(vertices, faces, cells=16)
+    merged, kept = viz.arm._simplify(vertices, faces, cells=16)
     assert len(kept) < len(faces) / 4
     assert len(merged) < len(vertices) / 4
     assert kept.min() >= 0
@@ -224,7 +224,7 @@ def test_simplify_merges_vertices_of_dense_meshes() -> None:
     assert np.all(merged >= vertices.min(0) - 1e-12)
     assert np.all(merged <= vertices.max(0) + 1e-12)
     small = faces[:100]
-    assert viz._simplify(vertices, small)[1] is small
+    assert viz.arm._simplify(vertices, small)[1] is small
 
 
 # --------------------------------------------------------------------------- HTML export
@@ -368,7 +368,8 @@ def test_serve_reports_a_server_that_exits_or_hangs(
     meshcat: Any, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """A server that exits or never reports its URLs gives ViewerError, and is not left running."""
-    monkeypatch.setattr(viz, "_SERVER_SCRIPT", "import sys; sys.stderr.write('boom'); sys.exit(3)")
+    exits = "import sys; sys.stderr.write('boom'); sys.exit(3)"
+    monkeypatch.setattr(viz.server, "_SERVER_SCRIPT", exits)
     with pytest.raises(viz.ViewerError, match="exited: boom"):
         viz.serve()
     started: list[subprocess.Popen[bytes]] = []
@@ -378,8 +379,8 @@ def test_serve_reports_a_server_that_exits_or_hangs(
         started.append(popen(*args, **kwargs))
         return started[-1]
 
-    monkeypatch.setattr(viz, "_SERVER_SCRIPT", "import time; time.sleep(60)")
-    monkeypatch.setattr(viz.subprocess, "Popen", record)
+    monkeypatch.setattr(viz.server, "_SERVER_SCRIPT", "import time; time.sleep(60)")
+    monkeypatch.setattr(viz.server.subprocess, "Popen", record)
     with pytest.raises(viz.ViewerError, match=r"did not start within 0\.5 s"):
         viz.serve(timeout=0.5)
     assert started[0].poll() is not None
@@ -388,10 +389,10 @@ def test_serve_reports_a_server_that_exits_or_hangs(
 def test_joint_coordinates_become_configurations(kinova: Robot) -> None:
     """show() accepts joint coordinates (nv) for an arm with continuous joints (nq > nv)."""
     angles = np.linspace(0.1, 0.6, kinova.nv)
-    q = viz._as_configuration(kinova, angles)
+    q = viz.player._as_configuration(kinova, angles)
     assert q.shape == (kinova.nq,)
     np.testing.assert_allclose(kinova.angles(q), angles)
-    np.testing.assert_array_equal(viz._as_configuration(kinova, q), q)
+    np.testing.assert_array_equal(viz.player._as_configuration(kinova, q), q)
 
 
 def test_show_places_the_visuals_at_the_configuration(planar_2r: Robot, live: viz.LiveView) -> None:
