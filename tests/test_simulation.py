@@ -494,3 +494,18 @@ def test_unknown_truth_is_nan_in_the_log_and_none_in_the_summary() -> None:
     assert result.summary.theta_true_final is None
     assert result.summary.lyapunov_max_rise is None
     np.testing.assert_array_equal(result.summary.theta_hat_final, result.theta_hat[-1])
+
+
+def test_max_rise_skips_only_the_steps_that_reach_an_event() -> None:
+    """V's largest rise: over any two rows; the step reaching an event and non-finite V excluded."""
+    from pinadapt.simulation.result import _max_rise
+
+    assert _max_rise(np.array([0.0, 0.1]), np.array([1.0, 1.5]), ()) == pytest.approx(0.5)
+    assert _max_rise(np.array([0.0]), np.array([1.0]), ()) is None
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    V = np.array([1.0, 0.9, 5.0, 4.8])  # the jump is the step that reaches the event at 0.2
+    assert _max_rise(t, V, (0.2,)) == pytest.approx(-0.1)
+    assert _max_rise(t, V, (0.15,)) == pytest.approx(-0.1)  # reached inside the step
+    assert _max_rise(t, V, ()) == pytest.approx(4.1)
+    assert _max_rise(t[:2], V[:2], (0.05,)) is None  # the only step reaches the event
+    assert _max_rise(t, np.array([1.0, np.inf, 0.5, 0.4]), ()) is None
