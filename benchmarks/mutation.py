@@ -270,7 +270,7 @@ def recheck(short: str) -> None:
     survivors = [
         k
         for k, v in results(short).items()
-        if v == "survived" and k not in judged and k not in done
+        if v in ("survived", "no tests") and k not in judged and k not in done
     ]
     print(f"{short}: {len(survivors)} survivors against {len(tests)} new or changed tests")
     if not tests:
@@ -319,7 +319,7 @@ def report(modules: list[str]) -> int:
         if not mine:
             continue
         for name, verdict in _rechecks(short).items():
-            if mine.get(name) == "survived" and verdict == "killed":
+            if mine.get(name) in ("survived", "no tests") and verdict == "killed":
                 mine[name] = "killed"
         checked = {k: v for k, v in mine.items() if v != "not checked"}
         counts = Counter(checked.values())

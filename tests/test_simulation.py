@@ -508,4 +508,8 @@ def test_max_rise_skips_only_the_steps_that_reach_an_event() -> None:
     assert _max_rise(t, V, (0.15,)) == pytest.approx(-0.1)  # reached inside the step
     assert _max_rise(t, V, ()) == pytest.approx(4.1)
     assert _max_rise(t[:2], V[:2], (0.05,)) is None  # the only step reaches the event
+    later = np.array([1.0, 0.9, 5.0, 5.3])  # the step after the event's row counts again
+    assert _max_rise(t, later, (0.2,)) == pytest.approx(0.3)
+    two = np.array([1.0, 9.0, 20.0, 20.3])  # each event removes its own step
+    assert _max_rise(t, two, (0.05, 0.2)) == pytest.approx(0.3)
     assert _max_rise(t, np.array([1.0, np.inf, 0.5, 0.4]), ()) is None
