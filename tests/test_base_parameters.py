@@ -325,6 +325,9 @@ def test_from_regressor_is_scale_invariant(scale):
     single = BaseParameters.from_regressor(scale * np.outer(A[:, 0], [1.0, 2.0]))  # rank 1
     assert single.rank == 1
     assert single.pivots[0] == 1.0
+    zero_column = BaseParameters.from_regressor(scale * np.outer(A[:, 0], [1.0, 0.0]))
+    assert zero_column.rank == 1  # a second pivot of exactly 0 does not unscale the first
+    assert zero_column.independent == (0,)
 
 
 def test_from_regressor_of_zeros_has_rank_zero():
