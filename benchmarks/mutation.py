@@ -270,7 +270,7 @@ def recheck(short: str) -> None:
     survivors = [
         k
         for k, v in results(short).items()
-        if v in ("survived", "no tests") and k not in judged and k not in done
+        if v in ("survived", "no tests") and k not in judged and done.get(k) != "killed"
     ]
     print(f"{short}: {len(survivors)} survivors against {len(tests)} new or changed tests")
     if not tests:
