@@ -301,3 +301,43 @@ def test_compiler_without_native_flags_falls_back_to_portable_code(
     calls = (tmp_path / "calls").read_text()
     assert "-march=native" not in calls
     assert "-O2" in calls
+
+
+def test_generic_law_path_and_a_box_held_at_both_bounds(planar_2r: Robot) -> None:
+    """A compiled law without Yᵀs products (the controller's Y path) in a box whose bounds bind.
+
+    The box is ±0.1 % around the prior, so the estimate reaches and rests on both of its
+    bounds: the projection at exactly a bound and the clip after each step match the Python
+    loop's.
+    """
+    from types import SimpleNamespace
+
+    from pinadapt.control.adaptation import Gradient
+    from pinadapt.control.controller import SlotineLi
+
+    class _PlainGradient(Gradient):
+        """The gradient law whose compiled form only has ``rates(Y, s, θ̂)``."""
+
+        def symbolic(self):  # type: ignore[no-untyped-def]
+            key, values, build = super().symbolic()
+
+            def plain(P):  # type: ignore[no-untyped-def]
+                form = build(P)
+                return SimpleNamespace(rates=form.rates, lyapunov=form.lyapunov)
+
+            return ("plain", key), values, plain
+
+    ex = _arm(planar_2r, 0.3)
+    old = ex.controller
+    prior = np.asarray(ex.theta_hat0, dtype=float)
+    width = 1e-3 * np.abs(prior) + 1e-6
+    new = SlotineLi(
+        old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=_PlainGradient(old.Gamma),
+        lower=prior - width, upper=prior + width,
+    )  # fmt: skip
+    compiled, python = _both(dataclasses.replace(ex, controller=new))
+    held_low = np.any(python.theta_hat == new.lower, axis=0)
+    held_high = np.any(python.theta_hat == new.upper, axis=0)
+    assert held_low.any()
+    assert held_high.any()
+    _assert_same_run(compiled, python)
