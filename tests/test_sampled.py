@@ -67,6 +67,8 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     assert result.q_measured is not None
     assert result.qdot_measured is not None
     assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
+    assert np.all(np.isfinite(result.qdot_measured))
+    assert np.any(result.qdot_measured != 0.0)
     assert result.summary.control_period == pytest.approx(0.002)
     # The measurements close the table: qMeasured1..n, then qdotMeasured1..n.
     columns = result.columns()
