@@ -78,3 +78,16 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     for i in range(n):
         np.testing.assert_array_equal(columns[f"qMeasured{i + 1}"], result.q_measured[:, i])
         np.testing.assert_array_equal(columns[f"qdotMeasured{i + 1}"], result.qdot_measured[:, i])
+
+
+def test_a_blown_estimate_is_named_at_its_control_instant() -> None:
+    """An enormous Γ without a box: the sampled loop reports θ̂ (checked right after its update)."""
+    base = lesson_experiment(t_final=0.5)
+    c = base.controller
+    controller = SlotineLi(c.parameterization, Lambda=c.Lambda, K_D=c.K_D, Gamma=1e14 * c.Gamma)
+    ex = dataclasses.replace(base, controller=controller, sampling=Sampling(1000.0))
+    with pytest.raises(DivergenceError) as caught:
+        ex.run(lyapunov=False)  # type: ignore[attr-defined]
+    assert caught.value.quantity == "theta_hat"
+    assert caught.value.time == pytest.approx(round(caught.value.time, 3))  # a control instant
+    assert "theta_hat exploded" in str(caught.value)
