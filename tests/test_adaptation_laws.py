@@ -53,14 +53,6 @@ def test_gamma_shorthand_equals_the_gradient_law() -> None:
     np.testing.assert_array_equal(a.tau, b.tau)
 
 
-def test_gamma_and_law_together_are_refused() -> None:
-    """Giving both Gamma and law (or neither) is an error, not a silent choice."""
-    with pytest.raises(InvalidValueError, match="exactly one"):
-        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0, Gamma=1.0, law=NoAdaptation())
-    with pytest.raises(InvalidValueError, match="exactly one"):
-        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0)
-
-
 def test_none_keeps_the_estimate_fixed() -> None:
     """With law 'none', θ̂ stays θ̂(0) over the whole run, payload included."""
     ex = physical_lesson_experiment(law="none", t_final=4.0)

@@ -462,3 +462,17 @@ def test_the_law_is_handed_the_applied_torque(planar_2r: Robot) -> None:
     assert not np.array_equal(out.tau, applied)
     by_hand = law.rates(out.law_input._replace(tau=applied), theta, z)[1]
     np.testing.assert_array_equal(out.law_state_dot, by_hand)
+
+
+@pytest.mark.parametrize("given", [{}, {"Gamma": 1.0, "law": "gradient"}], ids=["neither", "both"])
+def test_exactly_one_of_gamma_and_law(given: dict[str, object]) -> None:
+    """Neither or both of Gamma and law is refused with the one exact message."""
+    from pinadapt.control.adaptation import make_law
+
+    if "law" in given:
+        given = {**given, "law": make_law("gradient", Gamma=1.0)}
+    with pytest.raises(InvalidValueError) as info:
+        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0, **given)  # type: ignore[arg-type]
+    assert str(info.value) == (
+        "'Gamma/law' give exactly one: Gamma (the gradient law) or law=<AdaptationLaw>"
+    )
