@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 import ast
 import json
+import math
 import os
 import re
 import shutil
@@ -305,6 +306,14 @@ def equivalent() -> dict[str, str]:
     return {name: str(reason) for name, reason in table.get("equivalent", {}).items()}
 
 
+def wilson(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson's 95 % score interval of a proportion (E. B. Wilson, JASA 22, 1927)."""
+    p = successes / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials))
+    return centre - half / (1 + z * z / trials), centre + half / (1 + z * z / trials)
+
+
 def report(modules: list[str]) -> int:
     """Print the kill-rate table (Markdown) and the survivors not judged; 1 if any."""
     judged = equivalent()
@@ -329,6 +338,9 @@ def report(modules: list[str]) -> int:
         survived = sum(1 for k in survivors if checked[k] == "survived")
         real = len(checked) - eq
         rate = f"{100.0 * counts['killed'] / real:.1f} %" if real else "n/a"
+        if real and len(checked) < len(mine):  # a sample: its 95 % interval
+            low, high = wilson(counts["killed"], real)
+            rate += f" (95 %: {100.0 * low:.0f}–{100.0 * high:.0f} %)"
         print(
             f"| {short} | {len(mine)} | {len(checked)} | {counts['killed']} | {eq} |"
             f" {survived} | {len(survivors) - survived} | {rate} |"
