@@ -11,6 +11,7 @@ from pinadapt.control.adaptation import Composite, LawInput
 from pinadapt.control.adaptation.composite import _momentum_regressor, _rest_regressor
 from pinadapt.control.parameterization import StandardParameterization
 from pinadapt.exceptions import DimensionError, InvalidValueError
+from pinadapt.simulation.result import SimulationResult
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
@@ -37,26 +38,32 @@ def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureR
         assert np.all(Y_r[:, -1] == 0.0)
 
 
-def test_prediction_error_vanishes_with_the_true_parameters(planar_2r: Robot) -> None:
-    """Along a closed-loop run without payload, Y_f θ = τ_f: the prediction error stays ~0."""
+def _run_from_the_truth(truth: Robot, param: object, theta: np.ndarray) -> SimulationResult:
+    """A constant-gain composite run started on the trajectory with the true estimate.
+
+    s stays 0 (exact cancellation), so the estimate can only move through the prediction error
+    Y_f θ̂ + b_f − τ_f, which must vanish.
+    """
     from pinadapt import PinocchioPlant, SlotineLi, SumOfSines, simulate
 
-    param = StandardParameterization(planar_2r)
-    pi = planar_2r.standard_parameters().values
-    law = Composite(np.eye(pi.size), kappa=1.0, filter_rate=20.0, least_squares=False)
-    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
+    law = Composite(np.eye(theta.size), kappa=1.0, filter_rate=20.0, least_squares=False)
+    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)  # type: ignore[arg-type]
     trajectory = SumOfSines.exciting(np.zeros(2), np.full(2, 0.5), base_frequency=1.0, seed=1)
-    # Started on the trajectory with the true estimate, s stays 0 (exact cancellation), so the
-    # estimate can only move through the prediction error Y_f θ̂ − τ_f, which must vanish.
-    result = simulate(
-        PinocchioPlant(planar_2r),
+    return simulate(
+        PinocchioPlant(truth),
         controller,
         trajectory,
-        theta_hat0=pi,
+        theta_hat0=theta,
         t_final=0.5,
         dt=1e-3,
         qdot0=trajectory(0.0).qdot,
     )
+
+
+def test_prediction_error_vanishes_with_the_true_parameters(planar_2r: Robot) -> None:
+    """Along a closed-loop run without payload, Y_f θ = τ_f: the prediction error stays ~0."""
+    pi = planar_2r.standard_parameters().values
+    result = _run_from_the_truth(planar_2r, StandardParameterization(planar_2r), pi)
     drift = np.abs(result.theta_hat - pi).max()
     assert drift < 1e-8 * float(np.abs(pi).max())
     assert result.summary.lyapunov_max_rise is not None
@@ -129,27 +136,17 @@ def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot
 
 def test_prediction_error_vanishes_with_an_affine_parameterisation(planar_2r: Robot) -> None:
     """With a payload's parameterisation (Y θ + b), the filtered b enters as + b_f: no drift."""
-    from pinadapt import PinocchioPlant, SlotineLi, SumOfSines, simulate
     from pinadapt.control.payload_parameterization import PayloadParameterization
     from pinadapt.model.payload import Payload
 
-    payload = Payload(mass=0.7, link="tip", com=np.array([0.03, 0.02, 0.0]))
-    carrying = planar_2r.with_payload(payload)
+    carrying = planar_2r.with_payload(
+        Payload(mass=0.7, link="tip", com=np.array([0.03, 0.02, 0.0]))
+    )
     param = PayloadParameterization(planar_2r, "tip")
     theta = param.true_parameters(carrying)
-    law = Composite(np.eye(10), kappa=1.0, filter_rate=20.0, least_squares=False)
-    controller = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law)
-    trajectory = SumOfSines.exciting(np.zeros(2), np.full(2, 0.5), base_frequency=1.0, seed=1)
-    result = simulate(
-        PinocchioPlant(carrying),
-        controller,
-        trajectory,
-        theta_hat0=theta,
-        t_final=0.5,
-        dt=1e-3,
-        qdot0=trajectory(0.0).qdot,
-    )
-    assert np.abs(result.theta_hat - theta).max() < 1e-8 * float(np.abs(theta).max())
+    result = _run_from_the_truth(carrying, param, theta)
+    drift = np.abs(result.theta_hat - theta).max()
+    assert drift < 1e-8 * float(np.abs(theta).max())
 
 
 def _still_filters(law: Composite, param: StandardParameterization, R: np.ndarray) -> tuple:
