@@ -91,3 +91,18 @@ def test_a_blown_estimate_is_named_at_its_control_instant() -> None:
     assert caught.value.quantity == "theta_hat"
     assert caught.value.time == pytest.approx(round(caught.value.time, 3))  # a control instant
     assert "theta_hat exploded" in str(caught.value)
+
+
+def test_measured_rows_are_the_readings_of_the_last_control_instant(kinova: object) -> None:
+    """With a measured velocity (no filter), row k logs the readings of the last instant <= t_k."""
+    from pinadapt import arm_experiment
+    from pinadapt.simulation.hardware import LoopOptions, with_loop
+
+    options = LoopOptions(control_rate=500.0, position_noise=1e-9, velocity_filter=None)
+    ex = with_loop(arm_experiment(kinova, t_final=0.02, trajectory="sines"), options)  # type: ignore[arg-type]
+    result = ex.run()
+    assert result.qdot_measured is not None
+    assert result.q_measured is not None
+    held = np.arange(result.t.size) // 2 * 2  # dt = 1 ms, a control period of 2 steps
+    np.testing.assert_array_equal(result.qdot_measured, result.qdot[held])
+    np.testing.assert_allclose(result.q_measured, result.q[held], atol=1e-8)
