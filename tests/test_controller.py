@@ -476,3 +476,36 @@ def test_exactly_one_of_gamma_and_law(given: dict[str, object]) -> None:
     assert str(info.value) == (
         "'Gamma/law' give exactly one: Gamma (the gradient law) or law=<AdaptationLaw>"
     )
+
+
+def test_law_must_be_an_adaptation_law() -> None:
+    """Anything but an AdaptationLaw as law is refused, naming its type."""
+    with pytest.raises(InvalidValueError) as info:
+        SlotineLi(LessonParameterization(), Lambda=1.0, K_D=1.0, law="gradient")  # type: ignore[arg-type]
+    assert str(info.value) == "'law' must be an AdaptationLaw (see pinadapt.LAWS), got str"
+
+
+def test_lower_above_upper_names_only_the_crossed_indices() -> None:
+    """A lower bound above its upper one is refused, naming just those indices; equal is allowed."""
+    upper = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    lower = upper.copy()
+    lower[[1, 3]] += 0.5  # crossed; the others are equal (a parameter held fixed)
+    with pytest.raises(InvalidValueError) as info:
+        _lesson_controller(lower=lower, upper=upper)
+    assert str(info.value) == "'lower' exceeds 'upper' at indices [1, 3]"
+    fixed = _lesson_controller(lower=upper, upper=upper)
+    np.testing.assert_array_equal(fixed.clip(np.zeros(5)), upper)
+
+
+def test_torque_limits_by_joint_name(planar_2r: Robot) -> None:
+    """A mapping of limits uses the arm's joint names, or joint1..n without a robot."""
+    from pinadapt import UnknownNameError
+
+    lesson_limited = _lesson_controller(torque_limits={"joint2": 5.0})
+    np.testing.assert_array_equal(lesson_limited.torque_limits, [np.inf, 5.0])
+    with pytest.raises(UnknownNameError, match="joint3"):
+        _lesson_controller(torque_limits={"joint3": 5.0})
+    param = StandardParameterization(planar_2r)
+    second = planar_2r.joint_names[1]
+    arm = SlotineLi(param, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits={second: 7.0})
+    np.testing.assert_array_equal(arm.torque_limits, [np.inf, 7.0])
