@@ -60,6 +60,11 @@ def test_controller_saturates_and_hands_the_law_the_applied_torque(planar_2r: Ro
 
 
 def test_saturation_aware_needs_limits(planar_2r: Robot) -> None:
-    """Saturation-aware adaptation without limits is refused."""
-    with pytest.raises(InvalidValueError, match="torque_limits"):
-        SlotineLi(BaseParameterization(planar_2r), Lambda=5, K_D=20, Gamma=1, saturation_aware=True)
+    """Saturation-aware adaptation without limits, or not a bool, is refused by name."""
+    param = BaseParameterization(planar_2r)
+    with pytest.raises(InvalidValueError, match=r"^'saturation_aware' needs torque_limits$"):
+        SlotineLi(param, Lambda=5, K_D=20, Gamma=1, saturation_aware=True)
+    with pytest.raises(
+        InvalidValueError, match=r"^'saturation_aware' must be true or false, got 1$"
+    ):
+        SlotineLi(param, Lambda=5, K_D=20, Gamma=1, torque_limits=[1.0, 1.0], saturation_aware=1)  # type: ignore[arg-type]

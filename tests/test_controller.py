@@ -497,7 +497,7 @@ def test_lower_above_upper_names_only_the_crossed_indices() -> None:
     np.testing.assert_array_equal(fixed.clip(np.zeros(5)), upper)
 
 
-def test_torque_limits_by_joint_name(planar_2r: Robot) -> None:
+def test_torque_limits_by_joint_name(panda: Robot) -> None:
     """A mapping of limits uses the arm's joint names, or joint1..n without a robot."""
     from pinadapt import UnknownNameError
 
@@ -505,7 +505,7 @@ def test_torque_limits_by_joint_name(planar_2r: Robot) -> None:
     np.testing.assert_array_equal(lesson_limited.torque_limits, [np.inf, 5.0])
     with pytest.raises(UnknownNameError, match="joint3"):
         _lesson_controller(torque_limits={"joint3": 5.0})
-    param = StandardParameterization(planar_2r)
-    second = planar_2r.joint_names[1]
-    arm = SlotineLi(param, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits={second: 7.0})
-    np.testing.assert_array_equal(arm.torque_limits, [np.inf, 7.0])
+    param = StandardParameterization(panda)
+    assert panda.joint_names[1] == "panda_joint2"  # not the default joint1..n
+    arm = SlotineLi(param, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits={"panda_joint2": 7.0})
+    np.testing.assert_array_equal(arm.torque_limits, [np.inf, 7.0] + [np.inf] * 5)
