@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -447,6 +448,8 @@ def test_summary_as_dict_is_every_field_json_ready() -> None:
     """Summary.as_dict has every field with its value, arrays as lists; columns() ends with V."""
     result = _run(t_final=0.05)
     summary = result.summary
+    assert summary.partial is False
+    assert summary.saturated_fraction is None  # no torque limits
     as_dict = summary.as_dict()
     assert list(as_dict) == [f.name for f in dataclasses.fields(summary)]
     for name, value in as_dict.items():
@@ -513,3 +516,78 @@ def test_max_rise_skips_only_the_steps_that_reach_an_event() -> None:
     two = np.array([1.0, 9.0, 20.0, 20.3])  # each event removes its own step
     assert _max_rise(t, two, (0.05, 0.2)) == pytest.approx(0.3)
     assert _max_rise(t, np.array([1.0, np.inf, 0.5, 0.4]), ()) is None
+
+
+def test_a_compiler_that_fails_is_the_backends_reason(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """A compiler that exits with an error: auto runs Python and says why; compiled raises it."""
+    pytest.importorskip("casadi")
+    from pinadapt import BackendError
+
+    cc = tmp_path / "cc"
+    cc.write_text("#!/bin/sh\necho 'no space left on device' >&2\nexit 1\n")
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
+    messages: list[str] = []
+    result = _run(t_final=0.01, backend="auto", status=messages.append)
+    assert any(message.startswith("compiling") for message in messages), messages
+    assert result.summary.backend == "python"
+    reason = result.summary.backend_reason or ""
+    assert "no space left on device" in reason
+    with pytest.raises(BackendError) as info:
+        _run(t_final=0.01, backend="compiled", status=lambda message: None)
+    assert str(info.value) == f"the compiled backend is not available: {reason}"
+
+
+def test_sensors_need_a_control_rate_and_sizes_are_checked() -> None:
+    """Inexact sensors without sampling, a q̇0 or trajectory of the wrong size: exact messages."""
+    from pinadapt.simulation.sensors import Sensors
+
+    with pytest.raises(InvalidValueError) as info:
+        _run(sensors=Sensors(position_noise=1e-3))
+    assert str(info.value) == "'sensors' need a control rate (sampling=Sampling(rate))"
+    with pytest.raises(DimensionError) as info:
+        _run(qdot0=np.zeros(3))
+    assert str(info.value) == "'qdot0' must have shape (2,), got (3,)"
+
+
+def test_joint_counts_must_agree() -> None:
+    """A trajectory for another number of joints is refused, naming all three counts."""
+    from pinadapt import SumOfSines
+
+    three = SumOfSines.exciting(np.zeros(3), np.full(3, 0.1), base_frequency=1.0, seed=0)
+    with pytest.raises(DimensionError) as info:
+        simulate(
+            LessonPlant(steps=()), _unbounded_controller(), three,
+            theta_hat0=lesson.THETA_HAT_0, t_final=0.01, dt=1e-3,
+        )  # fmt: skip
+    assert (
+        str(info.value) == "'plant/controller/trajectory joints' must have shape (2,), got (2, 3)"
+    )
+
+
+def test_long_runs_fill_the_log_to_max_log_rows_at_most() -> None:
+    """199 998 steps are logged every 2nd step: 100 000 rows, exactly MAX_LOG_ROWS."""
+    pytest.importorskip("casadi")
+    from pinadapt.simulation.loop import MAX_LOG_ROWS
+
+    steps = 2 * (MAX_LOG_ROWS - 1)
+    result = _run(t_final=steps * 1e-3, backend="compiled", lyapunov=False)
+    assert result.t.size == MAX_LOG_ROWS
+    assert result.t[1] == pytest.approx(2e-3)
+    assert result.summary.steps == steps
+    assert result.summary.backend == "compiled"
+
+
+def test_backend_defaults_to_auto(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without backend= and PINADAPT_BACKEND the loop is "auto"; an unknown name is refused."""
+    from pinadapt import UnknownNameError
+
+    monkeypatch.delenv("PINADAPT_BACKEND", raising=False)
+    result = _run(t_final=0.01, status=lambda message: None)
+    assert result.summary.backend in ("compiled", "python")
+    monkeypatch.setenv("PINADAPT_BACKEND", "fastest")
+    with pytest.raises(UnknownNameError, match="fastest"):
+        _run(t_final=0.01)
