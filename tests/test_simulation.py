@@ -591,3 +591,17 @@ def test_backend_defaults_to_auto(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("PINADAPT_BACKEND", "fastest")
     with pytest.raises(UnknownNameError, match="fastest"):
         _run(t_final=0.01)
+
+
+def test_saturated_fraction_is_the_share_of_logged_steps_at_a_limit() -> None:
+    """With torque limits the summary's saturated share equals the one recomputed from the log."""
+    free = _run(t_final=0.3, backend="python")
+    limits = 0.9 * np.abs(free.tau).max(axis=0)  # reached near the peaks only
+    controller = SlotineLi(
+        LessonParameterization(), Lambda=lesson.LAMBDA, K_D=lesson.K_D, Gamma=lesson.GAMMA,
+        torque_limits=limits,
+    )  # fmt: skip
+    result = _run(controller=controller, t_final=0.3, backend="python")
+    at_limit = np.any(np.abs(result.tau) >= limits, axis=1)  # every step is logged
+    assert 0.0 < at_limit.mean() < 1.0
+    assert result.summary.saturated_fraction == pytest.approx(at_limit.mean(), abs=1e-15)
