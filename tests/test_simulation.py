@@ -260,7 +260,7 @@ def test_progress_is_reported_to_the_end(backend: str) -> None:
     assert [c[0] for c in calls] == sorted(c[0] for c in calls)
 
 
-@pytest.mark.parametrize("steps", [150, 1000])
+@pytest.mark.parametrize("steps", [150, 300, 1000])
 def test_python_loop_reports_progress_every_steps_over_200(steps: int) -> None:
     """The Python loop calls progress at every max(1, steps // 200)-th step, then at the end."""
     calls: list[tuple[int, int]] = []
@@ -409,7 +409,7 @@ def test_blown_picks_the_first_part_at_the_limit(part: int | None, expected: str
 
     x = np.full(6, 1e5)  # q (2), qdot (2), theta_hat (2): each well below the limit
     if part is not None:
-        x[part] = DIVERGENCE_LIMIT  # exactly at the limit counts as blown
+        x[part], x[part + 1] = DIVERGENCE_LIMIT, 0.0  # |part| exactly at the limit: blown
     name, values = _blown(x, 2, 2)
     assert name == expected
     slices = {"q": x[:2], "qdot": x[2:4], "theta_hat": x[4:], "state": x}
