@@ -30,7 +30,7 @@ _EXPORTS: dict[str, str] = {
     "DigitalController": "control.digital",
     "DimensionError": "exceptions",
     "DivergenceError": "exceptions",
-    "EXAMPLES": "model.robot",
+    "EXAMPLES": "model.examples",
     "Excitation": "excitation.diagnostics",
     "ExcitationWarning": "excitation.design",
     "Experiment": "simulation.experiment",
@@ -285,10 +285,11 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .lesson.plant import LessonPlant
     from .lesson.trajectory import LessonTrajectory
     from .model.base_parameters import BaseParameters
+    from .model.examples import EXAMPLES
     from .model.payload import Payload, PayloadEvent, PayloadWarning, point_mass
     from .model.pseudo_inertia import consistent_fraction, is_physically_consistent, pseudo_inertia
     from .model.regressor import SlotineLiRegressor
-    from .model.robot import EXAMPLES, JointInfo, Robot, StandardParameters
+    from .model.robot import JointInfo, Robot, StandardParameters
     from .model.urdf import InertiaWarning
     from .scenario import ScenarioResult, run_scenario
     from .simulation.experiment import Experiment, arm_experiment

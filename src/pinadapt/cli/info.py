@@ -10,7 +10,7 @@ from .common import load_robot, robot_options
 
 def _info(args: argparse.Namespace) -> int:
     from ..model.base_parameters import BaseParameters
-    from ..model.robot import EXAMPLES
+    from ..model.examples import EXAMPLES
 
     if args.list or args.robot is None:
         print("Example robots:")

@@ -50,7 +50,7 @@ def load_robot(
 
 
 def _share() -> Path:
-    from ..model.robot import example_robot_data_share
+    from ..model.examples import example_robot_data_share
 
     return example_robot_data_share()
 

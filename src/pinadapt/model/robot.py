@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import importlib.resources
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,11 +18,14 @@ from ..exceptions import (
     InertiaError,
     UnknownLinkError,
     UnknownNameError,
-    UnknownRobotError,
     UnsupportedJointError,
     URDFError,
 )
 from .chain import end_of_chain
+from .examples import EXAMPLES as EXAMPLES  # re-exported: the names' old home
+from .examples import example_robot_data_share as example_robot_data_share
+from .examples import example_source
+from .examples import robots_dir as robots_dir
 from .payload import Payload
 from .regressor import SlotineLiRegressor
 from .urdf import check_inertial, check_structure, describe_urdf, link_inertials, read_urdf_text
@@ -48,61 +50,6 @@ _FLOATING = {
 }
 #: Frames that are listed to users: links and operational frames (not joint frames).
 _LISTED_FRAMES = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
-
-
-@dataclass(frozen=True)
-class _Example:
-    path: str  # relative to example-robot-data's robots/ folder, or "pinadapt:" for ours
-    locked: tuple[str, ...]
-    description: str
-
-
-EXAMPLES: Mapping[str, _Example] = {
-    "kinova": _Example(
-        "kinova_description/robots/kinova.urdf", (), "Kinova Jaco2 6-DOF (3 continuous joints)"
-    ),
-    "panda": _Example(
-        "panda_description/urdf/panda.urdf",
-        ("panda_finger_joint1", "panda_finger_joint2"),
-        "Franka Emika Panda 7-DOF, fingers locked",
-    ),
-    "planar_2r": _Example("pinadapt:planar_2r.urdf", (), "the lesson's planar 2R arm"),
-    "so101": _Example(
-        "so_arm_description/urdf/so101.urdf", ("gripper",), "SO-101 5-DOF arm, gripper locked"
-    ),
-    "ur10": _Example("ur_description/urdf/ur10_robot.urdf", (), "Universal Robots UR10"),
-    "ur3": _Example("ur_description/urdf/ur3_robot.urdf", (), "Universal Robots UR3"),
-    "ur5": _Example("ur_description/urdf/ur5_robot.urdf", (), "Universal Robots UR5"),
-    "xarm7": _Example("xarm_description/urdf/xarm7.urdf", (), "UFACTORY xArm7"),
-    "z1": _Example(
-        "z1_description/urdf/z1.urdf", ("jointGripper",), "Unitree Z1 6-DOF, gripper locked"
-    ),
-}
-
-
-def example_robot_data_share() -> Path:
-    """The ``share`` folder of example-robot-data (``package://`` paths resolve against it).
-
-    Raises:
-        URDFError: example-robot-data is not installed.
-    """
-    try:
-        import cmeel
-    except ImportError:  # pragma: no cover - a dependency
-        raise URDFError(None, "example-robot-data is not installed (no cmeel module)") from None
-    share = Path(cmeel.__file__).resolve().parent.parent / "cmeel.prefix" / "share"
-    if not (share / "example-robot-data" / "robots").is_dir():
-        raise URDFError(share, "example-robot-data's robots/ folder is not installed there")
-    return share
-
-
-def robots_dir() -> Path:
-    """The folder of URDFs shipped with pinadapt (``robots/``)."""
-    packaged = Path(str(importlib.resources.files("pinadapt"))) / "robots"
-    if packaged.is_dir():
-        return packaged
-    # Editable or source checkout: the repository's top-level robots/.
-    return Path(__file__).resolve().parents[3] / "robots"
 
 
 @dataclass(frozen=True)
@@ -249,8 +196,8 @@ class Robot:
     ) -> Robot:
         """Load an arm by name: ``planar_2r`` (ours) or an arm of example-robot-data.
 
-        Known names: see :data:`EXAMPLES` (``panda`` has its fingers locked, ``z1`` and
-        ``so101`` their grippers).
+        Known names: see :data:`~pinadapt.model.examples.EXAMPLES` (``panda`` has its fingers
+        locked, ``z1`` and ``so101`` their grippers).
 
         Args:
             name: The example's name.
@@ -263,18 +210,9 @@ class Robot:
         Raises:
             UnknownRobotError: The name is not known; the message lists the known ones.
         """
-        example = EXAMPLES.get(name)
-        if example is None:
-            raise UnknownRobotError(name, sorted(EXAMPLES))
-        if example.path.startswith("pinadapt:"):
-            path = robots_dir() / example.path.removeprefix("pinadapt:")
-            dirs: list[Path] = [path.parent]
-        else:
-            share = example_robot_data_share()
-            path = share / "example-robot-data" / "robots" / example.path
-            dirs = [share]
+        path, dirs, own_locked = example_source(name)
         extra = dict(locked_joints) if isinstance(locked_joints, Mapping) else None
-        locked: dict[str, float | None] = dict.fromkeys(example.locked)
+        locked: dict[str, float | None] = dict.fromkeys(own_locked)
         locked.update(extra if extra is not None else dict.fromkeys(locked_joints))
         return cls.from_urdf(
             path,

@@ -44,7 +44,7 @@ STATUSES: tuple[str, ...] = ("ok", "diverged", "error", "interrupted")
 # --------------------------------------------------------------------------- robots
 def is_example(spec: str) -> bool:
     """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.robot import EXAMPLES
+    from ..model.examples import EXAMPLES
 
     return spec in EXAMPLES and not Path(spec).exists()
 
