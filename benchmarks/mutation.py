@@ -132,6 +132,9 @@ SHARED_CACHE = {"base_parameters", "loop", "result"}
 #: (log size over an hour) that the faster tests of the same code already reach.
 SLOW = ["tests/test_simulation.py::test_one_hour_run_keeps_the_log_bounded"]
 
+#: mutmut's verdicts of a mutant that no listed test killed (what --recheck tries again).
+UNKILLED = ("survived", "no tests")
+
 _LINE = re.compile(r"^\s*(pinadapt\.[\w.ǁ]+): (.+)$")
 
 
@@ -271,7 +274,7 @@ def recheck(short: str) -> None:
     survivors = [
         k
         for k, v in results(short).items()
-        if v in ("survived", "no tests") and k not in judged and done.get(k) != "killed"
+        if v in UNKILLED and k not in judged and done.get(k) != "killed"
     ]
     print(f"{short}: {len(survivors)} survivors against {len(tests)} new or changed tests")
     if not tests:
@@ -328,7 +331,7 @@ def report(modules: list[str]) -> int:
         if not mine:
             continue
         for name, verdict in _rechecks(short).items():
-            if mine.get(name) in ("survived", "no tests") and verdict == "killed":
+            if mine.get(name) in UNKILLED and verdict == "killed":
                 mine[name] = "killed"
         checked = {k: v for k, v in mine.items() if v != "not checked"}
         counts = Counter(checked.values())
