@@ -183,7 +183,9 @@ def test_lyapunov_over_two_bodies_and_the_degenerate_threshold(planar_2r: Robot)
         expected += np.trace(np.linalg.solve(J_hat, J)) - 4.0
     tilde = hat - truth
     expected = expected / 7.0 + 0.5 * tilde @ (tilde / gains)
-    assert law.lyapunov(hat, truth, state) == pytest.approx(expected, rel=1e-9)
+    # The thin body's smallest eigenvalue, and so its log det, is known only to about
+    # cond(J)·ε ≈ 1e-6 relative (it differs between LAPACK builds): 1e-6 absolute on V.
+    assert law.lyapunov(hat, truth, state) == pytest.approx(expected, rel=0, abs=1e-6)
     # Smallest eigenvalue 5e-13 of the largest (10), 5e-12 of the second smallest: degenerate.
     flat = np.concatenate([_body([5e-12, 1e-1, 3.0, 10.0], 3), truth[10:]])
     assert law.lyapunov(hat, flat, state) == math.inf
