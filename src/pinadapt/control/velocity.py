@@ -72,6 +72,18 @@ class VelocityFilter:
         self._previous: FloatArray | None = None
         self._z1 = self._z2 = np.zeros(0)
 
+    @property
+    def coefficients(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """``(b, a)`` of the direct form on the position difference :math:`q_k - q_{k-1}`.
+
+        :math:`y_k = b_0 x_k + z_1`, :math:`z_1 \\leftarrow b_1 x_k - a_1 y_k + z_2`,
+        :math:`z_2 \\leftarrow b_2 x_k - a_2 y_k` (``b`` includes the :math:`1/h` of the
+        difference quotient; :math:`a_0 = 1`; order 1 has :math:`b_2 = a_2 = 0`).
+        """
+        b0, b1, b2 = (float(x) for x in self._b)
+        a0, a1, a2 = (float(x) for x in self._a)
+        return (b0, b1, b2), (a0, a1, a2)
+
     def reset(self, q: FloatArray | None = None) -> None:
         """Forget the past; the next call starts at rest (estimate 0) at its ``q``."""
         self._previous = None if q is None else np.array(q, dtype=float)
