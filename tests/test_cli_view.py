@@ -45,11 +45,12 @@ def _tip_positions(angles: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def viewed_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """A `run` of planar_2r with a 3 kg payload at 0.1 s, then `view --html` of its folder."""
+    """A soft `run` of planar_2r with a 3 kg payload at 0.1 s, then `view --html` of its folder."""
     pytest.importorskip("meshcat")
     folder = tmp_path_factory.mktemp("view")
     run_dir, page = folder / "run", folder / "view.html"
     run_argv = ["run", "planar_2r", "--t-final", "0.6", "--out", str(run_dir), "--quiet"]
+    run_argv += ["--damping-rate", "20", "--bandwidth", "5"]  # soft: the paths clearly differ
     payload = ["--payload-mass", "3", "--payload-time", "0.1", "--payload-com", "0.1", "0", "0"]
     code, _, stderr = _call([*run_argv, *payload])
     assert code == 0, stderr

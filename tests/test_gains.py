@@ -1,4 +1,4 @@
-"""Gains scaled to an arm: SPD matrices, the step-size rule, and a stable run with them."""
+"""Gains scaled to an arm and its loop: SPD matrices, the rate caps, the loop check, a run."""
 
 from __future__ import annotations
 
@@ -7,8 +7,10 @@ import pytest
 
 from pinadapt import InvalidValueError, Robot
 from pinadapt.control.controller import SlotineLi
-from pinadapt.control.gains import Gains, suggest_gains
+from pinadapt.control.digital import Sampling
+from pinadapt.control.gains import Gains, GainWarning, inertia_floor, suggest_gains
 from pinadapt.control.parameterization import BaseParameterization
+from pinadapt.control.stability import GAIN_MARGIN, fastest_rate, is_stable, postures
 from pinadapt.control.trajectory import SumOfSines
 from pinadapt.simulation.experiment import exciting_amplitude, safe_posture
 from pinadapt.simulation.loop import simulate
@@ -46,7 +48,7 @@ def test_suggested_gains_are_spd(panda: Robot, panda_gains: tuple) -> None:
 
 
 def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
-    """Λ = λ I, Γ scales with the adaptation rate, and K_D = κ (M(q*) + δ I) with δ >= 0."""
+    """Λ = λ I, Γ scales with ρ, and K_D = κ (M_⊓ + δ I) with M_⊓ the trajectory's floor."""
     gains, parameterization, trajectory = panda_gains
     faster = suggest_gains(
         panda, parameterization, trajectory, bandwidth=2.0, adaptation_rate=3.0, dt=1e-3
@@ -54,25 +56,106 @@ def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
     np.testing.assert_array_equal(faster.Lambda, 2.0 * np.eye(panda.nv))
     np.testing.assert_allclose(faster.Gamma, 3.0 / 5.0 * gains.Gamma, rtol=1e-12)  # default ρ = 5
     np.testing.assert_allclose(faster.K_D, gains.K_D, rtol=1e-12)
-    for kappa in (20.0, 80.0):
+    masses = postures(panda, trajectory, np.linspace(0.0, 10.0, 200))
+    floor = inertia_floor(masses)
+    for kappa in (20.0, 200.0):
         K_D = suggest_gains(panda, parameterization, trajectory, damping_rate=kappa).K_D
-        floor = K_D / kappa - panda.mass_matrix(panda.configuration(trajectory(0.0).q))
-        delta = float(floor[0, 0])
+        delta = float((K_D / kappa - floor)[0, 0])
         assert delta >= 0.0
-        np.testing.assert_allclose(floor, delta * np.eye(panda.nv), atol=1e-12)
+        np.testing.assert_allclose(K_D / kappa - floor, delta * np.eye(panda.nv), atol=1e-12)
+    assert gains.damping_rate == 200.0  # the default, below 0.5/dt
+    assert (gains.bandwidth, gains.adaptation_rate, gains.limited) == (10.0, 5.0, None)
 
 
-def test_stiffest_mode_respects_the_step(planar_2r: Robot, panda: Robot) -> None:
-    """The fastest mode of M(q*)⁻¹ K_D stays at or below 0.5/dt, even with a coarse step."""
+def test_inertia_floor_lies_below_every_posture_and_touches_them() -> None:
+    """M_⊓ ⪯ M_k for all k; it is M itself for one matrix and the elementwise min of diagonals."""
+    rng = np.random.default_rng(3)
+    masses = []
+    for _ in range(12):
+        A = rng.normal(size=(4, 4))
+        masses.append(A @ A.T + 0.1 * np.eye(4))
+    floor = inertia_floor(masses)
+    for M in masses:
+        assert float(np.linalg.eigvalsh(M - floor)[0]) >= -1e-12
+    # it is not needlessly small: postures touch it (M_k - M_⊓ singular for some k)
+    assert min(float(np.linalg.eigvalsh(M - floor)[0]) for M in masses) < 1e-9
+    np.testing.assert_allclose(inertia_floor([masses[0]]), masses[0], rtol=1e-12)
+    diagonal = [np.diag([1.0, 5.0, 2.0]), np.diag([3.0, 0.5, 2.5])]
+    np.testing.assert_allclose(inertia_floor(diagonal), np.diag([1.0, 0.5, 2.0]), atol=1e-12)
+
+
+def test_no_mode_is_faster_than_the_step_allows_anywhere(planar_2r: Robot, panda: Robot) -> None:
+    """At every posture sampled, the fastest mode of M(q)⁻¹ K_D stays at or below 0.5/dt."""
     for robot in (planar_2r, panda):
         parameterization, trajectory = _setup(robot)
         for dt in (1e-3, 1e-2):
             gains = suggest_gains(robot, parameterization, trajectory, dt=dt, samples=20)
-            M = robot.mass_matrix(robot.configuration(trajectory(0.0).q))
-            rates = np.linalg.eigvals(np.linalg.solve(M, gains.K_D)).real
-            assert rates.max() <= 0.5 / dt * (1 + 1e-9)
-            # every mode at least the damping rate (80 1/s, capped at 0.5/dt)
-            assert rates.min() >= min(80.0, 0.5 / dt) * (1 - 1e-9)
+            assert gains.damping_rate == min(200.0, 0.5 / dt)
+            for M in postures(robot, trajectory, np.linspace(0.0, 10.0, 20)):
+                rates = np.linalg.eigvals(np.linalg.solve(M, gains.K_D)).real
+                assert rates.max() <= 0.5 / dt * (1 + 1e-9)
+            if dt == 1e-2:
+                assert gains.limited == (
+                    "damping_rate κ lowered from 200 to 50 1/s: the RK4 step dt = 0.01 s allows"
+                    " 0.5/dt"
+                )
+
+
+def test_a_sampled_loop_caps_the_rule_s_damping(panda: Robot, panda_gains: tuple) -> None:
+    """1 kHz with a 50 Hz filter: κ = the fastest single-joint rate with margin 2, and said so."""
+    _, parameterization, trajectory = panda_gains
+    sampling = Sampling(1000.0, velocity_filter=50.0)
+    gains = suggest_gains(panda, parameterization, trajectory, sampling=sampling)
+    rate = fastest_rate(10.0, dt=1e-3, sampling=sampling)
+    assert gains.damping_rate == pytest.approx(rate)
+    assert 100.0 < rate < 200.0
+    assert gains.limited is not None
+    assert gains.limited.startswith(f"damping_rate κ lowered from 200 to {rate:.4g} 1/s: the")
+    assert "1000 Hz loop with a 50 Hz order-2 velocity filter" in gains.limited
+    assert gains.check is not None
+    assert gains.check.margin >= GAIN_MARGIN * 0.999
+    settings = gains.settings()
+    assert settings["K_D"] == gains.K_D.tolist()
+    assert settings["Lambda"] == gains.Lambda.tolist()
+    assert settings["gain_margin"] == gains.check.margin
+    assert settings["limited"] == gains.limited
+
+
+def test_explicit_gains_that_fail_the_check_are_kept_with_a_warning(
+    panda: Robot, panda_gains: tuple
+) -> None:
+    """A user's κ beyond what the loop carries is not lowered, and the warning names the margin."""
+    _, parameterization, trajectory = panda_gains
+    sampling = Sampling(1000.0, velocity_filter=50.0)
+    with pytest.warns(
+        GainWarning, match=r"^with damping_rate = 400 1/s, the 1000 Hz loop with"
+    ) as w:
+        gains = suggest_gains(
+            panda, parameterization, trajectory, damping_rate=400.0, sampling=sampling
+        )
+    assert "has a gain margin of" in str(w[0].message)
+    assert "(required 2)" in str(w[0].message)
+    assert gains.damping_rate == 400.0
+    assert gains.limited is None
+    assert gains.check is not None
+    assert not gains.check.passed
+
+
+def test_the_check_lowers_the_rule_s_kappa_where_the_cap_is_not_enough(panda: Robot) -> None:
+    """A shape whose posture modes exceed the cap: κ drops to the largest value with margin 2."""
+    from pinadapt.control.gains import _limit
+
+    masses = postures(
+        panda, SumOfSines.exciting(safe_posture(panda), 0.4, seed=1), np.linspace(0, 10, 30)
+    )
+    sampling = Sampling(1000.0, velocity_filter=50.0)
+    shape = masses[0]  # M(q(0)): 10x faster modes elsewhere on the motion
+    kappa, lam, text = _limit(masses, shape, 140.0, 10.0, 1e-3, sampling)
+    assert kappa < 140.0
+    assert lam == 10.0
+    assert text == f"damping_rate κ lowered from 140 to {kappa:.4g} 1/s"
+    assert is_stable(masses, kappa * shape, 10.0 * np.eye(7), dt=1e-3, sampling=sampling)
+    assert not is_stable(masses, 1.01 * kappa * shape, 10.0 * np.eye(7), dt=1e-3, sampling=sampling)
 
 
 def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tuple) -> None:

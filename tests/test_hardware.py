@@ -11,8 +11,9 @@ from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
 
-# Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines) computed by main's
-# code without the loop options (Python backend), printed with repr: the loop must keep them.
+# Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines, the gains of
+# pinadapt.control.gains) without the loop options (Python backend), printed with repr: the
+# loop options, all off, must keep them.
 PHYSICAL_RMS_BEFORE = [0.07504591690843515, 0.10472169697536467]
 PHYSICAL_RMS_AFTER = [0.15885252211891793, 0.06436004151294052]
 PHYSICAL_THETA_FINAL = [
@@ -24,22 +25,22 @@ PHYSICAL_THETA_FINAL = [
     1.0004241781822198,
 ]
 PANDA_Q_FINAL = [
-    -0.05314470171468771,
-    0.07708821580423268,
-    -0.3479577269827814,
-    -1.5299594894970727,
-    -0.008954470141952732,
-    2.029743716842072,
-    0.14625392123480857,
+    -0.05179228714895677,
+    0.07681649978422464,
+    -0.34952476161794177,
+    -1.5293027020172545,
+    -0.009029998510600256,
+    2.030866846119945,
+    0.14582348124952949,
 ]
 PANDA_RMS_BEFORE = [
-    0.0006624453839364587,
-    0.0011524196940267812,
-    0.0009453350804718636,
-    0.0014571996787182534,
-    0.0010700282447437001,
-    0.00039222884413522423,
-    0.00012822829717743314,
+    0.0015112856696916565,
+    0.0007816461567938466,
+    0.0028422546039116405,
+    0.0010636094093371144,
+    0.001016805518872062,
+    0.000879806143438655,
+    0.00025065350589325495,
 ]
 
 
@@ -64,7 +65,7 @@ def test_options_off_give_todays_physical_replay() -> None:
 
 
 def test_options_off_give_todays_panda(panda: Robot) -> None:
-    """Panda + 1 kg equals the pre-loop code's results to 1e-12."""
+    """Panda + 1 kg with every loop option off equals the recorded results to 1e-12."""
     ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5, trajectory="sines")
     result = with_loop(ex, LoopOptions()).run()
     np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
@@ -103,7 +104,7 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
         payload_mass=1.0,
         t_final=1.0,
         trajectory="sines",
-        rate_limit=options.rate_limit(1e-3),
+        sampling=options.sampling(),
     )
     result = with_loop(ex, options).run(lyapunov=False)
     assert np.all(np.abs(result.tau) <= [87, 87, 87, 87, 12, 12, 12])

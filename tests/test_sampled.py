@@ -62,11 +62,14 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     from pinadapt.simulation.hardware import LoopOptions, with_loop
 
     options = LoopOptions(control_rate=500.0, position_noise=1e-4, velocity_filter=40.0)
-    ex = with_loop(arm_experiment(kinova, t_final=0.05, trajectory="sines"), options)  # type: ignore[arg-type]
+    setup = arm_experiment(kinova, t_final=0.05, trajectory="sines", sampling=options.sampling())  # type: ignore[arg-type]
+    ex = with_loop(setup, options)
     result = ex.run()
     assert result.q_measured is not None
     assert result.qdot_measured is not None
-    assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
+    # at the control instants (every second step) the reading is q plus the 1e-4 rad noise
+    instants = slice(0, None, 2)
+    assert np.max(np.abs(result.q_measured[instants] - result.q[instants])) < 1e-3
     assert np.all(np.isfinite(result.qdot_measured))
     assert np.any(result.qdot_measured != 0.0)
     assert result.summary.control_period == pytest.approx(0.002)

@@ -123,6 +123,9 @@ def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
             f"(centre of mass {[float(c) for c in payload.com]} m) from t = "
             f"{_time(setup.payload.time):g} s"
         )
+    gains = getattr(setup, "gains", None)
+    if gains is not None and gains.limited:
+        print(f"Gains: {gains.limited}")
     if not quiet:
         print(f"Writing to {out}/")
 

@@ -145,7 +145,6 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         tuning["trajectory"] = str(Path(args.config).parent / tuning["trajectory"])
     loop_options = loop_cli.loop_options(args, config)
     dt = pick("dt", 1e-3)
-    limit = loop_options.rate_limit(dt)
     setup = arm_experiment(
         robot,
         t_final=pick("t_final", 10.0),
@@ -157,8 +156,8 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         quiet=args.quiet,
         **tuning,
         **law_settings(args, config),
-        # gains the sampled loop and its velocity filter can carry (see LoopOptions.rate_limit)
-        rate_limit=limit if limit < 0.5 / dt else None,
+        # gains that keep their margin in the sampled loop (see pinadapt.control.gains)
+        sampling=loop_options.sampling(),
     )
     setup = with_loop(setup, loop_options)
     # Settings are checked above; the output folder and the viewer are checked before
@@ -185,6 +184,8 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         summary.update(summary_keys(setup))
         summary["figures"] = figures(result)
         summary.update(loop_cli.summary_keys(setup, result))
+        if setup.gains is not None:
+            summary["gains"] = setup.gains.settings()
         summary["base_parameter_names"] = list(result.parameter_names)
         summary.update(robot_summary(options))
         measured = _measure_excitation(setup, result)

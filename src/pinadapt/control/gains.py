@@ -1,16 +1,28 @@
-r"""Gains scaled to an arm, for runs on robots without hand-tuned values.
+r"""Gains scaled to an arm and to the loop it runs in, for robots without hand-tuned values.
 
 The rules (documented so that runs are reproducible):
 
 - :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
   error for the same :math:`s`).
-- :math:`K_D = \kappa\,(M(q^*) + \delta I)` at the trajectory's start :math:`q^*`: every mode
-  of the filtered error decays at about :math:`\kappa` 1/s (default 80) or faster. The floor
-  :math:`\delta = \min(0.1 \max_i M_{ii},\ \mu_{min}(r_{max}/\kappa - 1))`, with
-  :math:`\mu_{min}` the smallest eigenvalue of :math:`M` along the trajectory, stiffens light
-  wrist joints as far as the step allows: the fastest mode :math:`\kappa(1 + \delta/\mu_{min})`
-  stays below :math:`r_{max} = 0.5/\Delta t`, well inside RK4's stability limit
-  :math:`2.78/\Delta t` (:math:`\kappa` itself is capped at :math:`r_{max}`).
+- :math:`K_D = \kappa\,(M_\sqcap + \delta I)`, where :math:`M_\sqcap \preceq M(q)` at every
+  posture the trajectory passes through (:func:`inertia_floor`): no mode of
+  :math:`M(q)^{-1} K_D` is faster than :math:`\kappa (1 + \delta/\mu_{min})` anywhere on the
+  motion, while each direction gets the damping its lightest posture can carry. The fastest
+  rate :math:`r_{max}` the loop allows is :math:`0.5/\Delta t` for the continuous loop (well
+  inside RK4's stability limit :math:`2.78/\Delta t`) and, in a sampled loop, the fastest mode
+  one joint may have with a gain margin of 2 through the zero-order hold, the velocity filter
+  and the delay (:func:`~pinadapt.control.stability.fastest_rate`; about 140 1/s at 1 kHz with
+  a 50 Hz second-order filter). :math:`\kappa` (default 200 1/s) is capped by :math:`r_{max}`;
+  below it, :math:`\delta = \min(0.1 \max_i (M_\sqcap)_{ii},\ \mu_{min}(r_{max}/\kappa - 1))`,
+  with :math:`\mu_{min}` the smallest eigenvalue of :math:`M` along the trajectory, stiffens
+  light wrist joints up to :math:`r_{max}`.
+- **The loop check.** The linearised closed loop (:mod:`pinadapt.control.stability`: RK4 steps,
+  or the sampled loop with its hold, filter and delay) must keep a gain margin of
+  :data:`~pinadapt.control.stability.GAIN_MARGIN` (6 dB) at every posture sampled. Where the
+  rule's own :math:`\kappa` does not, it is lowered (and :math:`\lambda`, should even a vanishing
+  :math:`\kappa` not suffice) until it does, and :attr:`Gains.limited` says so; a
+  :math:`\lambda` or :math:`\kappa` given explicitly is kept, with a :class:`GainWarning`
+  naming the margin.
 - :math:`\Gamma = \rho\, S\,(S \bar W_K S + \epsilon\,\lambda_{max} I)^{-1} S`, with
   :math:`\bar W_K = \frac1T \int Y^T K_D^{-1} Y\, dt` the excitation of the desired trajectory
   (:mod:`pinadapt.control.information`, :math:`v = \dot q_d, a = \ddot q_d`), :math:`S` the
@@ -28,47 +40,95 @@ The rules (documented so that runs are reproducible):
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .._validation import FloatArray, as_positive_float
 from ..exceptions import InvalidValueError
 from ..model.robot import Robot
+from .digital import Sampling
 from .information import information, parameter_scales, regressor_stack, sample_weights
 from .parameterization import Parameterization
+from .stability import (
+    GAIN_MARGIN,
+    LoopCheck,
+    describe_loop,
+    fastest_rate,
+    is_stable,
+    margin_along,
+    postures,
+)
 from .trajectory import Trajectory
 
 #: :math:`\epsilon`: directions excited less than this fraction of the best get the floor.
 GAMMA_FLOOR = 1e-2
+#: The rates :func:`suggest_gains` uses by default [1/s]: λ, κ (capped by the loop) and ρ.
+DEFAULT_RATES = {"bandwidth": 10.0, "damping_rate": 200.0, "adaptation_rate": 5.0}
+DAMPING_RATE = DEFAULT_RATES["damping_rate"]
+
+
+class GainWarning(UserWarning):
+    """Gains given explicitly leave the loop less stable than the required margin."""
 
 
 @dataclass(frozen=True)
 class Gains:
-    """Controller gains.
+    """Controller gains, with the rates and the loop check that produced them.
 
     Attributes:
         Lambda: :math:`\\Lambda` [1/s].
         K_D: :math:`K_D` [N·m·s/rad].
         Gamma: :math:`\\Gamma`.
+        bandwidth: :math:`\\lambda` used [1/s] (``None``: not from :func:`suggest_gains`).
+        damping_rate: :math:`\\kappa` used [1/s].
+        adaptation_rate: :math:`\\rho` used [1/s].
+        limited: What the loop check lowered, and why (``None``: nothing).
+        check: The loop's gain margin along the trajectory with these gains.
     """
 
     Lambda: FloatArray
     K_D: FloatArray
     Gamma: FloatArray
+    bandwidth: float | None = None
+    damping_rate: float | None = None
+    adaptation_rate: float | None = None
+    limited: str | None = None
+    check: LoopCheck | None = None
+
+    def settings(self) -> dict[str, Any]:
+        """Every gain and what the rule limited, JSON-ready (for ``summary.json``)."""
+        check = self.check
+        return {
+            "Lambda": self.Lambda.tolist(),
+            "K_D": self.K_D.tolist(),
+            "bandwidth": self.bandwidth,
+            "damping_rate": self.damping_rate,
+            "adaptation_rate": self.adaptation_rate,
+            "limited": self.limited,
+            "loop": None if check is None else check.loop,
+            "gain_margin": None if check is None else check.margin,
+            "gain_margin_required": None if check is None else check.required,
+            "gain_margin_time": None if check is None else check.time,
+        }
 
 
+# The rule's knobs, each a documented keyword: grouping them would hide the rule.
 def suggest_gains(
     robot: Robot,
     parameterization: Parameterization,
     trajectory: Trajectory,
     *,
-    bandwidth: float = 10.0,
-    damping_rate: float = 80.0,
-    adaptation_rate: float = 5.0,
+    bandwidth: float | None = None,
+    damping_rate: float | None = None,
+    adaptation_rate: float | None = None,
     duration: float = 10.0,
     samples: int = 200,
     dt: float = 1e-3,
+    sampling: Sampling | None = None,
 ) -> Gains:
     """Gains scaled to ``robot`` along ``trajectory`` (rules in the module docstring).
 
@@ -76,36 +136,184 @@ def suggest_gains(
         robot: The controller's model of the arm (nominal inertias).
         parameterization: The regressor the estimate lives in.
         trajectory: The desired motion.
-        bandwidth: :math:`\\lambda` [1/s].
-        damping_rate: :math:`\\kappa` [1/s].
-        adaptation_rate: :math:`\\rho` [1/s].
+        bandwidth: :math:`\\lambda` [1/s] (default 10).
+        damping_rate: :math:`\\kappa` [1/s] (default 200, at most the fastest rate the loop
+            allows).
+        adaptation_rate: :math:`\\rho` [1/s] (default 5).
         duration: Time span the trajectory is sampled over [s].
         samples: Number of samples.
         dt: The integration step [s] the gains must stay stable with.
+        sampling: The controller's sampling (rate, delay, velocity filter), or ``None`` for
+            the continuous loop.
+
+    Raises:
+        InvalidValueError: A rate, the duration or the step is not positive and finite, the
+            arm's mass matrix is singular, or the trajectory excites nothing.
+
+    Warns:
+        GainWarning: ``bandwidth`` or ``damping_rate`` was given and leaves the loop less than
+            the required gain margin (the rule lowers only its own choices).
     """
-    lam = as_positive_float("bandwidth", bandwidth)
-    kappa = as_positive_float("damping_rate", damping_rate)
-    rho = as_positive_float("adaptation_rate", adaptation_rate)
-    span = as_positive_float("duration", duration)
-    rate_max = 0.5 / as_positive_float("dt", dt)
-    kappa = min(kappa, rate_max)  # a coarse step caps the damping rate
-    times = np.linspace(0.0, span, max(2, samples))
-    configurations = [robot.configuration(trajectory(float(t)).q) for t in times]
-    M_start = robot.mass_matrix(configurations[0])
-    mu_min = min(float(np.linalg.eigvalsh(robot.mass_matrix(q))[0]) for q in configurations)
-    if mu_min <= 1e-12 * max(1.0, float(np.max(np.abs(np.diag(M_start))))):
-        light = [j.name for j in robot.joints if M_start[j.idx_v, j.idx_v] <= 1e-12]
+    lam = as_positive_float("bandwidth", _or_default("bandwidth", bandwidth))
+    rho = as_positive_float("adaptation_rate", _or_default("adaptation_rate", adaptation_rate))
+    step = as_positive_float("dt", dt)
+    times = np.linspace(0.0, as_positive_float("duration", duration), max(2, samples))
+    masses = postures(robot, trajectory, times)
+    _check_mass(robot, masses)
+    explicit = bandwidth is not None or damping_rate is not None
+    kappa, rate_max, limited = _damping_rate(damping_rate, lam, step, sampling, explicit)
+    shape = _damping_shape(masses, kappa, rate_max)
+    eye = np.eye(robot.nv)
+    check = margin_along(robot, times, masses, kappa * shape, lam * eye, step, sampling)
+    if not check.passed and explicit:
+        _warn_explicit(check, bandwidth, damping_rate)
+    elif not check.passed:
+        before = check
+        kappa, lam, lowered = _limit(masses, shape, kappa, lam, step, sampling)
+        limited = f"{limited}; then {lowered}" if limited else lowered
+        limited += f" ({before.describe()} without)"
+        check = margin_along(robot, times, masses, kappa * shape, lam * eye, step, sampling)
+    K_D = kappa * shape
+    Gamma = _adaptation_gain(robot, parameterization, trajectory, times, K_D, rho)
+    return Gains(lam * np.eye(robot.nv), K_D, Gamma, lam, kappa, rho, limited, check)
+
+
+def inertia_floor(masses: list[FloatArray]) -> FloatArray:
+    """A large :math:`M_\\sqcap \\preceq M_k` for every inertia :math:`M_k` of ``masses``.
+
+    Starting from their mean, each :math:`M_k` in turn lowers the matrix exactly where it
+    exceeds :math:`M_k` and nowhere else: with :math:`X = L L^T` and
+    :math:`L^{-1} M_k L^{-T} = V \\operatorname{diag}(w) V^T`,
+    :math:`X \\leftarrow L V \\operatorname{diag}(\\min(1, w)) V^T L^T`, which lies below both
+    :math:`X` and :math:`M_k` (Loewner order). With :math:`K_D = \\kappa M_\\sqcap`, no mode of
+    :math:`M(q)^{-1} K_D` is faster than :math:`\\kappa` at any of the postures.
+    """
+    floor = np.mean(masses, axis=0)
+    for M in masses:
+        L = np.linalg.cholesky(0.5 * (floor + floor.T))
+        L_inv = np.linalg.inv(L)
+        w, V = np.linalg.eigh(L_inv @ M @ L_inv.T)
+        if w[0] < 1.0:
+            floor = L @ (V * np.minimum(1.0, w)) @ V.T @ L.T
+    return np.asarray(0.5 * (floor + floor.T))
+
+
+def _damping_rate(
+    damping_rate: float | None,
+    lam: float,
+    dt: float,
+    sampling: Sampling | None,
+    explicit: bool,
+) -> tuple[float, float, str | None]:
+    """:math:`\\kappa`, the fastest rate :math:`r_{max}` the loop allows, and what capped it.
+
+    The RK4 step caps any :math:`\\kappa` at :math:`0.5/dt`; a sampled loop caps the rule's
+    own :math:`\\kappa` (not one given explicitly: that is checked and warned about).
+    """
+    kappa = DAMPING_RATE
+    if damping_rate is not None:
+        kappa = as_positive_float("damping_rate", damping_rate)
+    rate_max, why = 0.5 / dt, f"the RK4 step dt = {dt:g} s allows 0.5/dt"
+    if sampling is not None:
+        loop_rate = fastest_rate(lam, dt=dt, sampling=sampling)
+        if loop_rate < rate_max:
+            rate_max = loop_rate
+            why = (
+                f"the fastest mode {describe_loop(dt, sampling)} carries with a gain margin of"
+                f" {GAIN_MARGIN:g}"
+            )
+    cap = 0.5 / dt if explicit else rate_max
+    if kappa <= cap:
+        return kappa, rate_max, None
+    return cap, rate_max, f"damping_rate κ lowered from {kappa:.4g} to {cap:.4g} 1/s: {why}"
+
+
+def _or_default(name: str, value: float | None) -> float:
+    return DEFAULT_RATES[name] if value is None else value
+
+
+def _check_mass(robot: Robot, masses: list[FloatArray]) -> None:
+    """Refuse an arm whose mass matrix is singular somewhere on the trajectory."""
+    M_start = masses[0]
+    mu_min = min(float(np.linalg.eigvalsh(M)[0]) for M in masses)
+    if mu_min > 1e-12 * max(1.0, float(np.max(np.abs(np.diag(M_start))))):
+        return
+    light = [j.name for j in robot.joints if M_start[j.idx_v, j.idx_v] <= 1e-12]
+    where = f" (nothing moves with {', '.join(light)}; a link without <inertial>?)" if light else ""
+    raise InvalidValueError(
+        "robot", "has a singular mass matrix: every moving joint must carry mass or inertia" + where
+    )
+
+
+def _damping_shape(masses: list[FloatArray], kappa: float, rate_max: float) -> FloatArray:
+    """:math:`M_\\sqcap + \\delta I`, the shape of :math:`K_D = \\kappa (M_\\sqcap + \\delta I)`."""
+    floor = inertia_floor(masses)
+    mu_min = min(float(np.linalg.eigvalsh(M)[0]) for M in masses)
+    delta = min(0.1 * float(np.max(np.diag(floor))), max(0.0, mu_min * (rate_max / kappa - 1)))
+    return floor + delta * np.eye(floor.shape[0])
+
+
+def _limit(
+    masses: list[FloatArray],
+    shape: FloatArray,
+    kappa: float,
+    lam: float,
+    dt: float,
+    sampling: Sampling | None,
+) -> tuple[float, float, str]:
+    """The largest :math:`\\kappa` that keeps the margin, and what was lowered in words.
+
+    :math:`\\lambda` is lowered too where even a vanishing :math:`\\kappa` does not suffice.
+    """
+    eye = np.eye(shape.shape[0])
+
+    def passes(k: float, b: float) -> bool:
+        return is_stable(masses, k * shape, b * eye, dt=dt, sampling=sampling)
+
+    new_lam = lam
+    if not passes(1e-6 * kappa, lam):
+        new_lam = _largest(lambda c: passes(1e-6 * kappa, c * lam)) * lam
+    new_kappa = _largest(lambda c: passes(c * kappa, new_lam)) * kappa
+    if new_kappa <= 0.0 or new_lam <= 0.0:
         raise InvalidValueError(
-            "robot",
-            "has a singular mass matrix: every moving joint must carry mass or inertia"
-            + (
-                f" (nothing moves with {', '.join(light)}; a link without <inertial>?)"
-                if light
-                else ""
-            ),
+            "gains", f"no damping rate keeps {describe_loop(dt, sampling)} stable on this arm"
         )
-    delta = min(0.1 * float(np.max(np.diag(M_start))), max(0.0, mu_min * (rate_max / kappa - 1)))
-    K_D = kappa * (M_start + delta * np.eye(robot.nv))
+    text = f"damping_rate κ lowered from {kappa:.4g} to {new_kappa:.4g} 1/s"
+    if new_lam < lam:
+        text += f" and bandwidth λ from {lam:.4g} to {new_lam:.4g} 1/s"
+    return new_kappa, new_lam, text
+
+
+def _largest(passes: Callable[[float], bool]) -> float:
+    """The largest factor in (0, 1] for which ``passes`` holds (bisection to 0.1 %)."""
+    low, high = 0.0, 1.0
+    while high - low > 1e-3 * high:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if passes(middle) else (low, middle)
+    return low
+
+
+def _warn_explicit(check: LoopCheck, bandwidth: float | None, damping_rate: float | None) -> None:
+    given = {"bandwidth": bandwidth, "damping_rate": damping_rate}
+    chosen = " and ".join(f"{k} = {v:g} 1/s" for k, v in given.items() if v is not None)
+    warnings.warn(
+        f"with {chosen}, {check.describe()}: the run may diverge; lower the damping rate (or"
+        " leave it to the rule, which keeps the margin), or raise the control rate or the"
+        " velocity filter's cut-off",
+        GainWarning,
+        stacklevel=3,
+    )
+
+
+def _adaptation_gain(
+    robot: Robot,
+    parameterization: Parameterization,
+    trajectory: Trajectory,
+    times: FloatArray,
+    K_D: FloatArray,
+    rho: float,
+) -> FloatArray:
+    """:math:`\\Gamma = \\rho S (S \\bar W_K S + \\epsilon \\lambda_{max} I)^{-1} S`."""
     K_D_inv = np.linalg.inv(K_D)
     points = [trajectory(float(t)) for t in times]
     stack = regressor_stack(
@@ -115,6 +323,7 @@ def suggest_gains(
         [p.qdot for p in points],
         [p.qddot for p in points],
     )
+    span = float(times[-1] - times[0])
     W = information(stack, sample_weights(times), 0.5 * (K_D_inv + K_D_inv.T)) / span
     scales = parameter_scales(
         robot, parameterization.true_parameters(robot), tuple(parameterization.names)
@@ -126,5 +335,4 @@ def suggest_gains(
         raise InvalidValueError("trajectory", "excites no parameter (the arm does not move?)")
     inverse = np.linalg.inv(scaled + GAMMA_FLOOR * top * np.eye(scales.size))
     Gamma = rho * scales[:, None] * inverse * scales[None, :]
-    Gamma = 0.5 * (Gamma + Gamma.T)
-    return Gains(Lambda=lam * np.eye(robot.nv), K_D=K_D, Gamma=Gamma)
+    return np.asarray(0.5 * (Gamma + Gamma.T))

@@ -25,7 +25,7 @@ from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_
 from ..control.adaptation import make_law
 from ..control.controller import SlotineLi
 from ..control.digital import Sampling
-from ..control.gains import suggest_gains
+from ..control.gains import Gains, suggest_gains
 from ..control.parameterization import (
     BaseParameterization,
     UserBasisParameterization,
@@ -62,6 +62,7 @@ class Experiment:
             :func:`~pinadapt.simulation.hardware.with_loop`).
         sensors: Position sensors of the sampled loop.
         loop: The loop options applied, if any.
+        gains: The suggested gains the controller uses and what their rule limited, if any.
     """
 
     name: str
@@ -79,6 +80,7 @@ class Experiment:
     sampling: Sampling | None = None
     sensors: Sensors | None = None
     loop: Any = None
+    gains: Gains | None = field(default=None, repr=False)
 
     def run(
         self,
@@ -166,9 +168,9 @@ def arm_experiment(
     amplitude: float | None = None,
     base_frequency: float | None = None,
     harmonics: int | None = None,
-    bandwidth: float = 10.0,
-    damping_rate: float = 80.0,
-    adaptation_rate: float = 5.0,
+    bandwidth: float | None = None,
+    damping_rate: float | None = None,
+    adaptation_rate: float | None = None,
     initial_scale: float | None = None,
     seed: int = 0,
     law: str = "gradient",
@@ -182,6 +184,7 @@ def arm_experiment(
     trajectory: Trajectory | str | Path | None = None,
     quiet: bool = True,
     rate_limit: float | None = None,
+    sampling: Sampling | None = None,
 ) -> Experiment:
     r"""Adaptive tracking on any arm, learning a payload when a mass is given.
 
@@ -209,9 +212,10 @@ def arm_experiment(
         amplitude: Sum of sines: largest excursion of each joint from the posture [rad, m].
         base_frequency: Sum of sines: lowest frequency [rad/s].
         harmonics: Sum of sines: sines per joint.
-        bandwidth: :math:`\Lambda` [1/s].
-        damping_rate: :math:`K_D` scaling [1/s] (see :mod:`pinadapt.control.gains`).
-        adaptation_rate: :math:`\Gamma` scaling [1/s].
+        bandwidth: :math:`\lambda` of :math:`\Lambda = \lambda I` [1/s] (default 10).
+        damping_rate: :math:`K_D` scaling :math:`\kappa` [1/s] (default 80; see
+            :mod:`pinadapt.control.gains`).
+        adaptation_rate: :math:`\Gamma` scaling :math:`\rho` [1/s] (default 5).
         initial_scale: :math:`\hat\theta(0) = ` scale x the prior; when given without
             ``prior``, the prior is ``"true"`` (scale x nominal, as before priors existed).
         seed: Seed of the prior's perturbation (and of the sum of sines' phases).
@@ -236,8 +240,12 @@ def arm_experiment(
             plots are then in that basis.
         basis_names: Names of the user's parameters (default ``a1``, ``a2``, ...).
         rate_limit: Fastest mode [1/s] the suggested :math:`K_D` may give (default
-            ``0.5 / dt``); a sampled loop with a velocity filter needs less
-            (:meth:`~pinadapt.simulation.hardware.LoopOptions.rate_limit`).
+            ``0.5 / dt``).
+        sampling: The sampled loop the controller will run in (rate, delay, velocity
+            filter; :meth:`~pinadapt.simulation.hardware.LoopOptions.sampling`): the
+            suggested gains keep a gain margin of 2 in it at every posture of the trajectory,
+            lowering the default :math:`\kappa` (and :math:`\lambda`) where needed; gains
+            given explicitly are kept, with a warning when they do not.
     """
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
@@ -295,6 +303,7 @@ def arm_experiment(
         adaptation_rate=adaptation_rate,
         duration=max(t_final, 1.0),
         dt=dt if rate_limit is None else 0.5 / as_positive_float("rate_limit", rate_limit),
+        sampling=sampling,
     )
     reach = _reach(robot)
     width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
@@ -332,6 +341,7 @@ def arm_experiment(
         robot=robot,
         payload=event,
         adapt=adapt,
+        gains=gains,
     )
 
 
