@@ -48,6 +48,21 @@ def test_run_with_loop_keys_in_toml(tmp_path: Path) -> None:
     assert columns[-5] == "V"
 
 
+def test_run_records_every_gain_and_what_the_loop_rule_limited(tmp_path: Path) -> None:
+    """A 1 kHz run with a 50 Hz filter prints the lowered κ; summary.json has Λ, K_D and why."""
+    out = tmp_path / "g"
+    argv = ["run", "planar_2r", "--t-final", "0.2", "--trajectory", "sines", "--out", str(out)]
+    code, stdout, stderr = _call([*argv, "--control-rate", "1000", "--velocity-filter", "50"])
+    assert code == 0, stderr
+    gains = json.loads((out / "summary.json").read_text(encoding="utf-8"))["gains"]
+    assert gains["limited"].startswith("damping_rate κ lowered from 200 to ")
+    assert f"Gains: {gains['limited']}\n" in stdout
+    assert len(gains["K_D"]) == len(gains["Lambda"]) == 2
+    assert gains["bandwidth"] == 10.0
+    assert gains["gain_margin"] >= 2.0 * 0.999
+    assert gains["loop"] == "the 1000 Hz loop with a 50 Hz order-2 velocity filter"
+
+
 def test_replay_physical_flags(tmp_path: Path) -> None:
     """`replay --physical` takes the loop flags; without them the CSV has no new columns."""
     out = tmp_path / "r"
