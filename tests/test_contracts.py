@@ -105,7 +105,16 @@ def test_run_files_columns_and_summary_keys_are_kept(
 def test_compare_files_and_columns_are_kept(tmp_path: Path) -> None:
     """comparison.csv's columns, comparison.json's keys and the files of `compare`."""
     out = tmp_path / "compare"
-    argv = "compare planar_2r --laws gradient,none --t-final 0.3 --quiet --out".split()
+    argv = [
+        "compare",
+        "planar_2r",
+        "--laws",
+        "gradient,none",
+        "--t-final",
+        "0.3",
+        "--quiet",
+        "--out",
+    ]
     _call([*argv, str(out)])
     assert _header(out / "comparison.csv") == PINNED["csv_compare"]
     data = json.loads((out / "comparison.json").read_text(encoding="utf-8"))
