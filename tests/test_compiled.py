@@ -341,3 +341,33 @@ def test_generic_law_path_and_a_box_held_at_both_bounds(planar_2r: Robot) -> Non
     assert held_low.any()
     assert held_high.any()
     _assert_same_run(compiled, python)
+
+
+def test_compile_time_is_reported_apart_from_the_wall_time(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """A first use reports its compile in compile_time_s and the printed line, not the wall time."""
+    import contextlib
+    import io
+    import json
+
+    from pinadapt.cli.main import main
+
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr("pinadapt.simulation.compiled.cache._LOADED", {})
+    runs = []
+    for name in ("first", "second"):
+        stdout, stderr = io.StringIO(), io.StringIO()
+        argv = ["replay", "--physical", "--t-final", "0.2", "--out", str(tmp_path / name)]
+        with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+            assert main([*argv, "--backend", "compiled"]) == 0, stderr.getvalue()
+        summary = json.loads((tmp_path / name / "summary.json").read_text(encoding="utf-8"))
+        runs.append((summary, stdout.getvalue()))
+    (first, printed), (second, again) = runs
+    assert first["compile_time_s"] > first["wall_time_s"]  # compiling takes far longer
+    line = next(x for x in printed.splitlines() if x.startswith("Simulated 0.2 s in"))
+    assert line.endswith(
+        f"s wall time (+ {first['compile_time_s']:.1f} s compiling the loop, cached for next time)"
+    )
+    assert second["compile_time_s"] is None
+    assert "compiling" not in again

@@ -173,7 +173,17 @@ def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None =
         if not quiet or len(s.theta_hat_final) <= 10:
             print(f"Final parameter estimate:          {s.theta_hat_final}")
         if not quiet:
-            print(f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time")
+            print(
+                f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time"
+                + _compiling(s.compile_time_s)
+            )
+
+
+def _compiling(seconds: float | None) -> str:
+    """`` (+ 3.2 s compiling the loop, cached for next time)`` when the loop was compiled."""
+    if seconds is None:
+        return ""
+    return f" (+ {seconds:.1f} s compiling the loop, cached for next time)"
 
 
 def _print_files(out: Path, quiet: bool) -> None:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
-from .common import DEFAULT_OUT, _slug, load_robot
+from .common import DEFAULT_OUT, _compiling, _slug, load_robot
 from .laws import LAW_NAMES, parse_options
 
 #: Options of an entry that belong to the experiment, not to the law.
@@ -118,7 +118,8 @@ def _compare(args: argparse.Namespace) -> int:
         rows.append(_row(spec.label, setup, result))
         results.append(result)
         if not args.quiet:
-            print(f"  ran {spec.label}: {result.summary.wall_time_s:.1f} s")
+            seconds = result.summary.wall_time_s
+            print(f"  ran {spec.label}: {seconds:.1f} s{_compiling(result.summary.compile_time_s)}")
     _print_table(rows)
     _write(out, rows, results)
     print(f"Wrote comparison.csv, comparison.json, comparison.png in {out}/")

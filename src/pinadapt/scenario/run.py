@@ -182,6 +182,7 @@ def summary_dict(
         "wall_time_s": s.wall_time_s,
         "backend": s.backend,
         "backend_reason": s.backend_reason,
+        "compile_time_s": s.compile_time_s,
     }
     if s.payload_time is None:  # then rms_before covers the whole run: say so
         data["rms_whole_run"] = s.rms_before

@@ -184,7 +184,7 @@ def simulate(
     else:
         x0 = np.concatenate((q, qdot))
     run = _Run(log, _Stats(n, event), x0, q.shape[0], n)
-    start = _time.perf_counter()
+    clock = _Clock()
 
     def finish(partial: bool, reason: str | None) -> SimulationResult:
         stats = run.stats
@@ -208,16 +208,19 @@ def simulate(
                 "steps": run.step,
                 "partial": partial,
                 "reason": reason,
-                "wall_time_s": _time.perf_counter() - start,
+                "wall_time_s": _time.perf_counter() - clock.start,
                 **extra,
                 "backend": "python" if plan is None else "compiled",
                 "backend_reason": fallback,
+                "compile_time_s": clock.compile_time,
             },
         )
 
     try:
         if plan is not None:
             try:
+                clock.compile_time = compiled.compile_plan(plan, status)
+                clock.start = _time.perf_counter()  # the wall time is the simulation's
                 compiled.run(
                     plan, run, plant, controller, steps=steps, dt=dt, log_every=log_every,
                     progress=progress, status=status, limit=DIVERGENCE_LIMIT,
@@ -226,6 +229,7 @@ def simulate(
                 if backend == "compiled":
                     raise BackendError(str(error)) from None
                 plan, fallback = None, str(error)
+                clock.start, clock.compile_time = _time.perf_counter(), None
         if plan is None:
             _run_generic(
                 run,
@@ -251,6 +255,14 @@ def simulate(
 class _DivergedError(Exception):
     def __init__(self, time: float, what: str, values: FloatArray) -> None:
         self.time, self.what, self.values = time, what, np.asarray(values, dtype=float)
+
+
+class _Clock:
+    """When the simulation started and how long compiling its loop took (private)."""
+
+    def __init__(self) -> None:
+        self.start = _time.perf_counter()
+        self.compile_time: float | None = None
 
 
 class _Stats:

@@ -37,7 +37,7 @@ class Summary:
         steps: RK4 steps completed.
         partial: Whether the run stopped early (interrupted or diverged).
         reason: Why it stopped early, or ``None``.
-        wall_time_s: Wall-clock time of the simulation [s].
+        wall_time_s: Wall-clock time of the simulation [s] (without compiling the loop).
         saturated_fraction: Share of control periods (steps, in continuous time) with any
             joint's torque at its limit, or ``None`` without torque limits.
         torque_noise_rms: RMS per joint of the measurement-induced torque noise (the torque
@@ -48,6 +48,9 @@ class Summary:
         backend: ``"compiled"`` or ``"python"``: which loop ran.
         backend_reason: Why the Python loop ran when the compiled one was asked for
             (``backend="auto"``), else ``None``.
+        compile_time_s: Wall-clock time spent generating and compiling the compiled loop
+            before the simulation [s], ``None`` when nothing was compiled (the Python loop,
+            or a loop from the cache).
     """
 
     rms_before: FloatArray
@@ -69,6 +72,7 @@ class Summary:
     control_period: float | None = None
     backend: str = "python"
     backend_reason: str | None = None
+    compile_time_s: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready dictionary (arrays as lists)."""

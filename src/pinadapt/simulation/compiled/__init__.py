@@ -45,7 +45,7 @@ import numpy as np
 
 from .cache import CompileError, load
 
-__all__ = ["CHUNK", "CompileError", "Plan", "prepare", "run"]
+__all__ = ["CHUNK", "CompileError", "Plan", "compile_plan", "prepare", "run"]
 
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
@@ -73,6 +73,7 @@ class Plan:
     ) -> None:  # fmt: skip
         self.parts, self.layout, self.name = parts, layout, name
         self.values, self.truths = values, truths
+        self.library: Any = None
 
 
 def prepare(
@@ -166,6 +167,20 @@ def _owner(cls: type, name: str) -> type | None:
     return None
 
 
+def compile_plan(plan: Plan, status: Callable[[str], None] | None) -> float | None:
+    """Load ``plan``'s compiled loop, compiling it first if no cache holds it.
+
+    Returns:
+        The seconds spent generating and compiling the loop, ``None`` when it was loaded
+        (from this process or the cache).
+
+    Raises:
+        CompileError: It could not be compiled or loaded.
+    """
+    plan.library, seconds = load(plan.parts, plan.layout, name=plan.name, status=status)
+    return seconds
+
+
 def run(
     plan: Plan,
     state: Any,
@@ -192,8 +207,9 @@ def run(
     from ...exceptions import PinadaptError
     from ..loop import _blown, _DivergedError
 
-    library = load(plan.parts, plan.layout, name=plan.name, status=status)
-    layout = plan.layout
+    if plan.library is None:
+        compile_plan(plan, status)
+    library, layout = plan.library, plan.layout
     nq, n = layout.nq, layout.nv
     x = np.array(state.x, dtype=float)
     values = np.ascontiguousarray(plan.values, dtype=float)

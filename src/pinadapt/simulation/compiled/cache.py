@@ -226,8 +226,12 @@ _LOADED: dict[str, Library] = {}
 
 def load(
     parts: Parts, layout: Layout, *, name: str, status: Callable[[str], None] | None
-) -> Library:
+) -> tuple[Library, float | None]:
     """The compiled loop of ``parts``: from this process, the cache, or compiled now.
+
+    Returns:
+        The loaded library and the time spent generating and compiling it [s] (``None``
+        when it came from this process or the cache).
 
     Raises:
         CompilerMissingError: No C compiler.
@@ -236,14 +240,17 @@ def load(
     command = compiler()
     key = parts.digest(layout, (*command, *CFLAGS, *NATIVE, *LEAN, machine()))
     if key in _LOADED:
-        return _LOADED[key]
+        return _LOADED[key], None
     folder = cache_dir()
     target = folder / f"loop-{key}.so"
+    seconds = None
     if not target.exists():
+        start = time.perf_counter()
         _compile(parts, layout, command, target, name=name, status=status)
+        seconds = time.perf_counter() - start
     library = Library(target, layout)
     _LOADED[key] = library
-    return library
+    return library, seconds
 
 
 def _compile(
