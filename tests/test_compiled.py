@@ -371,3 +371,29 @@ def test_compile_time_is_reported_apart_from_the_wall_time(
     )
     assert second["compile_time_s"] is None
     assert "compiling" not in again
+
+
+def test_runtime_inputs_share_one_compiled_loop(
+    planar_2r: Robot, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """Another dt, payload or none, gains, trajectory or lyapunov=False: one compile, same runs."""
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr("pinadapt.simulation.compiled.cache._LOADED", {})
+    base = {"t_final": 0.3, "trajectory": "sines"}
+    variants: list[tuple[dict[str, object], dict[str, object]]] = [
+        ({}, {}),
+        ({"dt": 2e-3}, {}),
+        ({"payload_mass": 1.0, "payload_time": 0.15}, {}),
+        ({"payload_mass": 2.5, "payload_time": 0.1, "payload_com": (0.05, 0.0, 0.02)}, {}),
+        ({"bandwidth": 5.0, "damping_rate": 30.0, "adaptation_rate": 2.0}, {}),
+        ({"amplitude": 0.3, "base_frequency": 0.9, "seed": 4}, {}),
+        ({"payload_mass": 1.0}, {"lyapunov": False}),  # as `compare` runs
+    ]
+    messages: list[str] = []
+    for settings, options in variants:
+        ex = arm_experiment(planar_2r, **{**base, **settings})  # type: ignore[arg-type]
+        compiled = ex.run(backend="compiled", status=messages.append, **options)  # type: ignore[arg-type]
+        assert compiled.summary.backend == "compiled"
+        _assert_same_run(compiled, ex.run(backend="python", **options))  # type: ignore[arg-type]
+    assert sum(m.startswith("compiling") for m in messages) == 1, messages
+    assert len(list((tmp_path / "cache").glob("loop-*.so"))) == 1

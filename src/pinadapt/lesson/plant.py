@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -81,11 +82,20 @@ class LessonPlant:
     def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
         """The compiled form (see :mod:`pinadapt.simulation.compiled`).
 
-        The step times and the θ of each segment are runtime values; the dynamics are the
-        closed forms of :mod:`pinadapt.lesson`, solved for :math:`\\ddot q` by Cramer's rule.
+        The step times and the θ of each segment are runtime values (padded to
+        :data:`~pinadapt.simulation.compiled.MIN_SEGMENTS` segments with steps at
+        :math:`+\\infty`); the dynamics are the closed forms of :mod:`pinadapt.lesson`, solved
+        for :math:`\\ddot q` by Cramer's rule.
         """
-        segments = len(self._values)
-        values = np.concatenate([np.array(self.event_times, dtype=float), *self._values])
+        from ..simulation.compiled import MIN_SEGMENTS
+
+        thetas = list(self._values)
+        times = [float(t) for t in self.event_times]
+        while len(thetas) < MIN_SEGMENTS:  # a segment that never starts
+            thetas.append(thetas[-1])
+            times.append(math.inf)
+        segments = len(thetas)
+        values = np.concatenate([np.array(times, dtype=float), *thetas])
         return ("lesson_plant", segments), values, lambda P: _SymbolicLessonPlant(P, segments)
 
     def true_parameters(self, t: float, parameterization: Parameterization) -> FloatArray | None:

@@ -147,15 +147,22 @@ class PinocchioPlant:
         """The compiled form (see :mod:`pinadapt.simulation.compiled`).
 
         The event times and each segment's standard parameters are runtime values, so one
-        compiled loop serves every payload on an arm: ``build(p)`` gives an object with
-        ``acceleration`` (symbolic ABA), ``kinetic_energy``, ``integrate`` and ``angles``.
+        compiled loop serves every payload on an arm, and no payload (the segments are padded
+        to :data:`~pinadapt.simulation.compiled.MIN_SEGMENTS` with events at :math:`+\\infty`):
+        ``build(p)`` gives an object with ``acceleration`` (symbolic ABA), ``kinetic_energy``,
+        ``integrate`` and ``angles``.
         """
         from ..model.symbolic import symbolic_arm
+        from .compiled import MIN_SEGMENTS
 
-        segments = len(self._robots)
+        robots = list(self._robots)
+        times = [float(t) for t in self._times[1:]]
+        while len(robots) < MIN_SEGMENTS:  # a segment that never starts
+            robots.append(robots[-1])
+            times.append(math.inf)
+        segments = len(robots)
         values = np.concatenate(
-            [np.array(self._times[1:], dtype=float)]
-            + [r.standard_parameters().values for r in self._robots]
+            [np.array(times, dtype=float)] + [r.standard_parameters().values for r in robots]
         )
         arm = symbolic_arm(self.robot)
         key = ("pinocchio_plant", arm.key(), segments)

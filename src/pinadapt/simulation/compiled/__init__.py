@@ -15,7 +15,9 @@ calls. Results equal the Python path's to round-off.
 - ``key``: a hashable, ``repr``-stable description of everything baked into the code
   (structure, kinematics, which gains are diagonal...), part of the cache key;
 - ``values``: the runtime numbers (gains, trajectory coefficients, true inertias, event
-  times), changed without recompiling;
+  times), changed without recompiling; a plant pads its payload segments to at least
+  :data:`MIN_SEGMENTS` (events at :math:`+\infty`), so that a run without a payload and one
+  with a payload share a loop;
 - ``build(P)``: given the CasADi symbols of ``values``, the compiled form, by role:
 
   * trajectory: ``desired(t) -> (q_d, qdot_d, qddot_d)``;
@@ -33,6 +35,10 @@ calls. Results equal the Python path's to round-off.
 A component whose numeric methods are overridden below the class that defines ``symbolic``
 is not compiled (its numbers could differ), nor is any :func:`simulate` option this backend
 does not know: ``backend="auto"`` then runs the Python path and says why.
+
+The step ``dt`` is the first runtime value, and the Lyapunov function is in every logged row
+whose true parameters are known (``lyapunov=False`` only blanks it, at the cost of one
+kinetic energy per step), so neither a new step nor ``lyapunov`` compiles the loop again.
 """
 
 from __future__ import annotations
@@ -45,10 +51,12 @@ import numpy as np
 
 from .cache import CompileError, load
 
-__all__ = ["CHUNK", "CompileError", "Plan", "compile_plan", "prepare", "run"]
+__all__ = ["CHUNK", "MIN_SEGMENTS", "CompileError", "Plan", "compile_plan", "prepare", "run"]
 
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
+#: Fewest payload segments a compiled loop is built for (the unused ones start at +inf).
+MIN_SEGMENTS = 2
 
 _NUMERIC = {
     "trajectory": ("__call__",),
@@ -63,16 +71,17 @@ class Plan:
     """A loop ready to compile: its parts, layout, display name and runtime values.
 
     ``values`` is ``P``: the components' values then, when known, the payload events' times
-    and the true parameters of each segment (``truths``), from which the compiled loop
-    evaluates :math:`V` and the log's :math:`\\theta`.
+    and the true parameters of each segment (``truths``, padded to :data:`MIN_SEGMENTS`), from
+    which the compiled loop evaluates :math:`V` and the log's :math:`\\theta`; ``lyapunov``:
+    whether the log keeps :math:`V`.
     """
 
     def __init__(
         self, parts: Any, layout: Any, name: str, values: np.ndarray,
-        truths: list[np.ndarray] | None,
+        truths: list[np.ndarray] | None, lyapunov: bool = True,
     ) -> None:  # fmt: skip
         self.parts, self.layout, self.name = parts, layout, name
-        self.values, self.truths = values, truths
+        self.values, self.truths, self.lyapunov = values, truths, lyapunov
         self.library: Any = None
 
 
@@ -118,14 +127,18 @@ def prepare(
     truths = _truths(plant, controller.parameterization)
     values = parts.values
     if truths is not None:
-        values = np.concatenate((values, np.array(plant.event_times, dtype=float), *truths))
+        events = [float(t) for t in plant.event_times]
+        while len(truths) < MIN_SEGMENTS:  # a segment that never starts
+            events.append(math.inf)
+            truths.append(truths[-1])
+        values = np.concatenate((values, np.array(events, dtype=float), *truths))
     layout = Layout(
         nq=plant.nq, nv=plant.nv, p=controller.n_params, n_values=values.size,
-        lyapunov=lyapunov and truths is not None, segments=0 if truths is None else len(truths),
+        lyapunov=truths is not None, segments=0 if truths is None else len(truths),
     )  # fmt: skip
     robot = getattr(plant, "robot", None)
     name = robot.name if robot is not None else type(plant).__name__
-    return Plan(parts, layout, name, values, truths), None
+    return Plan(parts, layout, name, values, truths, lyapunov), None
 
 
 def _truths(plant: Any, parameterization: Any) -> list[np.ndarray] | None:
@@ -279,7 +292,7 @@ def _log_table(log: Any, plan: Plan, *, steps: int, dt: float, log_every: int) -
         setattr(log, name, table[:, layout.column(column)])
     log.theta_hat, log.tau = table[:, layout.column("theta")], table[:, layout.column("tau")]
     log.t = ks * dt
-    if layout.lyapunov:
+    if layout.lyapunov and plan.lyapunov:
         log.lyapunov = table[:, layout.column("V")][:, 0]
     else:
         log.lyapunov[:] = math.nan
