@@ -101,7 +101,8 @@ def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
         ("plant", plant),
         ("controller", controller),
     )
-    classes = tuple(type(c) for _, c in (*components, ("law", getattr(controller, "law", None))))
+    law = getattr(controller, "law", None)
+    classes: tuple[type, ...] = tuple(type(c) for _, c in (*components, ("law", law)))
     sources = _sources_digest(_source_files(classes))
     for role, component in components:
         key, vals, build = component.symbolic()
