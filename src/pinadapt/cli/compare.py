@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
-from .common import DEFAULT_OUT, _compiling, _slug, load_robot
+from .common import _compiling, _slug, load_robot
 from .laws import LAW_NAMES, parse_options
 
 #: Options of an entry that belong to the experiment, not to the law.
@@ -77,7 +77,10 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="run one scenario under several adaptation laws and tabulate them",
         description="Run the same scenario (an arm from 'pinadapt run', or --replay for the "
         "lesson's physical replay) under each law of --laws; print one table and write "
-        "comparison.png, comparison.csv and comparison.json.",
+        "comparison.png, comparison.csv and comparison.json. Each comparison gets its own "
+        "folder pinadapt-runs/compare-<robot>/<date-time> (compare-replay-physical with "
+        "--replay), pointed at by pinadapt-runs/compare-<robot>/latest; --out DIR writes into "
+        "DIR instead.",
     )
     parser.add_argument("robot", nargs="?", help="URDF path or example name (or use --replay)")
     parser.add_argument(
@@ -89,7 +92,13 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="comma-separated NAME[:KEY=VALUE...] entries (default gradient,composite)",
     )
     parser.add_argument("--adapt", choices=("base", "standard", "payload"), help="default base")
-    parser.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/compare-…)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, replacing an earlier comparison's files in it (default a new "
+        "folder pinadapt-runs/compare-<robot>/<date-time>, pointed at by "
+        "pinadapt-runs/compare-<robot>/latest)",
+    )
     parser.add_argument("--t-final", type=float, help="duration [s] (default 8 replay, 10 arm)")
     parser.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
     parser.add_argument("--payload-mass", type=float, help="payload mass [kg] (arm only)")
@@ -103,14 +112,16 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from .output import prepare_directory
+    from .folders import COMPARE_FILES, output_folder
 
     if args.replay == (args.robot is not None):
         raise InvalidValueError("compare", "give a robot or --replay (not both)")
     specs = parse_laws(args.laws)
     name = "replay-physical" if args.replay else _slug(Path(args.robot).stem)
-    out = prepare_directory(args.out or DEFAULT_OUT / f"compare-{name}")
     robot = None if args.replay else load_robot(args.robot)
+    out = output_folder(args.out, f"compare-{name}", COMPARE_FILES)
+    if not args.quiet:
+        print(f"Writing to {out}/")
     rows, results = [], []
     for spec in specs:
         setup = _experiment(args, robot, spec)
