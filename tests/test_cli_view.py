@@ -5,6 +5,12 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import pinadapt
 from _browser import changed_fraction, line_points, needs_chromium, scene_commands, screenshot
 from _chains import load_example
 from pinadapt.cli.main import main
@@ -135,3 +142,74 @@ def test_view_html_renders_the_arm_in_chromium(viewed_run: dict[str, Any], tmp_p
     rendered = screenshot(viewed_run["page"], tmp_path / "view.png")
     blank = screenshot(empty, tmp_path / "empty.png")
     assert changed_fraction(blank, rendered) > 0.005
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid:
+                found.append(int(stat.parent.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting to be reaped does not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _wait_for_line(process: subprocess.Popen[str], prefix: str, timeout: float) -> str:
+    """The first stdout line of ``process`` starting with ``prefix``."""
+    assert process.stdout is not None
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([process.stdout], [], [], 0.5)
+        if ready:
+            line = process.stdout.readline()
+            if line.startswith(prefix):
+                return line
+            if not line:
+                break
+    raise AssertionError(f"no {prefix!r} line; stderr: {process.stderr.read()}")  # type: ignore[union-attr]
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+@pytest.mark.parametrize(
+    ("signum", "code"),
+    [(signal.SIGTERM, 143), (signal.SIGINT, 130), (signal.SIGKILL, -signal.SIGKILL)],
+    ids=["SIGTERM", "SIGINT", "SIGKILL"],
+)
+def test_a_stopped_view_leaves_no_meshcat_server(
+    viewed_run: dict[str, Any], signum: int, code: int
+) -> None:
+    """`pinadapt view` ended by SIGTERM, Ctrl-C or even SIGKILL takes its meshcat server along."""
+    source = str(Path(pinadapt.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([source, os.environ.get("PYTHONPATH", "")])}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pinadapt", "view", str(viewed_run["run"])],
+        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=env,
+    )  # fmt: skip
+    servers: list[int] = []
+    try:
+        line = _wait_for_line(process, "meshcat viewer at http://127.0.0.1:", timeout=120)
+        assert line.rstrip().endswith("(Ctrl-C to stop)")
+        servers = _children(process.pid)
+        assert servers, "no meshcat server child"
+        process.send_signal(signum)
+        assert process.wait(timeout=30) == code
+        deadline = time.monotonic() + 10
+        while any(map(_alive, servers)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(map(_alive, servers)), "a meshcat server outlived `pinadapt view`"
+    finally:
+        for pid in [process.pid, *servers]:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+        process.communicate()

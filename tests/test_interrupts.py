@@ -211,3 +211,25 @@ def test_a_real_sigint_at_any_moment_exits_130(tmp_path: Path, moment: str) -> N
         summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
         assert summary["partial"] is True
         assert summary["reason"] == "interrupted"
+
+
+def _terminated_inside(cleaned: list[bool]) -> None:
+    """SIGTERM to this process inside sigterm_exits, recording that the finally block ran."""
+    with _interrupts.sigterm_exits():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):  # the handler runs between bytecodes
+                pass
+        finally:
+            cleaned.append(True)
+
+
+def test_sigterm_exits_runs_the_clean_ups_and_restores_the_handler() -> None:
+    """SIGTERM inside sigterm_exits is SystemExit(143) (finally blocks run); after, as before."""
+    previous = signal.getsignal(signal.SIGTERM)
+    cleaned: list[bool] = []
+    with pytest.raises(SystemExit) as info:
+        _terminated_inside(cleaned)
+    assert info.value.code == 143
+    assert cleaned == [True]
+    assert signal.getsignal(signal.SIGTERM) is previous

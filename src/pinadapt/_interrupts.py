@@ -9,6 +9,10 @@ pressed. Two remedies:
   handler that was in place as soon as the block ends;
 - :func:`watch_sigint` (used by the command line) records every SIGINT, so a caller can tell
   that one arrived even if some code swallowed the ``KeyboardInterrupt`` it raised.
+
+SIGTERM (``kill``, a service manager) ends Python at once by default: no ``finally`` block and
+no ``atexit`` handler runs, so a child process such as the meshcat server outlives it.
+:func:`sigterm_exits` turns it into :class:`SystemExit` for the commands that own one.
 """
 
 from __future__ import annotations
@@ -95,3 +99,29 @@ def check_interrupt() -> None:
     """Raise ``KeyboardInterrupt`` if a SIGINT arrived that some code swallowed."""
     if interrupted():
         raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def sigterm_exits() -> Iterator[None]:
+    """Make SIGTERM raise ``SystemExit(143)`` during the block, so that clean-ups run.
+
+    ``finally`` blocks, ``with`` exits and ``atexit`` handlers (which stop the meshcat server)
+    then run as on any other exit; 143 = 128 + SIGTERM, the status a shell reports. Outside
+    the main thread, or when SIGTERM is ignored, the block runs unchanged.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous is signal.SIG_IGN or previous is None:
+        yield
+        return
+
+    def exit_(signum: int, frame: FrameType | None) -> Any:
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, exit_)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .._interrupts import check_interrupt
+from .._interrupts import check_interrupt, sigterm_exits
 from ..exceptions import DivergenceError, SimulationInterrupted
 from ..scenario.run import _time
 from ..scenario.run import summary_dict as _summary_dict
@@ -219,9 +219,10 @@ def _visualize(args: argparse.Namespace, setup: Any, result: Any, robot_spec: st
         path = visualization.export_html(robot, result, args.html, payload=payload)
         print(f"Wrote {path}")
     if args.view:
-        url = visualization.view_result(robot, result, payload=payload)
-        print(f"meshcat viewer at {url} (Ctrl-C to stop)")
-        _wait_forever()
+        with sigterm_exits():  # the server stops on SIGTERM as on Ctrl-C
+            url = visualization.view_result(robot, result, payload=payload)
+            print(f"meshcat viewer at {url} (Ctrl-C to stop)", flush=True)
+            _wait_forever()
 
 
 def _wait_forever() -> None:

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .._interrupts import sigterm_exits
 from ..exceptions import ConfigError
 from .common import _wait_forever, load_robot, run_folder
 
@@ -35,9 +36,10 @@ def _view(args: argparse.Namespace) -> int:
         path = visualization.export_html(robot, result, args.html)
         print(f"Wrote {path}")
         return 0
-    url = visualization.view_result(robot, result)
-    print(f"meshcat viewer at {url} (Ctrl-C to stop)")
-    _wait_forever()
+    with sigterm_exits():  # the server stops on SIGTERM as on Ctrl-C
+        url = visualization.view_result(robot, result)
+        print(f"meshcat viewer at {url} (Ctrl-C to stop)", flush=True)
+        _wait_forever()
     return 0
 
 

@@ -38,10 +38,26 @@ SERVER_TIMEOUT = 20.0
 _SERVER_REPLY_TIMEOUT_MS = 60_000
 
 # Runs meshcat's server with tornado's HTTP socket bound to 127.0.0.1 (its ZeroMQ socket
-# already is). Arguments are passed through to meshcat's command line.
+# already is). Arguments are passed through to meshcat's command line. The server exits when
+# the process that started it (PINADAPT_SERVER_PARENT) is gone, however that one ended
+# (SIGKILL included): a server in its own session gets no signal from its parent's terminal.
 _SERVER_SCRIPT = """\
+import os
 import sys
+import threading
+import time
 import tornado.web
+
+
+def _watch_parent(parent):
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(0)
+
+
+_parent = int(os.environ.get("PINADAPT_SERVER_PARENT", "0"))
+if _parent:
+    threading.Thread(target=_watch_parent, args=(_parent,), daemon=True).start()
 
 _listen = tornado.web.Application.listen
 
@@ -78,7 +94,8 @@ class LiveView:
     """A meshcat server started by :func:`serve`, and a visualiser connected to it.
 
     Both sockets of the server (HTTP/WebSocket and ZeroMQ) listen on 127.0.0.1 only. The
-    server is stopped by :meth:`close`, on leaving a ``with`` block, or at interpreter exit.
+    server is stopped by :meth:`close`, on leaving a ``with`` block, or at interpreter exit;
+    it also exits by itself within a second once the process that started it is gone.
 
     Attributes:
         visualizer: The ``meshcat.Visualizer`` drawing into the server's scene.
@@ -134,6 +151,7 @@ def serve(*, open_browser: bool = False, timeout: float = SERVER_TIMEOUT) -> Liv
     # The child must import the same meshcat, wherever it was found.
     site = str(Path(str(meshcat.__file__)).resolve().parent.parent)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (site, env.get("PYTHONPATH")) if p)
+    env["PINADAPT_SERVER_PARENT"] = str(os.getpid())
     # The server's stderr goes to a file (read if it fails); its stdout is drained by a thread.
     with tempfile.TemporaryFile() as stderr:
         try:
