@@ -67,3 +67,27 @@ def test_help_says_where_it_writes(capsys: pytest.CaptureFixture[str]) -> None:
     text = " ".join(capsys.readouterr().out.split())
     assert "pinadapt-runs/compare-<robot>/<date-time>" in text
     assert "pinadapt-runs/compare-<robot>/latest" in text
+
+
+def test_comparison_log_axes_start_where_the_curves_are(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """comparison.png's log axes start near the curves, not at e(0) = 0's floor (1e-12)."""
+    import numpy as np
+
+    from pinadapt.cli import plots
+
+    saved: list[object] = []
+    real = plots._save
+    monkeypatch.setattr(
+        plots, "_save", lambda figure, path: saved.append(figure) or real(figure, path)
+    )
+    argv = ["compare", "planar_2r", "--laws", "gradient,none", "--t-final", "1", "--dt", "0.005"]
+    code, _, stderr = _call([*argv, "--out", str(tmp_path), "--quiet"])
+    assert code == 0, stderr
+    error_axes, parameter_axes = saved[0].axes  # type: ignore[attr-defined]
+    for axes in (error_axes, parameter_axes):
+        values = np.concatenate([line.get_ydata() for line in axes.get_lines()[:2]])
+        positive = values[np.isfinite(values) & (values > 0)]
+        bottom = axes.get_ylim()[0]
+        assert 1e-3 * float(np.median(positive)) <= bottom <= float(np.percentile(positive, 5))

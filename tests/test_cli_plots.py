@@ -136,3 +136,63 @@ def test_payload_mass_is_plotted_when_estimated(
         tmp_path, WithPayload(short_run), "lesson", plots.PlotInfo(payload="0.5 kg at 'tip'")
     )  # type: ignore[arg-type]
     assert (tmp_path / "payload.png").read_bytes()[:8] == PNG
+
+
+@pytest.fixture(scope="module")
+def arm_run(planar_2r: object) -> SimulationResult:
+    """Two seconds of the 2R arm from its reference (e(0) = 0), logged at 200 Hz."""
+    from pinadapt import arm_experiment
+
+    return arm_experiment(planar_2r, t_final=2.0).run(log_every=5)  # type: ignore[arg-type]
+
+
+def _fills(bottom: float, values: np.ndarray) -> bool:
+    """Whether a log axis from ``bottom`` lets ``values`` fill it (within 3 decades, not cut)."""
+    positive = values[np.isfinite(values) & (values > 0)]
+    return 1e-3 * float(np.median(positive)) <= bottom <= float(np.percentile(positive, 5))
+
+
+def test_log_error_axis_starts_where_the_errors_are(
+    tmp_path: Path, arm_run: SimulationResult, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """|e| on a log axis starts near the errors, not at e(0)'s round-off (1e-16 on the Panda)."""
+    e = arm_run.e.copy()
+    e[0] = 1.1e-16  # the round-off of q(0) − q_d(0) a run on the Panda logs
+    run = dataclasses.replace(arm_run, e=e)
+    saved = _figure_of(monkeypatch)
+    plots.plot_tracking(tmp_path / "t.png", run, info=plots.PlotInfo(log_error=True))
+    bottom, top = saved[0].axes[1].get_ylim()
+    assert _fills(bottom, np.abs(e))
+    assert np.max(np.abs(e)) <= top <= 2 * np.max(np.abs(e))
+
+
+def test_relative_error_axis_from_the_true_prior(
+    tmp_path: Path, arm_run: SimulationResult, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Starting from the truth (error 0 at t = 0) the relative-error axis still fits the data."""
+    p = 43
+    rows = arm_run.t.size
+    truth = np.ones((rows, p))
+    hat = truth + 1e-3 * np.sin(np.linspace(0.0, 3.0, rows))[:, None] * np.arange(1, p + 1)
+    run = dataclasses.replace(arm_run, theta_hat=hat, theta_true=truth, parameter_names=())
+    saved = _figure_of(monkeypatch)
+    plots.plot_parameters(tmp_path / "p.png", run)
+    relative = np.linalg.norm(hat - truth, axis=1) / np.linalg.norm(truth, axis=1)
+    assert _fills(saved[0].axes[0].get_ylim()[0], relative)
+
+
+def test_no_axis_label_is_cut_at_the_left(
+    tmp_path: Path, short_run: SimulationResult, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A relative error within one decade (×10⁻² tick labels, as on the Panda) keeps its label."""
+    p = 43
+    rows = short_run.t.size
+    truth = np.ones((rows, p))
+    hat = truth * (1.0 + np.linspace(0.003, 0.015, rows))[:, None]  # 2e-2 ... 1e-1 relative
+    run = dataclasses.replace(short_run, theta_hat=hat, theta_true=truth, parameter_names=())
+    saved = _figure_of(monkeypatch)
+    plots.plot_parameters(tmp_path / "p.png", run)
+    figure = saved[0]
+    renderer = figure.canvas.get_renderer()
+    for ax in figure.axes:
+        assert ax.get_tightbbox(renderer).x0 >= 0, ax.get_ylabel()

@@ -236,16 +236,27 @@ def _write(out: Path, rows: list[Row], results: list[Any]) -> None:
 def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
     from matplotlib.figure import Figure
 
+    from .plots import _floor_log_axis
+
     figure = Figure(figsize=(10, 6.5), dpi=110)
     error_axes, parameter_axes = figure.subplots(2, 1, sharex=True)
+    errors, relatives = [], []
     for row, result in zip(rows, results, strict=True):
-        error_axes.semilogy(result.t, np.linalg.norm(result.e, axis=1) + 1e-12, label=row.label)
+        error = np.linalg.norm(result.e, axis=1)
+        error_axes.semilogy(result.t, np.where(error > 0, error, np.nan), label=row.label)
+        errors.append((result.t, error))
         truth = result.theta_true
         if np.all(np.isfinite(truth)):
             relative = np.linalg.norm(result.theta_hat - truth, axis=1) / np.maximum(
                 np.linalg.norm(truth, axis=1), 1e-12
             )
-            parameter_axes.semilogy(result.t, relative + 1e-12, label=row.label)
+            parameter_axes.semilogy(
+                result.t, np.where(relative > 0, relative, np.nan), label=row.label
+            )
+            relatives.append((result.t, relative))
+    for axes, series in ((error_axes, errors), (parameter_axes, relatives)):
+        if series:  # one floor for the laws together
+            _floor_log_axis(axes, *(np.concatenate(parts) for parts in zip(*series, strict=True)))
     for axes in (error_axes, parameter_axes):
         for event in results[0].event_times:
             axes.axvline(event, color="0.4", linestyle="--", linewidth=1)

@@ -9,7 +9,9 @@
   contribute most to it.
 - ``payload.png``: when the run estimates a payload mass, the estimate over time [kg].
 
-Legends sit outside the axes, so they never cover a curve. matplotlib is imported on use.
+Legends sit outside the axes, so they never cover a curve; no axis label is cut at the left
+edge (:func:`_save` widens the margin where tick labels need it). A log axis starts at
+:func:`log_floor`, not at the round-off of :math:`e(0) = 0`. matplotlib is imported on use.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ PLOT_POINTS = 2000
 SMALL_MULTIPLES = 8
 #: Components drawn beside the relative error of a large parameter vector.
 LARGEST = 6
+#: Percentile of the positive values a log axis starts below (see :func:`log_floor`).
+LOG_FLOOR_PERCENTILE = 1.0
 #: Units of the standard parameters' suffixes (see ``PARAMETER_SUFFIXES``).
 _SUFFIX_UNITS = {"m": "kg", "mx": "kg·m", "my": "kg·m", "mz": "kg·m"}
 
@@ -124,6 +128,8 @@ def plot_tracking(
                 bottom.semilogy(t, np.where(magnitude > 0, magnitude, np.nan), color=colors[i])
             else:
                 bottom.plot(t, error, color=colors[i], linewidth=1.0)
+        if info.log_error:
+            _floor_log_axis(bottom, t, np.abs(result.e[index][:, joints]))
         top.set_ylabel(f"position [{unit}]")
         kind = "|e|" if info.log_error else "e = q − q_d"
         bottom.set_ylabel(f"{kind} [{unit}]")
@@ -293,7 +299,9 @@ def _relative_error(
 ) -> None:
     if known:
         norm = np.maximum(np.linalg.norm(truth, axis=1), 1e-300)
-        ax.semilogy(t, np.linalg.norm(hat - truth, axis=1) / norm, color="C3")
+        relative = np.linalg.norm(hat - truth, axis=1) / norm
+        ax.semilogy(t, np.where(relative > 0, relative, np.nan), color="C3")
+        _floor_log_axis(ax, t, relative)
         ax.set_ylabel("‖θ̂ − θ‖ / ‖θ‖")
         ax.set_title(
             f"Relative error of all {p} parameters; below, the {min(LARGEST, p)} with the "
@@ -312,6 +320,51 @@ def _relative_error(
     _mark_events(ax, result)
     ax.grid(True, which="both", alpha=0.4)
     ax.set_xlabel("time [s]", fontsize="small")
+
+
+def log_floor(t: np.ndarray, values: np.ndarray, *, settle: float = 1.0) -> float | None:
+    """Where a log axis of ``values`` (rows at times ``t``) should start, ``None`` if nowhere.
+
+    A run starts on its reference, :math:`e(0) = 0`, and the first steps' errors (like a
+    signal's zero crossings) reach down to round-off: autoscaled, a log axis spans 1e-16 to
+    1e-2 and squashes the curves into its top decades. The floor is half the
+    :data:`LOG_FLOOR_PERCENTILE`-th percentile of the positive values after the first
+    ``settle`` seconds (at most a tenth of the run), so the curves fill the axes and only the
+    deepest dips leave them.
+    """
+    times = np.asarray(t, dtype=float)
+    rows = np.asarray(values, dtype=float).reshape(times.size, -1)
+    if times.size == 0:
+        return None
+    start = times[0] + min(settle, 0.1 * (times[-1] - times[0]))
+    for chosen in (rows[times >= start], rows):
+        positive = chosen[np.isfinite(chosen) & (chosen > 0)]
+        if positive.size:
+            return 0.5 * float(np.percentile(positive, LOG_FLOOR_PERCENTILE))
+    return None
+
+
+def _floor_log_axis(ax: Any, t: np.ndarray, values: np.ndarray) -> None:
+    """``ax``'s log y axis from :func:`log_floor` to the largest value (5 % margin above)."""
+    floor = log_floor(t, values)
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    if floor is None or not finite.size:
+        return
+    top = max(float(np.max(finite)), floor)
+    ax.set_ylim(floor, top * (top / floor) ** 0.05 if top > floor else 10.0 * floor)
+
+
+def _fit_left(figure: Any, pad_px: float = 4.0) -> None:
+    """Widen the figure's left margin until no axes' tick or axis label is cut off."""
+    axes = figure.get_axes()
+    if not axes:
+        return
+    renderer = figure.canvas.get_renderer()
+    x0 = min(ax.get_tightbbox(renderer).x0 for ax in axes)
+    if x0 < pad_px:
+        width = figure.get_figwidth() * figure.dpi
+        figure.subplots_adjust(left=figure.subplotpars.left + (pad_px - x0) / width)
 
 
 def _mass_of(label: str | None) -> float | None:
@@ -374,6 +427,7 @@ def _save(figure: Any, path: str | Path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     FigureCanvasAgg(figure)
+    _fit_left(figure)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})  # fast, ~10% larger
     with atomic_open(path, "wb") as file:
@@ -391,9 +445,11 @@ def _thin(size: int) -> np.ndarray:
 
 __all__: Sequence[str] = (
     "LARGEST",
+    "LOG_FLOOR_PERCENTILE",
     "PLOT_POINTS",
     "SMALL_MULTIPLES",
     "PlotInfo",
+    "log_floor",
     "parameter_unit",
     "payload_mass_series",
     "plot_parameters",
