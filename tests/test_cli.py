@@ -290,6 +290,19 @@ def test_excite_check_warns_about_unexcited_parameters(tmp_path: Path) -> None:
     assert "link" in warning[0]
 
 
+def test_excite_of_a_designed_motion_advises_what_helps(tmp_path: Path) -> None:
+    """A designed trajectory's warning advises faster or richer motion, not 'pinadapt excite'."""
+    from pinadapt.excitation.cache import SHIPPED
+
+    [design] = SHIPPED.glob("ur5-*.toml")
+    code, _, stderr = _call(["excite", "ur5", "--check", str(design)])
+    assert code == 0, stderr
+    [warning] = [line for line in stderr.splitlines() if "warning" in line]
+    assert "design an exciting motion" not in warning
+    assert "--velocity-scale" in warning
+    assert "--harmonics" in warning
+
+
 def test_excite_errors(tmp_path: Path) -> None:
     """Too few harmonics or a missing trajectory file: one error line, exit code 1."""
     code, _, stderr = _call(

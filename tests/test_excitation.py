@@ -91,3 +91,32 @@ def test_actual_motion_matches_the_desired_one(planar_2r: Robot) -> None:
     planned = trajectory_excitation(planar_2r, trajectory, float(result.t[-1]), sample_dt=0.005)
     np.testing.assert_allclose(actual.eigenvalues, planned.eigenvalues, rtol=0.05)
     assert actual.unexcited == planned.unexcited
+
+
+def _shipped_ur5_design() -> object:
+    """The UR5's shipped exciting trajectory (the default design's result)."""
+    from pinadapt.control.fourier import FourierTrajectory
+    from pinadapt.excitation.cache import SHIPPED
+
+    [path] = SHIPPED.glob("ur5-*.toml")
+    return FourierTrajectory.read(path)
+
+
+def test_designed_motion_advice_sorts_weak_from_confounded(ur5: Robot) -> None:
+    """A designed motion's warning names the weak (faster motion) and confounded (richer) ones."""
+    ex = trajectory_excitation(ur5, _shipped_ur5_design(), 10.0)  # type: ignore[arg-type]
+    weak = ex.weak
+    confounded = [n for n in ex.unexcited if n not in weak]
+    assert weak  # the UR5's design leaves both kinds
+    assert confounded
+    alone = dict(zip(ex.names, np.diag(ex.normalized), strict=True))
+    assert set(weak) <= set(ex.unexcited)
+    assert all(alone[n] < ex.threshold <= alone[m] for n in weak for m in confounded)
+    message = ex.warning(designed=True)
+    assert message is not None
+    assert "pinadapt excite" not in message  # the motion is already designed
+    assert f"{len(weak)} are weak even on their own ({weak[0].split(' ')[0]}" in message
+    assert "--velocity-scale" in message
+    assert f"only together with others ({confounded[0].split(' ')[0]}" in message
+    assert "--duration or more --harmonics" in message
+    assert "design an exciting motion with 'pinadapt excite'" in (ex.warning() or "")

@@ -102,7 +102,7 @@ def _excite(args: argparse.Namespace) -> int:
 
         plot_excitation(excitation, args.plot, title=f"{robot.name}: {label}")
         print(f"Wrote {args.plot}")
-    message = excitation.warning()
+    message = excitation.warning(designed=bool(getattr(trajectory, "design", None)))
     if message:
         from ..excitation.design import ExcitationWarning
 

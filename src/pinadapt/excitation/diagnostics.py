@@ -22,7 +22,11 @@ A direction (eigenvector of :math:`\bar W`) is **excited** when its eigenvalue i
 ``threshold`` (default :math:`10^{-4}`: a 100 % error changes the torques by at least 1 % of
 their RMS). A base parameter :math:`j` is excited when
 :math:`1/(\bar W^{-1})_{jj} \ge` ``threshold``: the torque change its own 100 % error causes
-after all the others have compensated for it as well as they can. The condition number is
+after all the others have compensated for it as well as they can. An unexcited parameter is
+*weak* when even :math:`\bar W_{jj}` (the change with every other parameter known) is below
+the threshold: the motion barely moves it at all, and only a faster or larger motion can help;
+the others are *confounded*: the motion moves them, but only together with other parameters,
+which a richer motion (longer, more harmonics) can tell apart. The condition number is
 :math:`\sqrt{\lambda_{max}/\lambda_{min}}` of :math:`\bar W`, that of the scaled stacked
 regressor, the quantity :func:`~pinadapt.excitation.design.excite` minimises.
 """
@@ -137,18 +141,58 @@ class Excitation:
             "threshold": self.threshold,
         }
 
-    def warning(self) -> str | None:
-        """One line naming the unexcited parameters, or ``None`` when all are excited."""
+    @property
+    def weak(self) -> tuple[str, ...]:
+        """Unexcited parameters the motion barely moves even on their own (module docstring)."""
+        alone = np.diag(self.normalized)
+        return tuple(
+            n for n, ok, w in zip(self.names, self.excited, alone, strict=True)
+            if not ok and w < self.threshold
+        )  # fmt: skip
+
+    def warning(self, *, designed: bool = False) -> str | None:
+        """One line naming the unexcited parameters, or ``None`` when all are excited.
+
+        Args:
+            designed: The motion is already a designed one (``pinadapt excite``): advise what
+                helps a design (:meth:`design_advice`) instead of designing one.
+        """
         missing = self.unexcited
         if not missing:
             return None
-        shown = ", ".join(_short(n) for n in missing[:4])
-        more = f" and {len(missing) - 4} more" if len(missing) > 4 else ""
+        advice = (
+            self.design_advice() if designed else "design an exciting motion with 'pinadapt excite'"
+        )
         return (
             f"the motion leaves {len(missing)} of {len(self.names)} base parameters unexcited"
-            f" ({shown}{more}): their estimates need not converge; design an exciting motion"
-            " with 'pinadapt excite'"
+            f" ({_listed(missing)}): their estimates need not converge; {advice}"
         )
+
+    def design_advice(self) -> str:
+        """What can excite the unexcited parameters of a designed motion, by kind.
+
+        Weak parameters need a faster motion (the design keeps to ``--velocity-scale`` of the
+        URDF's velocity limits and ``--max-velocity``); whether any motion within the arm's
+        limits excites them cannot be told from this motion (accelerations are unbounded
+        unless ``--max-acceleration`` is given). Confounded ones need a richer motion.
+        """
+        weak = self.weak
+        confounded = tuple(n for n in self.unexcited if n not in weak)
+        parts = []
+        if weak:
+            parts.append(
+                f"{_count(weak, 'is', 'are')} weak even on {_its(weak)} own ({_listed(weak)}):"
+                " a faster motion helps most (raise --velocity-scale, at most 1, and"
+                " --max-velocity); whether any motion within the URDF's limits excites"
+                f" {_them(weak)} cannot be told from this one"
+            )
+        if confounded:
+            parts.append(
+                f"{_count(confounded, 'moves', 'move')} only together with others"
+                f" ({_listed(confounded)}): a longer --duration or more --harmonics can tell"
+                f" {_them(confounded)} apart"
+            )
+        return "; ".join(parts)
 
     def report(self) -> str:
         """A readable multi-line report: the numbers, then each direction and parameter."""
@@ -312,6 +356,25 @@ def _direction(value: float, vector: FloatArray, names: tuple[str, ...], level: 
         names=tuple(names[i] for i in picked),
         shares=tuple(float(share[i]) for i in picked),
     )
+
+
+def _listed(names: tuple[str, ...], shown: int = 4) -> str:
+    """The first ``shown`` names, short, and how many more."""
+    more = f" and {len(names) - shown} more" if len(names) > shown else ""
+    return ", ".join(_short(n) for n in names[:shown]) + more
+
+
+def _count(names: tuple[str, ...], one: str, many: str) -> str:
+    """``1 is`` / ``5 are``: the number of ``names`` with its verb."""
+    return f"{len(names)} {one if len(names) == 1 else many}"
+
+
+def _its(names: tuple[str, ...]) -> str:
+    return "its" if len(names) == 1 else "their"
+
+
+def _them(names: tuple[str, ...]) -> str:
+    return "it" if len(names) == 1 else "them"
 
 
 def _short(name: str) -> str:
