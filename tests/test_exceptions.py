@@ -30,7 +30,9 @@ from pinadapt.exceptions import (
 EXCEPTION_CLASSES = [
     cls
     for _, cls in inspect.getmembers(exceptions, inspect.isclass)
-    if issubclass(cls, BaseException) and cls.__module__ == exceptions.__name__
+    if issubclass(cls, BaseException)
+    and not issubclass(cls, Warning)
+    and cls.__module__ == exceptions.__name__
 ]
 
 #: One instance of each error and a fragment its message must contain.
@@ -150,3 +152,15 @@ def test_messages_and_attributes():
     assert (divergence.time, divergence.quantity, divergence.partial) == (1.25, "tau", "log")
     assert "pinadapt[viz]" in str(MissingDependencyError("meshcat", "viz", "the viewer"))
     assert OutputError("/root/out", "permission denied").path == Path("/root/out")
+
+
+def test_every_warning_is_a_pinadapt_warning() -> None:
+    """Every warning class pinadapt exports derives from PinadaptWarning and UserWarning."""
+    import pinadapt
+
+    names = [n for n in pinadapt.__all__ if n.endswith("Warning")]
+    assert len(names) >= 5
+    for name in names:
+        cls = getattr(pinadapt, name)
+        assert issubclass(cls, exceptions.PinadaptWarning), name
+        assert issubclass(cls, UserWarning), name

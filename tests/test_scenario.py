@@ -129,3 +129,23 @@ def test_warnings_go_into_the_message() -> None:
     outcome = run_scenario({**TINY, "payload_mass": 0.1, "payload_link": "link1"})
     assert outcome.status == "ok"
     assert "warning:" in outcome.message
+
+
+def test_a_dependencys_warning_stays_out_of_the_message(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Only pinadapt's warnings reach the message; a dependency's is issued again outside."""
+    import tempfile
+
+    real = Scenario.run
+
+    def leaky(self: Scenario, progress: object = None) -> object:
+        # as example-robot-data's cmeel does on import: the stdlib warns at the clean-up
+        tempfile.TemporaryDirectory(prefix="cmeel-")
+        return real(self, progress)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Scenario, "run", leaky)
+    with pytest.warns(ResourceWarning, match="Implicitly cleaning up"):
+        outcome = run_scenario({**TINY, "payload_mass": 0.1, "payload_link": "link1"})
+    assert outcome.status == "ok"
+    assert outcome.message.startswith("warning: the 0.1 kg payload at 'link1'")
+    assert "cmeel" not in outcome.message
+    assert outcome.message.count("warning:") == 1

@@ -1,6 +1,7 @@
 """Errors raised by pinadapt.
 
-Every error derives from :class:`PinadaptError`, so ``except PinadaptError`` catches all of them.
+Every error derives from :class:`PinadaptError`, so ``except PinadaptError`` catches all of them;
+every warning from :class:`PinadaptWarning`.
 Subclasses carry the offending values as fields, and their messages list the valid options.
 Errors that are also plain argument mistakes derive from :class:`ValueError` too.
 """
@@ -40,6 +41,10 @@ def _listing(options: Iterable[str], limit: int = 40) -> str:
 
 class PinadaptError(Exception):
     """Base class of every error raised by pinadapt."""
+
+
+class PinadaptWarning(UserWarning):
+    """Base class of every warning pinadapt issues (a sweep row's message keeps only these)."""
 
 
 class URDFError(PinadaptError):

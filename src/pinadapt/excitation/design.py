@@ -32,7 +32,7 @@ from .._validation import FloatArray, as_positive_float
 from ..control.fourier import FourierTrajectory
 from ..control.information import parameter_scales, sample_weights
 from ..control.parameterization import BaseParameterization
-from ..exceptions import InvalidValueError, NotExcitingError
+from ..exceptions import InvalidValueError, NotExcitingError, PinadaptWarning
 from ..model.robot import Robot
 
 #: Fraction of each joint's range kept free at either end.
@@ -50,7 +50,7 @@ _RANK_TOLERANCE = 1e-15
 _ROUNDS = 3
 
 
-class ExcitationWarning(UserWarning):
+class ExcitationWarning(PinadaptWarning):
     """The optimiser stopped before converging: the trajectory is the best feasible one found."""
 
 

@@ -8,10 +8,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_nonnegative_float, as_vector
-from ..exceptions import DimensionError, InvalidValueError
+from ..exceptions import DimensionError, InvalidValueError, PinadaptWarning
 
 
-class PayloadWarning(UserWarning):
+class PayloadWarning(PinadaptWarning):
     """A payload that changes nothing the torques depend on (e.g. a point mass on a joint axis)."""
 
 

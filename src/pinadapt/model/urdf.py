@@ -20,7 +20,7 @@ import numpy as np
 from lxml import etree
 
 from .._validation import FloatArray
-from ..exceptions import InertiaError, URDFError, did_you_mean
+from ..exceptions import InertiaError, PinadaptWarning, URDFError, did_you_mean
 
 if TYPE_CHECKING:  # yourdfpy pulls in trimesh: about a second, so it is imported on use
     import yourdfpy
@@ -34,7 +34,7 @@ _DTD = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 _PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False)
 
 
-class InertiaWarning(UserWarning):
+class InertiaWarning(PinadaptWarning):
     """A link's inertia is not physically realisable (not PSD or fails the triangle inequality)."""
 
 

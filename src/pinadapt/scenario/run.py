@@ -12,7 +12,13 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ..exceptions import ConfigError, DivergenceError, PinadaptError, SimulationInterrupted
+from ..exceptions import (
+    ConfigError,
+    DivergenceError,
+    PinadaptError,
+    PinadaptWarning,
+    SimulationInterrupted,
+)
 from .settings import KEYS, check_settings
 
 if TYPE_CHECKING:
@@ -273,6 +279,17 @@ class ScenarioResult:
     error: BaseException | None = field(default=None, repr=False, compare=False)
 
 
+def _own(caught: warnings.WarningMessage) -> bool:
+    """Whether a caught warning is pinadapt's: a :class:`PinadaptWarning`, or from its code."""
+    if issubclass(caught.category, PinadaptWarning):
+        return True
+    package = Path(__file__).resolve().parents[1]
+    try:
+        return Path(caught.filename).resolve().is_relative_to(package)
+    except (OSError, ValueError):
+        return False
+
+
 def run_scenario(
     settings: Mapping[str, Any],
     *,
@@ -282,7 +299,9 @@ def run_scenario(
     """Prepare and run one scenario; every outcome is a :class:`ScenarioResult`.
 
     Bad settings and errors while building give ``error``, a blown-up loop ``diverged`` and
-    Ctrl-C ``interrupted`` (with the partial run); warnings go into the message.
+    Ctrl-C ``interrupted`` (with the partial run). pinadapt's own warnings go into the message
+    (:func:`_own`); a dependency's (e.g. a ``ResourceWarning`` of a temporary folder) is
+    issued again outside, where the warning filters show or drop it as usual.
     """
     status: Status = "ok"
     result: SimulationResult | None = None
@@ -301,7 +320,10 @@ def run_scenario(
         except PinadaptError as error:
             status, failure = "error", error
     notes = [str(failure)] if failure is not None else []
-    notes += [f"warning: {w.message}" for w in caught]
+    notes += [f"warning: {w.message}" for w in caught if _own(w)]
+    for w in caught:
+        if not _own(w):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
     return ScenarioResult(
         settings=dict(settings),
         status=status,

@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from .._validation import FloatArray
 from ..control.parameterization import Parameterization
+from ..exceptions import PinadaptWarning
 from ..model.payload import PayloadEvent
 from ..model.robot import Robot
 
@@ -177,7 +178,7 @@ class PinocchioPlant:
         return self._cache[key]
 
 
-class TruthWarning(UserWarning):
+class TruthWarning(PinadaptWarning):
     """A parameterisation that cannot give the true parameters: no θ_true and no V are logged."""
 
 
