@@ -30,8 +30,10 @@ def test_unknown_law_lists_the_laws() -> None:
 
 def test_option_of_another_law_is_refused() -> None:
     """A law option that does not apply to the chosen law is refused, naming the law's own."""
-    with pytest.raises(InvalidValueError, match="kappa"):
+    with pytest.raises(InvalidValueError, match="kappa does not apply to law 'gradient'"):
         make_law("gradient", Gamma=1.0, options={"kappa": 2.0})
+    with pytest.raises(InvalidValueError, match="kappa, rho do not apply"):
+        make_law("gradient", Gamma=1.0, options={"kappa": 2.0, "rho": 1.0})
     with pytest.raises(InvalidValueError, match="Gamma"):
         make_law("none", options={"Gamma": 1.0})
 

@@ -67,7 +67,8 @@ def test_replay_physical_flags(tmp_path: Path) -> None:
         (["--control-rate", "300"], "dt = 0.001 s"),
         (["--control-rate", "1000", "--velocity-filter", "700"], "Nyquist"),
         (["--control-rate", "1000", "--position-noise", "-1"], ">= 0"),
-        (["--delay"], "need a control rate"),
+        (["--delay"], "'delay' needs a control rate"),
+        (["--delay", "--position-noise", "1e-4"], "'delay', 'position_noise' need a control rate"),
         (["--adapt-friction"], "needs friction"),
     ],
 )
@@ -107,4 +108,7 @@ def test_lesson_replay_refuses_loop_flags(tmp_path: Path) -> None:
     """The exact lesson replay has no loop options (they apply to --physical)."""
     code, _, stderr = _call(["replay", "--control-rate", "1000", "--out", str(tmp_path)])
     assert code == 1
-    assert "--physical" in stderr
+    assert "'--control-rate' applies only to 'replay --physical'" in stderr
+    code, _, stderr = _call(["replay", "--law", "composite", "--delay", "--out", str(tmp_path)])
+    assert code == 1
+    assert "'--law', '--delay' apply only to 'replay --physical'" in stderr

@@ -117,7 +117,12 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
     ("options", "error", "match"),
     [
         ({"control_rate": 300.0}, InvalidValueError, r"0\.00333333333 s .* dt = 0\.001 s"),
-        ({"position_noise": 1e-4}, InvalidValueError, "need a control rate"),
+        ({"position_noise": 1e-4}, InvalidValueError, "'position_noise' needs a control rate"),
+        (
+            {"delay": True, "velocity_filter": 50.0},
+            InvalidValueError,
+            "'delay', 'velocity_filter' need a",
+        ),
         ({"control_rate": 1000.0, "position_noise": -1.0}, InvalidValueError, ">= 0"),
         ({"control_rate": 1000.0, "velocity_filter": 600.0}, InvalidValueError, "Nyquist"),
         ({"torque_limits": {"joint1": 0.0}}, InvalidValueError, "must be > 0"),

@@ -52,8 +52,10 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
             if getattr(args, k, None)
         ] + loop_cli.chosen_flags(args)
         if chosen:
+            verb = "applies" if len(chosen) == 1 else "apply"
             raise InvalidValueError(
-                ", ".join(chosen), "apply to 'replay --physical' (the lesson replays its own law)"
+                "', '".join(chosen),
+                f"{verb} only to 'replay --physical' (the lesson replays its own law)",
             )
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"

@@ -74,8 +74,9 @@ class LoopOptions:
                 if on
             ]
             if needs:
+                verb = "needs" if len(needs) == 1 else "need"
                 raise InvalidValueError(
-                    ", ".join(needs), "need a control rate (control_rate / --control-rate HZ)"
+                    "', '".join(needs), f"{verb} a control rate (control_rate / --control-rate HZ)"
                 )
         if self.adapt_friction and self.friction is None:
             raise InvalidValueError("adapt_friction", "needs friction in the plant (friction)")

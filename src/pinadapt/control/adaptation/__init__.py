@@ -89,7 +89,8 @@ def make_law(
         valid = ", ".join(o for o in cls.options) or "none"
         raise InvalidValueError(
             "law options",
-            f"{', '.join(bad)} do(es) not apply to law '{name}' (its options: {valid})",
+            f"{', '.join(bad)} {'does' if len(bad) == 1 else 'do'} not apply to law '{name}'"
+            f" (its options: {valid})",
         )
     if "Gamma" in cls.options:
         given.setdefault("Gamma", Gamma)
