@@ -303,6 +303,17 @@ def test_excite_of_a_designed_motion_advises_what_helps(tmp_path: Path) -> None:
     assert "--harmonics" in warning
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [["excite", "planar_2r", "--check", "sine"], ["run", "planar_2r", "--trajectory", "sine"]],
+)
+def test_a_trajectory_near_sines_is_suggested(argv: list[str], tmp_path: Path) -> None:
+    """'sine' is no file: the error suggests 'sines', the built-in sum of sines."""
+    code, _, stderr = _call([*argv, "--out", str(tmp_path / "out")])
+    assert code == 1
+    assert stderr.strip().endswith("(did you mean 'sines'?)")
+
+
 def test_excite_errors(tmp_path: Path) -> None:
     """Too few harmonics or a missing trajectory file: one error line, exit code 1."""
     code, _, stderr = _call(

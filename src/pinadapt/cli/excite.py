@@ -118,10 +118,10 @@ def _load_trajectory(robot: Any, spec: str) -> Any:
         return SumOfSines.exciting(
             safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6, harmonics=3
         )
-    from ..control.fourier import FourierTrajectory
     from ..exceptions import ConfigError
+    from ..simulation.experiment import read_trajectory
 
-    trajectory = FourierTrajectory.read(spec)
+    trajectory = read_trajectory(spec)
     if trajectory.nv != robot.nv:
         raise ConfigError(spec, f"has {trajectory.nv} joints; {robot.name} has {robot.nv}")
     return trajectory

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from ..exceptions import ConfigError
+from ..exceptions import ConfigError, did_you_mean
 
 NUMBER = (int, float)
 
@@ -83,9 +82,11 @@ KIND_NAMES: dict[type | tuple[type, ...], str] = {
 
 
 def closest(name: str, options: list[str] | tuple[str, ...] | dict[str, Any]) -> str:
-    """`` (did you mean 'x'?)`` for the closest of ``options``, or "" when none is close."""
-    match = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else ""
+    """`` (did you mean 'x'?)`` for the closest of ``options``, or "" when none is close.
+
+    :func:`pinadapt.exceptions.did_you_mean`, the one rule every message uses.
+    """
+    return did_you_mean(name, options)
 
 
 def unknown_key(source: str, key: str, valid: list[str] | dict[str, Any]) -> ConfigError:

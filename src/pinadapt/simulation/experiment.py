@@ -16,7 +16,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -32,12 +32,21 @@ from ..control.parameterization import (
     make_parameterization,
 )
 from ..control.trajectory import SumOfSines, Trajectory
-from ..exceptions import ConfigError, DimensionError, InvalidValueError, UnknownNameError
+from ..exceptions import (
+    ConfigError,
+    DimensionError,
+    InvalidValueError,
+    UnknownNameError,
+    did_you_mean,
+)
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
 from .loop import SimulationResult, simulate
 from .plant import PinocchioPlant, Plant
 from .sensors import Sensors
+
+if TYPE_CHECKING:
+    from ..control.fourier import FourierTrajectory
 
 
 @dataclass(frozen=True)
@@ -366,12 +375,27 @@ def _trajectory(
         return cached_design(
             robot, quiet=quiet, duration=DESIGN_PERIOD, parameterization=parameterization
         )
-    from ..control.fourier import FourierTrajectory
-
-    loaded = FourierTrajectory.read(trajectory)
+    loaded = read_trajectory(trajectory)
     if loaded.nv != robot.nv:
         raise ConfigError(str(trajectory), f"has {loaded.nv} joints; {robot.name} has {robot.nv}")
     return loaded
+
+
+def read_trajectory(path: str | Path) -> FourierTrajectory:
+    """A trajectory TOML (:meth:`FourierTrajectory.read`); a missing file near 'sines' says so.
+
+    Raises:
+        ConfigError: Unreadable file or invalid content (``sine``: did you mean 'sines'?).
+    """
+    from ..control.fourier import FourierTrajectory
+
+    try:
+        return FourierTrajectory.read(path)
+    except ConfigError as error:
+        hint = "" if Path(path).exists() else did_you_mean(str(path), ("sines",))
+        if not hint:
+            raise
+        raise ConfigError(error.source, f"{error.reason}{hint}") from None
 
 
 def _in_coordinates(parameterization: Any, pi: FloatArray) -> FloatArray:
