@@ -114,6 +114,17 @@ def test_example_arms_ship_their_designs() -> None:
     assert len(files) == len(EXAMPLES), sorted(files)  # no stale designs left beside them
 
 
+def test_a_shipped_unconverged_design_is_called_shipped(
+    kinova: Robot, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """The kinova's shipped design (converged = false) warns as 'shipped', not 'cached'."""
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path))  # nothing cached: the shipped file
+    with pytest.warns(ExcitationWarning) as caught:
+        cached_design(kinova, duration=DESIGN_PERIOD)
+    [message] = [str(w.message) for w in caught]
+    assert message.startswith("the shipped exciting trajectory of kinova is the best feasible")
+
+
 def test_too_few_harmonics_is_a_clear_error(planar_2r: Robot) -> None:
     """One harmonic cannot move and rest; the error says to use more."""
     with pytest.raises(NotExcitingError, match="at least 2"):

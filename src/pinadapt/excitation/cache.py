@@ -84,13 +84,14 @@ def cached_design(
     if not path.is_file() and (SHIPPED / name).is_file():
         path = SHIPPED / name  # the example arms' designs come with pinadapt
     if path.is_file():
+        origin = "shipped" if path.parent == SHIPPED else "cached"
         try:
             trajectory = FourierTrajectory.read(path)
             if trajectory.nv == robot.nv:
                 if trajectory.design.get("converged") is False:
                     warnings.warn(
-                        f"the cached exciting trajectory of {robot.name} is the best feasible one"
-                        " of an optimisation that did not converge",
+                        f"the {origin} exciting trajectory of {robot.name} is the best feasible"
+                        " one of an optimisation that did not converge",
                         ExcitationWarning,
                         stacklevel=2,
                     )
