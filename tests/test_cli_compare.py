@@ -47,6 +47,23 @@ def test_each_comparison_gets_its_own_folder(
     assert [row["label"] for row in rows] == ["gradient", "none"]
 
 
+def test_table_header_lines_up_with_its_columns(tmp_path: Path) -> None:
+    """Each header of the table ends where its column's values end (|θ̂-θ| included)."""
+    import unicodedata
+
+    code, stdout, stderr = _call(["compare", *QUICK, "--out", str(tmp_path), "--quiet"])
+    assert code == 0, stderr
+    lines = ["".join(c for c in x if not unicodedata.combining(c)) for x in stdout.splitlines()]
+    header = next(x for x in lines if x.startswith("law "))
+    row = next(x for x in lines if x.startswith("gradient "))
+    assert len(header) == len(row)
+    # a header ends before two spaces or the line's end (one space sits inside "RMS before")
+    ends = [i + 1 for i, c in enumerate(header) if c != " " and header[i + 1 : i + 3] in ("", "  ")]
+    assert len(ends) == 8
+    for end in ends[1:]:  # the law's label is left-aligned
+        assert row[end - 1] != " ", (header, row)
+
+
 def test_out_writes_into_the_folder_and_replaces_only_a_comparison(tmp_path: Path) -> None:
     """--out DIR writes there: an earlier comparison's files go, the user's own stay."""
     (tmp_path / "comparison.json").write_text("an earlier comparison", encoding="utf-8")

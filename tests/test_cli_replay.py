@@ -67,3 +67,31 @@ def test_real_sigint_stops_cleanly(tmp_path: Path) -> None:
     rows = np.column_stack(list(columns.values()))
     assert 0.0 <= rows[-1, 0] < 3600.0
     assert np.all(np.isfinite(rows))
+
+
+def _shown(line: str) -> str:
+    """``line`` as a terminal shows it: combining marks (θ̂'s hat) take no column."""
+    import unicodedata
+
+    return "".join(c for c in line if not unicodedata.combining(c))
+
+
+def test_physical_side_by_side_columns_line_up(tmp_path: Path) -> None:
+    """Every row of `replay --physical`'s table, θ̂'s included, starts its columns alike."""
+    import contextlib
+    import io
+
+    from pinadapt.cli.main import main
+
+    stdout = io.StringIO()
+    argv = ["replay", "--physical", "--t-final", "3.2", "--dt", "0.004", "--out", str(tmp_path)]
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(io.StringIO()):
+        assert main(argv) == 0
+    lines = [_shown(x) for x in stdout.getvalue().splitlines()]
+    start = next(i for i, x in enumerate(lines) if "lesson (exact, θ-space)" in x)
+    header, rows = lines[start], lines[start + 1 : start + 6]
+    assert rows[-1].startswith("final θ (lesson coords)")
+    left, right = header.index("lesson"), header.index("physical")
+    for row in rows:
+        assert row[left - 1] == " " != row[left], row
+        assert row[right - 1] == " " != row[right], row

@@ -120,3 +120,14 @@ def test_designed_motion_advice_sorts_weak_from_confounded(ur5: Robot) -> None:
     assert f"only together with others ({confounded[0].split(' ')[0]}" in message
     assert "--duration or more --harmonics" in message
     assert "design an exciting motion with 'pinadapt excite'" in (ex.warning() or "")
+
+
+def test_report_values_line_up(planar_2r: Robot) -> None:
+    """The report's four figures start in one column, whatever the window's length."""
+    trajectory = SumOfSines.exciting(safe_posture(planar_2r), exciting_amplitude(planar_2r))
+    report = trajectory_excitation(planar_2r, trajectory, 10.0).report()
+    lines = report.splitlines()[:4]
+    assert lines[2].startswith("smallest in 2 s windows ")
+    starts = {len(x) - len(x[26:].lstrip()) for x in lines}
+    assert starts == {26}
+    assert all(x[25] == " " != x[26] for x in lines)

@@ -186,6 +186,19 @@ def _compiling(seconds: float | None) -> str:
     return f" (+ {seconds:.1f} s compiling the loop, cached for next time)"
 
 
+def pad(text: str, width: int, align: str = "<") -> str:
+    """``text`` padded to ``width`` columns as a terminal shows it.
+
+    Combining marks (the hat of θ̂ is one) take no column, so ``f"{text:30s}"`` would pad a
+    label holding one a column short.
+    """
+    import unicodedata
+
+    shown = sum(0 if unicodedata.combining(c) else 1 for c in text)
+    fill = " " * max(0, width - shown)
+    return fill + text if align == ">" else text + fill
+
+
 def _print_files(out: Path, quiet: bool) -> None:
     files = [name for name in RUN_FILES if (out / name).exists()]
     print(f"Wrote {', '.join(files)} in {out}/")

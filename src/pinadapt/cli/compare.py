@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
-from .common import _compiling, _slug, load_robot
+from .common import _compiling, _slug, load_robot, pad
 from .laws import LAW_NAMES, parse_options
 
 #: Options of an entry that belong to the experiment, not to the law.
@@ -206,7 +206,7 @@ def _format(value: float | None, digits: int = 4) -> str:
 def _print_table(rows: list[Row]) -> None:
     header = (
         f"{'law':28s} {'RMS before':>11s} {'RMS after':>11s} {'final |e|':>11s}"
-        f" {'|θ̂-θ|':>9s} {'rel.':>7s} {'physical':>9s} {'wall [s]':>9s}"
+        f" {pad('|θ̂-θ|', 9, '>')} {'rel.':>7s} {'physical':>9s} {'wall [s]':>9s}"
     )
     print("RMS: largest joint RMS tracking error [rad, m]; |θ̂-θ|: final parameter error")
     print(header)

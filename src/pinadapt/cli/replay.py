@@ -21,6 +21,7 @@ from .common import (
     check_viewer,
     load_robot,
     output_folder,
+    pad,
     print_setup,
 )
 from .laws import law_settings, summary_keys
@@ -120,7 +121,7 @@ def _print_side_by_side(
     for label, a, b in rows:
         left = "n/a" if a is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(a))
         right = "n/a" if b is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(b))
-        print(f"{label:30s} {left:44s} {right}")
+        print(f"{pad(label, 30)} {left:44s} {right}")
     if payload:
         print(
             "They differ because the lesson's payload step Δθ = [0.8, 0.2, 0.3, 0, 2] fits no "

@@ -196,11 +196,12 @@ class Excitation:
 
     def report(self) -> str:
         """A readable multi-line report: the numbers, then each direction and parameter."""
+        windows = f"smallest in {self.window_s:g} s windows"
         lines = [
-            f"condition number          {self.condition_number:.4g}",
-            f"smallest eigenvalue       {self.min_eigenvalue:.3g} (threshold {self.threshold:g})",
-            f"smallest in {self.window_s:g} s windows {self.min_window_eigenvalue:.3g}",
-            f"unexcited parameters      {len(self.unexcited)} of {len(self.names)}",
+            f"{'condition number':26s}{self.condition_number:.4g}",
+            f"{'smallest eigenvalue':26s}{self.min_eigenvalue:.3g} (threshold {self.threshold:g})",
+            f"{windows:26s}{self.min_window_eigenvalue:.3g}",
+            f"{'unexcited parameters':26s}{len(self.unexcited)} of {len(self.names)}",
             "directions (weakest first): eigenvalue, excited, dominated by",
         ]
         for d in self.directions:
