@@ -273,3 +273,61 @@ def test_a_backward_window_fails_before_simulating(no_simulation: list[object]) 
     assert code == 1
     assert "START < END" in stderr
     assert no_simulation == []
+
+
+# --------------------------------------------------------------------------- final estimate
+def _estimate_block(stdout: str) -> list[str]:
+    """The lines of the final estimate: its heading and the indented rows below it."""
+    lines = stdout.splitlines()
+    start = next(i for i, x in enumerate(lines) if x.startswith("Final parameter estimate:"))
+    block = [lines[start]]
+    for line in lines[start + 1 :]:
+        if not line.startswith("  "):
+            break
+        block.append(line)
+    return block
+
+
+def test_few_final_estimates_are_printed_by_name(tmp_path: Path) -> None:
+    """Up to ten parameters: one aligned row each, name, estimate and true value."""
+    argv = ["run", "planar_2r", "--t-final", "0.5", "--dt", "0.005", "--out", str(tmp_path)]
+    code, stdout, stderr = _call(argv)
+    assert code == 0, stderr
+    summary = _summary(tmp_path)
+    heading, header, *rows = _estimate_block(stdout)
+    assert heading == "Final parameter estimate:"
+    assert header.split() == ["parameter", "estimate", "θ̂", "true", "θ"]
+    assert len(rows) == len(summary["parameter_names"]) == 6
+    for row, name, value, truth in zip(
+        rows, summary["parameter_names"], summary["theta_hat_final"],
+        summary["theta_true_final"], strict=True,
+    ):  # fmt: skip
+        assert row.startswith(f"  {name} ")
+        assert row.split()[-2:] == [f"{value:.6g}", f"{truth:.6g}"]
+    assert len({len(row) for row in rows}) == 1  # right-aligned columns
+
+
+def test_many_final_estimates_point_to_summary_json(tmp_path: Path) -> None:
+    """Beyond ten parameters: where all are (summary.json) and the six that moved most, named."""
+    argv = ["run", "planar_2r", "--t-final", "0.5", "--dt", "0.005", "--out", str(tmp_path)]
+    code, stdout, stderr = _call([*argv, "--adapt", "standard"])
+    assert code == 0, stderr
+    summary = _summary(tmp_path)
+    heading, header, *rows = _estimate_block(stdout)
+    assert heading.startswith("Final parameter estimate:          20 values, by name in summary")
+    assert header.split()[0] == "parameter"
+    assert len(rows) == 6
+    final = dict(zip(summary["parameter_names"], summary["theta_hat_final"], strict=True))
+    for row in rows:
+        name = next(n for n in final if row.startswith(f"  {n} "))
+        assert row.split()[-1] == f"{final[name]:.6g}"
+
+
+def test_the_lesson_replay_keeps_its_one_line_estimate(tmp_path: Path) -> None:
+    """The lesson's unnamed θ1..θ5 stay on one line, as the README quotes it."""
+    code, stdout, stderr = _call(["replay", "--t-final", "0.5", "--out", str(tmp_path)])
+    assert code == 0, stderr
+    assert _estimate_block(stdout) == [
+        next(x for x in stdout.splitlines() if x.startswith("Final parameter estimate:"))
+    ]
+    assert "Final parameter estimate:          [" in stdout

@@ -47,6 +47,10 @@ MAX_ROWS = 100_000
 
 #: Logging rate of ``run`` by default [Hz].
 LOG_RATE = 200.0
+#: Most final estimates printed by name; beyond, the largest changes and summary.json.
+NAMED_ESTIMATES = 10
+#: How many final estimates are printed beyond :data:`NAMED_ESTIMATES` (those that moved most).
+LARGEST_CHANGES = 6
 
 
 def _simulate(
@@ -170,13 +174,74 @@ def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None =
             print(f"{'RMS tracking error over ' + span:35s}{np.asarray(window['rms'])}")
             print(f"{'max |e| over ' + span:35s}{np.asarray(window['max_abs'])}")
         print(f"Final tracking-error norm:         {s.final_error_norm:.10g}")
-        if not quiet or len(s.theta_hat_final) <= 10:
-            print(f"Final parameter estimate:          {s.theta_hat_final}")
+        if not quiet or len(s.theta_hat_final) <= NAMED_ESTIMATES:
+            _print_estimate(result)
         if not quiet:
             print(
                 f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time"
                 + _compiling(s.compile_time_s)
             )
+
+
+def _print_estimate(result: Any) -> None:
+    """The final estimate: one line (unnamed parameters), by name, or its largest changes.
+
+    Up to :data:`NAMED_ESTIMATES` parameters are listed by name (with the true value when
+    known); the lesson's unnamed θ1..θ5 stay one line. Beyond, summary.json holds them all by
+    name, and the :data:`LARGEST_CHANGES` that moved most from θ̂(0) are listed, relative to
+    each one's scale (:func:`_scales`).
+    """
+    s = result.summary
+    final = np.asarray(s.theta_hat_final, dtype=float)
+    generic = tuple(f"theta{j + 1}" for j in range(final.size))
+    names = tuple(result.parameter_names) or generic
+    if names == generic and final.size <= NAMED_ESTIMATES:
+        print(f"Final parameter estimate:          {final}")
+        return
+    if final.size <= NAMED_ESTIMATES:
+        truth = s.theta_true_final
+        print("Final parameter estimate:")
+        header = ("parameter", "estimate θ̂", *(() if truth is None else ("true θ",)))
+        rows = [
+            (name, f"{value:.6g}", *(() if truth is None else (f"{truth[j]:.6g}",)))
+            for j, (name, value) in enumerate(zip(names, final, strict=True))
+        ]
+        _print_rows([header, *rows])
+        return
+    start = np.asarray(result.theta_hat[0], dtype=float) if len(result.t) else final
+    moved = np.abs(final - start) / _scales(names, start)
+    order = np.argsort(-moved, kind="stable")[:LARGEST_CHANGES]
+    print(
+        f"Final parameter estimate:          {final.size} values, by name in summary.json"
+        f" (theta_hat_final); the {order.size} that moved most from θ̂(0):"
+    )
+    rows = [(names[j], f"{start[j]:.6g}", "→", f"{final[j]:.6g}") for j in order]
+    _print_rows([("parameter", "θ̂(0)", "", "θ̂(end)"), *rows])
+
+
+def _scales(names: tuple[str, ...], values: np.ndarray) -> np.ndarray:
+    """Each parameter's size: its magnitude plus 1 % of the largest of its unit.
+
+    The rule of :func:`~pinadapt.control.information.parameter_scales` with ``values`` as the
+    nominal, so a product of inertia of 1e-5 kg·m² does not outrank a mass that moved.
+    """
+    from .plots import parameter_unit
+
+    units = [parameter_unit(name) for name in names]
+    size = np.abs(values)
+    largest = {u: max(float(size[j]) for j in range(size.size) if units[j] == u) for u in units}
+    floor = np.array([0.01 * largest[u] for u in units])
+    return np.maximum(size + floor, 1e-300)
+
+
+def _print_rows(rows: list[tuple[str, ...]]) -> None:
+    """Rows of a name (shortened, padded) then cells, each column right-aligned."""
+    names = [row[0] if len(row[0]) <= 40 else row[0][:39] + "…" for row in rows]
+    name_width = max(_columns(n) for n in names)
+    widths = [max(_columns(row[k]) for row in rows) for k in range(1, len(rows[0]))]
+    for name, row in zip(names, rows, strict=True):
+        cells = "  ".join(pad(cell, w, ">") for cell, w in zip(row[1:], widths, strict=True))
+        print(f"  {pad(name, name_width)}  {cells}".rstrip())
 
 
 def _compiling(seconds: float | None) -> str:
@@ -192,11 +257,15 @@ def pad(text: str, width: int, align: str = "<") -> str:
     Combining marks (the hat of θ̂ is one) take no column, so ``f"{text:30s}"`` would pad a
     label holding one a column short.
     """
+    fill = " " * max(0, width - _columns(text))
+    return fill + text if align == ">" else text + fill
+
+
+def _columns(text: str) -> int:
+    """The terminal columns ``text`` takes (combining marks take none)."""
     import unicodedata
 
-    shown = sum(0 if unicodedata.combining(c) else 1 for c in text)
-    fill = " " * max(0, width - shown)
-    return fill + text if align == ">" else text + fill
+    return sum(0 if unicodedata.combining(c) else 1 for c in text)
 
 
 def _print_files(out: Path, quiet: bool) -> None:
