@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidValueError
-from .common import DEFAULT_OUT, _slug, load_robot
+from .common import _compiling, _slug, load_robot, pad
 from .laws import LAW_NAMES, parse_options
 
 #: Options of an entry that belong to the experiment, not to the law.
@@ -77,7 +77,10 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="run one scenario under several adaptation laws and tabulate them",
         description="Run the same scenario (an arm from 'pinadapt run', or --replay for the "
         "lesson's physical replay) under each law of --laws; print one table and write "
-        "comparison.png, comparison.csv and comparison.json.",
+        "comparison.png, comparison.csv and comparison.json. Each comparison gets its own "
+        "folder pinadapt-runs/compare-<robot>/<date-time> (compare-replay-physical with "
+        "--replay), pointed at by pinadapt-runs/compare-<robot>/latest; --out DIR writes into "
+        "DIR instead.",
     )
     parser.add_argument("robot", nargs="?", help="URDF path or example name (or use --replay)")
     parser.add_argument(
@@ -89,7 +92,13 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="comma-separated NAME[:KEY=VALUE...] entries (default gradient,composite)",
     )
     parser.add_argument("--adapt", choices=("base", "standard", "payload"), help="default base")
-    parser.add_argument("--out", type=Path, help="output folder (default pinadapt-runs/compare-…)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, replacing an earlier comparison's files in it (default a new "
+        "folder pinadapt-runs/compare-<robot>/<date-time>, pointed at by "
+        "pinadapt-runs/compare-<robot>/latest)",
+    )
     parser.add_argument("--t-final", type=float, help="duration [s] (default 8 replay, 10 arm)")
     parser.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
     parser.add_argument("--payload-mass", type=float, help="payload mass [kg] (arm only)")
@@ -103,14 +112,16 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from .output import prepare_directory
+    from .folders import COMPARE_FILES, output_folder
 
     if args.replay == (args.robot is not None):
         raise InvalidValueError("compare", "give a robot or --replay (not both)")
     specs = parse_laws(args.laws)
     name = "replay-physical" if args.replay else _slug(Path(args.robot).stem)
-    out = prepare_directory(args.out or DEFAULT_OUT / f"compare-{name}")
     robot = None if args.replay else load_robot(args.robot)
+    out = output_folder(args.out, f"compare-{name}", COMPARE_FILES)
+    if not args.quiet:
+        print(f"Writing to {out}/")
     rows, results = [], []
     for spec in specs:
         setup = _experiment(args, robot, spec)
@@ -118,7 +129,8 @@ def _compare(args: argparse.Namespace) -> int:
         rows.append(_row(spec.label, setup, result))
         results.append(result)
         if not args.quiet:
-            print(f"  ran {spec.label}: {result.summary.wall_time_s:.1f} s")
+            seconds = result.summary.wall_time_s
+            print(f"  ran {spec.label}: {seconds:.1f} s{_compiling(result.summary.compile_time_s)}")
     _print_table(rows)
     _write(out, rows, results)
     print(f"Wrote comparison.csv, comparison.json, comparison.png in {out}/")
@@ -194,7 +206,7 @@ def _format(value: float | None, digits: int = 4) -> str:
 def _print_table(rows: list[Row]) -> None:
     header = (
         f"{'law':28s} {'RMS before':>11s} {'RMS after':>11s} {'final |e|':>11s}"
-        f" {'|θ̂-θ|':>9s} {'rel.':>7s} {'physical':>9s} {'wall [s]':>9s}"
+        f" {pad('|θ̂-θ|', 9, '>')} {'rel.':>7s} {'physical':>9s} {'wall [s]':>9s}"
     )
     print("RMS: largest joint RMS tracking error [rad, m]; |θ̂-θ|: final parameter error")
     print(header)
@@ -224,16 +236,27 @@ def _write(out: Path, rows: list[Row], results: list[Any]) -> None:
 def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
     from matplotlib.figure import Figure
 
+    from .plots import _floor_log_axis
+
     figure = Figure(figsize=(10, 6.5), dpi=110)
     error_axes, parameter_axes = figure.subplots(2, 1, sharex=True)
+    errors, relatives = [], []
     for row, result in zip(rows, results, strict=True):
-        error_axes.semilogy(result.t, np.linalg.norm(result.e, axis=1) + 1e-12, label=row.label)
+        error = np.linalg.norm(result.e, axis=1)
+        error_axes.semilogy(result.t, np.where(error > 0, error, np.nan), label=row.label)
+        errors.append((result.t, error))
         truth = result.theta_true
         if np.all(np.isfinite(truth)):
             relative = np.linalg.norm(result.theta_hat - truth, axis=1) / np.maximum(
                 np.linalg.norm(truth, axis=1), 1e-12
             )
-            parameter_axes.semilogy(result.t, relative + 1e-12, label=row.label)
+            parameter_axes.semilogy(
+                result.t, np.where(relative > 0, relative, np.nan), label=row.label
+            )
+            relatives.append((result.t, relative))
+    for axes, series in ((error_axes, errors), (parameter_axes, relatives)):
+        if series:  # one floor for the laws together
+            _floor_log_axis(axes, *(np.concatenate(parts) for parts in zip(*series, strict=True)))
     for axes in (error_axes, parameter_axes):
         for event in results[0].event_times:
             axes.axvline(event, color="0.4", linestyle="--", linewidth=1)

@@ -102,7 +102,7 @@ def _excite(args: argparse.Namespace) -> int:
 
         plot_excitation(excitation, args.plot, title=f"{robot.name}: {label}")
         print(f"Wrote {args.plot}")
-    message = excitation.warning()
+    message = excitation.warning(designed=bool(getattr(trajectory, "design", None)))
     if message:
         from ..excitation.design import ExcitationWarning
 
@@ -118,10 +118,10 @@ def _load_trajectory(robot: Any, spec: str) -> Any:
         return SumOfSines.exciting(
             safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6, harmonics=3
         )
-    from ..control.fourier import FourierTrajectory
     from ..exceptions import ConfigError
+    from ..simulation.experiment import read_trajectory
 
-    trajectory = FourierTrajectory.read(spec)
+    trajectory = read_trajectory(spec)
     if trajectory.nv != robot.nv:
         raise ConfigError(spec, f"has {trajectory.nv} joints; {robot.name} has {robot.nv}")
     return trajectory

@@ -21,6 +21,7 @@ from .common import (
     check_viewer,
     load_robot,
     output_folder,
+    pad,
     print_setup,
 )
 from .laws import law_settings, summary_keys
@@ -52,8 +53,10 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
             if getattr(args, k, None)
         ] + loop_cli.chosen_flags(args)
         if chosen:
+            verb = "applies" if len(chosen) == 1 else "apply"
             raise InvalidValueError(
-                ", ".join(chosen), "apply to 'replay --physical' (the lesson replays its own law)"
+                "', '".join(chosen),
+                f"{verb} only to 'replay --physical' (the lesson replays its own law)",
             )
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"
@@ -118,7 +121,7 @@ def _print_side_by_side(
     for label, a, b in rows:
         left = "n/a" if a is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(a))
         right = "n/a" if b is None else " ".join(f"{x:.5g}" for x in np.atleast_1d(b))
-        print(f"{label:30s} {left:44s} {right}")
+        print(f"{pad(label, 30)} {left:44s} {right}")
     if payload:
         print(
             "They differ because the lesson's payload step Δθ = [0.8, 0.2, 0.3, 0, 2] fits no "
