@@ -169,10 +169,8 @@ def test_tuning_flags_reach_the_experiment(monkeypatch: pytest.MonkeyPatch, tmp_
         ["run", "planar_2r", *flags, "--adaptation-rate", "2", "--out", str(tmp_path)]
     )
     assert code == 130
-    assert seen["initial_scale"] == 0.5
-    assert seen["bandwidth"] == 3.0
-    assert seen["damping_rate"] == 7.0
-    assert seen["adaptation_rate"] == 2.0
+    assert seen["prior"] == PriorOptions(initial_scale=0.5)
+    assert seen["gains"] == GainOptions(bandwidth=3.0, damping_rate=7.0, adaptation_rate=2.0)
 
 
 def test_lock_joint_and_package_dir(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

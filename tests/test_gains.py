@@ -8,7 +8,7 @@ import pytest
 from pinadapt import InvalidValueError, Robot
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.digital import Sampling
-from pinadapt.control.gains import Gains, GainWarning, inertia_floor, suggest_gains
+from pinadapt.control.gains import Gains, GainWarning, clip_modes, suggest_gains
 from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.control.stability import GAIN_MARGIN, fastest_rate, is_stable, postures
 from pinadapt.control.trajectory import SumOfSines
@@ -48,7 +48,7 @@ def test_suggested_gains_are_spd(panda: Robot, panda_gains: tuple) -> None:
 
 
 def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
-    """Λ = λ I, Γ scales with ρ, and K_D = κ (M_⊓ + δ I) with M_⊓ the trajectory's floor."""
+    """Λ = λ I, Γ scales with ρ, and K_D is κ (M(q*) + δ I) clipped along the motion."""
     gains, parameterization, trajectory = panda_gains
     faster = suggest_gains(
         panda, parameterization, trajectory, bandwidth=2.0, adaptation_rate=3.0, dt=1e-3
@@ -57,35 +57,32 @@ def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
     np.testing.assert_allclose(faster.Gamma, 3.0 / 5.0 * gains.Gamma, rtol=1e-12)  # default ρ = 5
     np.testing.assert_allclose(faster.K_D, gains.K_D, rtol=1e-12)
     masses = postures(panda, trajectory, np.linspace(0.0, 10.0, 200))
-    floor = inertia_floor(masses)
+    start = masses[0] + 0.1 * float(np.max(np.diag(masses[0]))) * np.eye(panda.nv)
     for kappa in (20.0, 200.0):
         K_D = suggest_gains(panda, parameterization, trajectory, damping_rate=kappa).K_D
-        delta = float((K_D / kappa - floor)[0, 0])
-        assert delta >= 0.0
-        np.testing.assert_allclose(K_D / kappa - floor, delta * np.eye(panda.nv), atol=1e-12)
+        expected = kappa * start
+        for M in masses:
+            expected = clip_modes(expected, M, min(1.5 * kappa, 500.0))
+        np.testing.assert_allclose(K_D, expected, rtol=1e-10)
     assert gains.damping_rate == 200.0  # the default, below 0.5/dt
     assert (gains.bandwidth, gains.adaptation_rate, gains.limited) == (10.0, 5.0, None)
 
 
-def test_inertia_floor_lies_below_every_posture_and_touches_them() -> None:
-    """M_⊓ ⪯ M_k for all k; it is M itself for one matrix and the elementwise min of diagonals."""
+def test_clipping_lowers_only_the_fast_modes() -> None:
+    """clip_modes caps M⁻¹K's modes, keeps the slow ones and lies below K (Loewner order)."""
     rng = np.random.default_rng(3)
-    masses = []
-    for _ in range(12):
-        A = rng.normal(size=(4, 4))
-        masses.append(A @ A.T + 0.1 * np.eye(4))
-    floor = inertia_floor(masses)
-    for M in masses:
-        assert float(np.linalg.eigvalsh(M - floor)[0]) >= -1e-12
-    # it is not needlessly small: postures touch it (M_k - M_⊓ singular for some k)
-    assert min(float(np.linalg.eigvalsh(M - floor)[0]) for M in masses) < 1e-9
-    np.testing.assert_allclose(inertia_floor([masses[0]]), masses[0], rtol=1e-12)
-    diagonal = [np.diag([1.0, 5.0, 2.0]), np.diag([3.0, 0.5, 2.5])]
-    np.testing.assert_allclose(inertia_floor(diagonal), np.diag([1.0, 0.5, 2.0]), atol=1e-12)
+    A, B = rng.normal(size=(4, 4)), rng.normal(size=(4, 4))
+    M, K = A @ A.T + 0.1 * np.eye(4), 50.0 * (B @ B.T + 0.1 * np.eye(4))
+    clipped = clip_modes(K, M, 30.0)
+    before = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
+    after = np.sort(np.linalg.eigvals(np.linalg.solve(M, clipped)).real)
+    np.testing.assert_allclose(after, np.minimum(before, 30.0), rtol=1e-9)
+    assert float(np.linalg.eigvalsh(K - clipped)[0]) >= -1e-9
+    np.testing.assert_array_equal(clip_modes(K, M, 1e9), K)  # nothing too fast: unchanged
 
 
-def test_no_mode_is_faster_than_the_step_allows_anywhere(planar_2r: Robot, panda: Robot) -> None:
-    """At every posture sampled, the fastest mode of M(q)⁻¹ K_D stays at or below 0.5/dt."""
+def test_no_mode_is_faster_than_the_rule_allows_anywhere(planar_2r: Robot, panda: Robot) -> None:
+    """At every posture sampled, M(q)⁻¹ K_D's modes stay at or below min(1.5 κ, 0.5/dt)."""
     for robot in (planar_2r, panda):
         parameterization, trajectory = _setup(robot)
         for dt in (1e-3, 1e-2):
@@ -93,7 +90,7 @@ def test_no_mode_is_faster_than_the_step_allows_anywhere(planar_2r: Robot, panda
             assert gains.damping_rate == min(200.0, 0.5 / dt)
             for M in postures(robot, trajectory, np.linspace(0.0, 10.0, 20)):
                 rates = np.linalg.eigvals(np.linalg.solve(M, gains.K_D)).real
-                assert rates.max() <= 0.5 / dt * (1 + 1e-9)
+                assert rates.max() <= min(1.5 * 200.0, 0.5 / dt) * (1 + 1e-9)
             if dt == 1e-2:
                 assert gains.limited == (
                     "damping_rate κ lowered from 200 to 50 1/s: the RK4 step dt = 0.01 s allows"
@@ -145,17 +142,17 @@ def test_the_check_lowers_the_rule_s_kappa_where_the_cap_is_not_enough(panda: Ro
     """A shape whose posture modes exceed the cap: κ drops to the largest value with margin 2."""
     from pinadapt.control.gains import _limit
 
-    masses = postures(
-        panda, SumOfSines.exciting(safe_posture(panda), 0.4, seed=1), np.linspace(0, 10, 30)
-    )
+    motion = SumOfSines.exciting(safe_posture(panda), 0.4, seed=1)
+    masses = postures(panda, motion, np.linspace(0, 10, 30))
     sampling = Sampling(1000.0, velocity_filter=50.0)
     shape = masses[0]  # M(q(0)): 10x faster modes elsewhere on the motion
     kappa, lam, text = _limit(masses, shape, 140.0, 10.0, 1e-3, sampling)
     assert kappa < 140.0
     assert lam == 10.0
     assert text == f"damping_rate κ lowered from 140 to {kappa:.4g} 1/s"
-    assert is_stable(masses, kappa * shape, 10.0 * np.eye(7), dt=1e-3, sampling=sampling)
-    assert not is_stable(masses, 1.01 * kappa * shape, 10.0 * np.eye(7), dt=1e-3, sampling=sampling)
+    eye = np.eye(7)
+    assert is_stable(masses, kappa * shape, 10.0 * eye, dt=1e-3, sampling=sampling)
+    assert not is_stable(masses, 1.01 * kappa * shape, 10.0 * eye, dt=1e-3, sampling=sampling)
 
 
 def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tuple) -> None:

@@ -41,12 +41,6 @@ __all__ = [
     "run_folder",
 ]
 
-#: Most rows a results CSV gets by default; longer runs are decimated.
-MAX_ROWS = 100_000
-
-
-#: Logging rate of ``run`` by default [Hz].
-LOG_RATE = 200.0
 #: Most final estimates printed by name; beyond, the largest changes and summary.json.
 NAMED_ESTIMATES = 10
 #: How many final estimates are printed beyond :data:`NAMED_ESTIMATES` (those that moved most).

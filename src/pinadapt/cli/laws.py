@@ -1,8 +1,7 @@
-"""The command line's choice of adaptation law and adapted parameters (``--law``, ``--adapt``).
+"""The command line's law options: ``--law-option KEY=VALUE`` and ``KEY=VALUE`` parsing.
 
-Shared by ``run``, ``replay --physical`` and ``compare``: flag definitions, ``KEY=VALUE``
-option parsing, and the matching TOML keys (``law``, ``adapt``, ``leakage``, ``dead_zone`` and a
-``[law_options]`` table).
+The law's other flags (``--law``, ``--adapt``, ``--leakage``, ``--dead-zone``) are settings of
+:mod:`pinadapt.settings`; this module reads what the table cannot type: a law's own options.
 """
 
 from __future__ import annotations
@@ -10,41 +9,20 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..exceptions import ConfigError, InvalidValueError
+from ..exceptions import InvalidValueError
+from ..settings import SETTINGS
 
-#: The laws ``--law`` accepts (kept in step with ``pinadapt.control.adaptation.LAWS``).
-LAW_NAMES = ("gradient", "composite", "bregman", "none")
-#: What ``--adapt`` accepts (``pinadapt.control.parameterization.ADAPT``).
-ADAPT_NAMES = ("base", "standard", "payload")
-#: TOML keys of a law choice, with their types.
-TOML_KEYS: dict[str, type | tuple[type, ...]] = {
-    "law": str,
-    "adapt": str,
-    "leakage": (int, float),
-    "dead_zone": (int, float),
-    "law_options": dict,
-}
+#: The laws ``--law`` accepts (the table's choices).
+LAW_NAMES: tuple[str, ...] = SETTINGS["law"].flag.choices or ()  # type: ignore[union-attr]
 
 
-def add_law_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--law``, ``--law-option``, ``--leakage``, ``--dead-zone`` and ``--adapt``."""
-    parser.add_argument(
-        "--law", choices=LAW_NAMES, help="adaptation law (default gradient; see README)"
-    )
+def add_law_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--law-option KEY=VALUE`` (repeatable; TOML: a ``[law_options]`` table)."""
     parser.add_argument(
         "--law-option",
         action="append",
         metavar="KEY=VALUE",
         help="an option of the law, e.g. kappa=0.5 or least_squares=false (repeatable)",
-    )
-    parser.add_argument("--leakage", type=float, help="σ-leakage toward θ̂(0) (default 0: none)")
-    parser.add_argument(
-        "--dead-zone", type=float, help="no adaptation while ‖s‖ ≤ this [rad/s] (default 0)"
-    )
-    parser.add_argument(
-        "--adapt",
-        choices=ADAPT_NAMES,
-        help="which parameters adapt: base (default), standard (10 per link), payload",
     )
 
 
@@ -74,46 +52,3 @@ def parse_options(items: list[str] | None) -> dict[str, Any]:
             raise InvalidValueError("--law-option", f"expects KEY=VALUE, got '{item}'")
         options[key.strip()] = parse_value(value)
     return options
-
-
-def check_toml(path: str, data: dict[str, Any]) -> None:
-    """Check the law keys of a TOML config (names and the options table).
-
-    Raises:
-        ConfigError: An unknown law or adapt name, or options that are not a table of values.
-    """
-    for key, valid in (("law", LAW_NAMES), ("adapt", ADAPT_NAMES)):
-        if key in data and data[key] not in valid:
-            raise ConfigError(path, f"'{key}' must be one of {', '.join(valid)}, got {data[key]!r}")
-    for key, value in data.get("law_options", {}).items():
-        if isinstance(value, (dict, list)):
-            raise ConfigError(path, f"law_options.{key} must be a number or true/false")
-
-
-def law_settings(args: argparse.Namespace, config: dict[str, Any]) -> dict[str, Any]:
-    """The keyword arguments of an experiment's law choice; flags win over the config."""
-    options = dict(config.get("law_options", {}))
-    options.update(parse_options(getattr(args, "law_option", None)))
-
-    def pick(name: str, default: Any) -> Any:
-        value = getattr(args, name, None)
-        return value if value is not None else config.get(name, default)
-
-    return {
-        "law": pick("law", "gradient"),
-        "law_options": options,
-        "adapt": pick("adapt", "base"),
-        "leakage": pick("leakage", 0.0),
-        "dead_zone": pick("dead_zone", 0.0),
-    }
-
-
-def summary_keys(setup: Any) -> dict[str, Any]:
-    """``law`` (its name), ``law_settings``, ``adapt`` and ``theta_hat_initial`` of a run."""
-    law = setup.controller.law
-    return {
-        "law": law.name,
-        "law_settings": law.settings(),
-        "adapt": setup.adapt,
-        "theta_hat_initial": setup.theta_hat0,
-    }

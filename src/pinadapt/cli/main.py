@@ -15,16 +15,17 @@ from typing import Any
 
 from .._interrupts import interrupted, watch_sigint
 from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
-from .common import LOG_RATE
+from ..settings import LOG_RATE
 from .compare import _compare
 from .compare import add_parser as add_compare_parser
 from .excite import _excite
 from .excite import add_parser as _add_excite_parser
+from .flags import add_setting_flags
 from .info import _info
-from .laws import add_law_arguments
-from .loop import add_loop_arguments
+from .laws import add_law_option
 from .replay import _replay
 from .run import _run
+from .run import add_parser as add_run_parser
 from .sweep import _sweep, add_sweep_parser
 from .view import _view
 
@@ -69,54 +70,11 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--no-payload", action="store_true", help="never change the true arm")
     replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
     replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
-    add_law_arguments(replay)
-    add_loop_arguments(replay)
+    add_setting_flags(replay, "replay")
+    add_law_option(replay)
     _add_common(replay)
 
-    run = commands.add_parser(
-        "run",
-        help="adaptive tracking on any arm (URDF path or example name)",
-        description="Adaptive tracking of an exciting trajectory on any arm, learning a "
-        "payload when --payload-mass is given.",
-    )
-    run.add_argument("robot", help="URDF path or example name (see 'pinadapt info --list')")
-    run.add_argument(
-        "--out",
-        type=Path,
-        help="output folder, replacing an earlier run's files in it (default a new folder "
-        "pinadapt-runs/<robot>/<date-time>, pointed at by pinadapt-runs/<robot>/latest)",
-    )
-    run.add_argument("--t-final", type=float, help="duration [s] (default 10)")
-    run.add_argument("--dt", type=float, help="RK4 step [s] (default 0.001)")
-    run.add_argument("--payload-mass", type=float, help="payload mass [kg] (default none)")
-    run.add_argument(
-        "--payload-link", help="link or frame carrying it (default the end of the serial chain)"
-    )
-    run.add_argument(
-        "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
-    )
-    run.add_argument("--payload-time", type=float, help="attachment time [s] (default 40%%)")
-    for flag, text in (
-        ("--initial-scale", "θ̂(0) = this x the URDF's base parameters (default: --prior)"),
-        ("--bandwidth", "Λ [1/s] (default 10)"),
-        ("--damping-rate", "K_D scaling [1/s] (default 80, at most 0.5/dt)"),
-        ("--adaptation-rate", "Γ scaling [1/s] (default 5)"),
-    ):
-        run.add_argument(flag, type=float, help=text)
-    run.add_argument(
-        "--prior",
-        choices=("perturbed", "true"),
-        help="initial estimate: the URDF's masses 20-40%% off (default) or its true values",
-    )
-    run.add_argument(
-        "--trajectory",
-        help="trajectory TOML from 'pinadapt excite', or 'sines' (default: the arm's designed"
-        " exciting trajectory, cached)",
-    )
-    run.add_argument("--config", type=Path, help="TOML file with any of these settings")
-    add_law_arguments(run)
-    add_loop_arguments(run)
-    _add_robot_options(run)
+    run = add_run_parser(commands)
     _add_common(run)
 
     compare = add_compare_parser(commands)
@@ -124,7 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     info = commands.add_parser("info", help="describe a robot: joints, links, base parameters")
     info.add_argument("robot", nargs="?", help="URDF path or example name")
     info.add_argument("--list", action="store_true", help="list the example robots")
-    _add_robot_options(info)
+    add_setting_flags(info, "info")
 
     excite = _add_excite_parser(commands)
 
@@ -156,13 +114,6 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
     parser.add_argument(
-        "--backend",
-        choices=("auto", "compiled", "python"),
-        default=None,
-        help="simulation loop: compiled C (needs casadi and a C compiler; cached), python, or "
-        "auto = compiled where it covers the run (default; PINADAPT_BACKEND overrides)",
-    )
-    parser.add_argument(
         "--window",
         type=float,
         nargs=2,
@@ -173,21 +124,6 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--log-error", action="store_true", help="plot the tracking error as |e| on a log scale"
-    )
-
-
-def _add_robot_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--package-dir",
-        action="append",
-        metavar="DIR",
-        help="folder that package:// mesh paths resolve against (repeatable; tried first)",
-    )
-    parser.add_argument(
-        "--lock-joint",
-        action="append",
-        metavar="NAME[=VALUE]",
-        help="remove a joint, fixed at VALUE [rad or m] (default its neutral) (repeatable)",
     )
 
 

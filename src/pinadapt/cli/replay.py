@@ -7,9 +7,13 @@ from typing import Any
 
 import numpy as np
 
+from ..control.adaptation.options import LawOptions
 from ..exceptions import InvalidValueError
+from ..scenario import experiment_options
+from ..settings import SETTINGS
+from ..simulation.hardware import with_loop
+from ..simulation.options import LoopOptions
 from ..simulation.statistics import check_windows
-from . import loop as loop_cli
 from .common import (
     _check_html_target,
     _finish,
@@ -24,7 +28,11 @@ from .common import (
     pad,
     print_setup,
 )
-from .laws import law_settings, summary_keys
+from .flags import given
+from .laws import parse_options
+
+#: The settings ``replay`` takes as flags (those of ``replay --physical``: law and loop).
+REPLAY_SETTINGS = tuple(name for name, row in SETTINGS.items() if "replay" in row.commands)
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -38,24 +46,29 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     from ..lesson import experiment as ex
 
     payload = not args.no_payload
-    laws = law_settings(args, {})
+    chosen = given(args, {}, REPLAY_SETTINGS)
+    law_options = parse_options(args.law_option)
     if args.physical:
+        options = experiment_options({**chosen, "law_options": law_options})
+        law = options.get("law", LawOptions())
         setup = ex.physical_lesson_experiment(
-            payload=payload, t_final=args.t_final, dt=args.dt, **laws
+            payload=payload,
+            t_final=args.t_final,
+            dt=args.dt,
+            law=law.law,
+            law_options=dict(law.options),
+            adapt=law.adapt,
+            leakage=law.leakage,
+            dead_zone=law.dead_zone,
         )
-        from ..simulation.hardware import with_loop
-
-        setup = with_loop(setup, loop_cli.loop_options(args, {}))
+        setup = with_loop(setup, options.get("loop", LoopOptions()))
     else:
-        chosen = [
-            f"--{k.replace('_', '-')}"
-            for k in ("law", "law_option", "leakage", "dead_zone", "adapt")
-            if getattr(args, k, None)
-        ] + loop_cli.chosen_flags(args)
-        if chosen:
-            verb = "applies" if len(chosen) == 1 else "apply"
+        flags = [SETTINGS[name].option for name in chosen if name != "backend"]
+        flags += ["--law-option"] if law_options else []
+        if flags:
+            verb = "applies" if len(flags) == 1 else "apply"
             raise InvalidValueError(
-                "', '".join(chosen),
+                "', '".join(flags),
                 f"{verb} only to 'replay --physical' (the lesson replays its own law)",
             )
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
@@ -69,8 +82,6 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
 
     def summarize(result: Any) -> dict[str, Any]:
         summary = _summary_dict(setup, result, robot="planar_2r", windows=windows)
-        summary.update(summary_keys(setup))
-        summary.update(loop_cli.summary_keys(setup, result))
         if args.physical and result.t.size and setup.lesson_map is not None:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map
@@ -87,7 +98,7 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         quiet=args.quiet,
         lesson_columns=True,
         summarize=summarize,
-        backend=args.backend,
+        backend=chosen.get("backend"),
     )
     summary = summarize(result)
     _finish(
@@ -96,7 +107,7 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
     _print_summary(result, quiet=args.quiet, summary=summary)
     if args.physical and not args.quiet:
         exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
-            lyapunov=False, backend=args.backend
+            lyapunov=False, backend=chosen.get("backend")
         )
         _print_side_by_side(exact, result, summary, payload=setup.payload is not None)
     _print_files(out, args.quiet)

@@ -1,85 +1,24 @@
-"""Loading the robot a command names: an example or a URDF, with package folders and locks."""
+"""The command line's robot options (``--package-dir``, ``--lock-joint``) and viewer checks."""
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import PinadaptError
-from ..scenario.run import is_example as _is_example
-from ..scenario.run import robot_spec as _robot_spec  # noqa: F401 (re-exported)
+from ..model.loading import is_example as _is_example  # noqa: F401 (re-exported)
+from ..model.loading import load_robot, parse_locked
+from ..model.loading import robot_spec as _robot_spec  # noqa: F401 (re-exported)
 
-
-def load_robot(
-    spec: str,
-    *,
-    package_dirs: Sequence[str | Path] = (),
-    locked_joints: Mapping[str, float | None] | None = None,
-) -> Any:
-    """A :class:`~pinadapt.robot.Robot` from a URDF path or an example name.
-
-    Args:
-        spec: URDF path or example name.
-        package_dirs: Extra folders that ``package://`` paths resolve against (tried first).
-        locked_joints: Joints to lock (name to position [rad, m], ``None`` for neutral), on
-            top of an example's own.
-
-    Raises:
-        UnknownRobotError: Neither an existing file nor a known example name.
-    """
-    from ..model.robot import Robot
-
-    dirs = [Path(d) for d in package_dirs]
-    locked = dict(locked_joints or {})
-    path = Path(spec)
-    if _is_example(spec):
-        return Robot.from_example(spec, package_dirs=dirs, locked_joints=locked)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        defaults = [path.resolve().parent, *path.resolve().parents]
-        with contextlib.suppress(PinadaptError):
-            defaults.append(_share())
-        return Robot.from_urdf(
-            path,
-            package_dirs=[*dirs, *defaults] if dirs else None,
-            locked_joints=_neutral_positions(locked),
-        )
-    return Robot.from_example(spec)  # raises, listing the known names (and the closest)
-
-
-def _share() -> Path:
-    from ..model.examples import example_robot_data_share
-
-    return example_robot_data_share()
-
-
-def _neutral_positions(locked: dict[str, float | None]) -> Any:
-    """``locked`` as ``Robot.from_urdf`` takes it: names alone when no position is given."""
-    if all(value is None for value in locked.values()):
-        return list(locked)
-    return locked
+__all__ = ["check_viewer", "load_robot", "robot_options", "robot_summary"]
 
 
 def robot_options(args: argparse.Namespace) -> dict[str, Any]:
     """``load_robot``'s options from ``--package-dir DIR`` and ``--lock-joint NAME[=VALUE]``."""
     from ..exceptions import InvalidValueError
 
-    locked: dict[str, float | None] = {}
-    for item in getattr(args, "lock_joint", None) or ():
-        name, sep, value = item.partition("=")
-        if not name:
-            raise InvalidValueError("--lock-joint", f"needs a joint name, got {item!r}")
-        if not sep:
-            locked[name] = None
-            continue
-        try:
-            locked[name] = float(value)
-        except ValueError:
-            raise InvalidValueError(
-                "--lock-joint", f"{item!r}: the position must be a number [rad or m]"
-            ) from None
+    locked = parse_locked(getattr(args, "lock_joint", None) or ())
     dirs = [Path(d) for d in getattr(args, "package_dir", None) or ()]
     for folder in dirs:
         if not folder.is_dir():

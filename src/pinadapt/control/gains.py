@@ -4,18 +4,23 @@ The rules (documented so that runs are reproducible):
 
 - :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
   error for the same :math:`s`).
-- :math:`K_D = \kappa\,(M_\sqcap + \delta I)`, where :math:`M_\sqcap \preceq M(q)` at every
-  posture the trajectory passes through (:func:`inertia_floor`): no mode of
-  :math:`M(q)^{-1} K_D` is faster than :math:`\kappa (1 + \delta/\mu_{min})` anywhere on the
-  motion, while each direction gets the damping its lightest posture can carry. The fastest
-  rate :math:`r_{max}` the loop allows is :math:`0.5/\Delta t` for the continuous loop (well
-  inside RK4's stability limit :math:`2.78/\Delta t`) and, in a sampled loop, the fastest mode
-  one joint may have with a gain margin of 2 through the zero-order hold, the velocity filter
-  and the delay (:func:`~pinadapt.control.stability.fastest_rate`; about 140 1/s at 1 kHz with
-  a 50 Hz second-order filter). :math:`\kappa` (default 200 1/s) is capped by :math:`r_{max}`;
-  below it, :math:`\delta = \min(0.1 \max_i (M_\sqcap)_{ii},\ \mu_{min}(r_{max}/\kappa - 1))`,
-  with :math:`\mu_{min}` the smallest eigenvalue of :math:`M` along the trajectory, stiffens
-  light wrist joints up to :math:`r_{max}`.
+- :math:`K_D` starts at :math:`\kappa\,(M(q^*) + \delta I)` at the trajectory's start
+  :math:`q^*` (:math:`\kappa` default 200 1/s; the floor :math:`\delta = 0.1 \max_i
+  M_{ii}(q^*)` stiffens light wrist joints), where every mode of the filtered error (the
+  eigenvalues of :math:`M^{-1} K_D`) decays at :math:`\kappa` 1/s or faster. It is then
+  clipped at each of the postures the motion passes through (:func:`clip_modes`): lowered
+  only along the modes faster than :math:`r_{max} = \min(1.5\,\kappa,\ 0.5/\Delta t,\
+  r_{loop})`, never raised. The joints' inertias change along a motion (by more than 10× on
+  the Panda's designed one), and a :math:`K_D` sized at one posture would be far too stiff
+  at another; after the clip no mode is faster than :math:`r_{max}` anywhere, and
+  :math:`K_D` does not depend on the step unless the step is coarse (:math:`0.5/\Delta t` is
+  well inside RK4's stability limit :math:`2.78/\Delta t`). :math:`r_{loop}` is the fastest
+  mode one joint may have in a sampled loop with a gain margin of 2 through its zero-order
+  hold, velocity filter and delay (:func:`~pinadapt.control.stability.fastest_rate`; about
+  140 1/s at 1 kHz with a 50 Hz second-order filter); the rule's :math:`\kappa` is capped at
+  :math:`\min(0.5/\Delta t, r_{loop})`. A direction along which the inertia changes by more
+  than :math:`r_{max}/\kappa` over the motion (joints that align at some posture) is slower
+  than :math:`\kappa` at its heavy postures.
 - **The loop check.** The linearised closed loop (:mod:`pinadapt.control.stability`: RK4 steps,
   or the sampled loop with its hold, filter and delay) must keep a gain margin of
   :data:`~pinadapt.control.stability.GAIN_MARGIN` (6 dB) at every posture sampled. Where the
@@ -50,6 +55,7 @@ import numpy as np
 from .._validation import FloatArray, as_positive_float
 from ..exceptions import InvalidValueError
 from ..model.robot import Robot
+from ..settings import default
 from .digital import Sampling
 from .information import information, parameter_scales, regressor_stack, sample_weights
 from .parameterization import Parameterization
@@ -66,9 +72,30 @@ from .trajectory import Trajectory
 
 #: :math:`\epsilon`: directions excited less than this fraction of the best get the floor.
 GAMMA_FLOOR = 1e-2
-#: The rates :func:`suggest_gains` uses by default [1/s]: λ, κ (capped by the loop) and ρ.
-DEFAULT_RATES = {"bandwidth": 10.0, "damping_rate": 200.0, "adaptation_rate": 5.0}
-DAMPING_RATE = DEFAULT_RATES["damping_rate"]
+#: :math:`\delta` of :math:`K_D`'s floor, as a fraction of the largest joint inertia at
+#: :math:`q^*`.
+DAMPING_FLOOR = 0.1
+#: The fastest mode allowed, as a multiple of :math:`\kappa` (light joints stiffened by the
+#: floor reach at most this).
+DAMPING_SPREAD = 1.5
+
+
+@dataclass(frozen=True)
+class GainOptions:
+    """The gain rule's rates (``None``: the rule's default, from :mod:`pinadapt.settings`).
+
+    A rate given here is the user's: the rule keeps it and warns when the loop check fails,
+    where it lowers its own defaults.
+
+    Attributes:
+        bandwidth: :math:`\\lambda` of :math:`\\Lambda = \\lambda I` [1/s] (default 10).
+        damping_rate: :math:`\\kappa` of :math:`K_D` [1/s] (default 200, capped by the loop).
+        adaptation_rate: :math:`\\rho` of :math:`\\Gamma` [1/s] (default 5).
+    """
+
+    bandwidth: float | None = None
+    damping_rate: float | None = None
+    adaptation_rate: float | None = None
 
 
 class GainWarning(UserWarning):
@@ -162,7 +189,7 @@ def suggest_gains(
     _check_mass(robot, masses)
     explicit = bandwidth is not None or damping_rate is not None
     kappa, rate_max, limited = _damping_rate(damping_rate, lam, step, sampling, explicit)
-    shape = _damping_shape(masses, kappa, rate_max)
+    shape = _damping(masses, kappa, rate_max) / kappa
     eye = np.eye(robot.nv)
     check = margin_along(robot, times, masses, kappa * shape, lam * eye, step, sampling)
     if not check.passed and explicit:
@@ -178,26 +205,6 @@ def suggest_gains(
     return Gains(lam * np.eye(robot.nv), K_D, Gamma, lam, kappa, rho, limited, check)
 
 
-def inertia_floor(masses: list[FloatArray]) -> FloatArray:
-    """A large :math:`M_\\sqcap \\preceq M_k` for every inertia :math:`M_k` of ``masses``.
-
-    Starting from their mean, each :math:`M_k` in turn lowers the matrix exactly where it
-    exceeds :math:`M_k` and nowhere else: with :math:`X = L L^T` and
-    :math:`L^{-1} M_k L^{-T} = V \\operatorname{diag}(w) V^T`,
-    :math:`X \\leftarrow L V \\operatorname{diag}(\\min(1, w)) V^T L^T`, which lies below both
-    :math:`X` and :math:`M_k` (Loewner order). With :math:`K_D = \\kappa M_\\sqcap`, no mode of
-    :math:`M(q)^{-1} K_D` is faster than :math:`\\kappa` at any of the postures.
-    """
-    floor = np.mean(masses, axis=0)
-    for M in masses:
-        L = np.linalg.cholesky(0.5 * (floor + floor.T))
-        L_inv = np.linalg.inv(L)
-        w, V = np.linalg.eigh(L_inv @ M @ L_inv.T)
-        if w[0] < 1.0:
-            floor = L @ (V * np.minimum(1.0, w)) @ V.T @ L.T
-    return np.asarray(0.5 * (floor + floor.T))
-
-
 def _damping_rate(
     damping_rate: float | None,
     lam: float,
@@ -205,31 +212,36 @@ def _damping_rate(
     sampling: Sampling | None,
     explicit: bool,
 ) -> tuple[float, float, str | None]:
-    """:math:`\\kappa`, the fastest rate :math:`r_{max}` the loop allows, and what capped it.
+    """:math:`\\kappa`, the fastest mode :math:`r_{max}` allowed, and what lowered :math:`\\kappa`.
 
-    The RK4 step caps any :math:`\\kappa` at :math:`0.5/dt`; a sampled loop caps the rule's
-    own :math:`\\kappa` (not one given explicitly: that is checked and warned about).
+    :math:`r_{max} = \\min(1.5\\,\\kappa,\\ 0.5/dt,\\ r_{loop})`; the step caps any
+    :math:`\\kappa` at :math:`0.5/dt`, a sampled loop the rule's own (one given explicitly
+    is kept there: it is checked and warned about).
     """
-    kappa = DAMPING_RATE
+    kappa = float(default("damping_rate"))
     if damping_rate is not None:
         kappa = as_positive_float("damping_rate", damping_rate)
-    rate_max, why = 0.5 / dt, f"the RK4 step dt = {dt:g} s allows 0.5/dt"
-    if sampling is not None:
+    step_rate = 0.5 / dt
+    cap, why = step_rate, f"the RK4 step dt = {dt:g} s allows 0.5/dt"
+    if sampling is not None and not explicit:
         loop_rate = fastest_rate(lam, dt=dt, sampling=sampling)
-        if loop_rate < rate_max:
-            rate_max = loop_rate
+        if loop_rate < cap:
+            cap = loop_rate
             why = (
                 f"the fastest mode {describe_loop(dt, sampling)} carries with a gain margin of"
                 f" {GAIN_MARGIN:g}"
             )
-    cap = 0.5 / dt if explicit else rate_max
-    if kappa <= cap:
-        return kappa, rate_max, None
-    return cap, rate_max, f"damping_rate κ lowered from {kappa:.4g} to {cap:.4g} 1/s: {why}"
+    limited = None
+    if kappa > cap:
+        limited = (
+            None if explicit else f"damping_rate κ lowered from {kappa:.4g} to {cap:.4g} 1/s: {why}"
+        )
+        kappa = cap
+    return kappa, min(DAMPING_SPREAD * kappa, cap), limited
 
 
 def _or_default(name: str, value: float | None) -> float:
-    return DEFAULT_RATES[name] if value is None else value
+    return float(default(name)) if value is None else value
 
 
 def _check_mass(robot: Robot, masses: list[FloatArray]) -> None:
@@ -245,12 +257,33 @@ def _check_mass(robot: Robot, masses: list[FloatArray]) -> None:
     )
 
 
-def _damping_shape(masses: list[FloatArray], kappa: float, rate_max: float) -> FloatArray:
-    """:math:`M_\\sqcap + \\delta I`, the shape of :math:`K_D = \\kappa (M_\\sqcap + \\delta I)`."""
-    floor = inertia_floor(masses)
-    mu_min = min(float(np.linalg.eigvalsh(M)[0]) for M in masses)
-    delta = min(0.1 * float(np.max(np.diag(floor))), max(0.0, mu_min * (rate_max / kappa - 1)))
-    return floor + delta * np.eye(floor.shape[0])
+def _damping(masses: list[FloatArray], kappa: float, rate_max: float) -> FloatArray:
+    """:math:`K_D`: :math:`\\kappa (M(q^*) + \\delta I)` clipped at every posture (module docs)."""
+    start = masses[0]
+    delta = DAMPING_FLOOR * float(np.max(np.diag(start)))
+    K_D = kappa * (start + delta * np.eye(start.shape[0]))
+    for M in masses:
+        K_D = clip_modes(K_D, M, rate_max)
+    return K_D
+
+
+def clip_modes(K: FloatArray, M: FloatArray, rate_max: float) -> FloatArray:
+    """``K`` with every mode of :math:`M^{-1} K` capped at ``rate_max`` [1/s].
+
+    The modes are the generalised eigenvalues :math:`\\Omega` of :math:`(K, M)`:
+    :math:`K V = M V \\Omega` with :math:`V^T M V = I`, so :math:`K = M V \\Omega V^T M`, and
+    :math:`M V \\min(\\Omega, r_{max}) V^T M` lies below both :math:`K` and
+    :math:`r_{max} M` (Loewner order): it lowers :math:`K` only along the modes that are too
+    fast, and clipping at later postures keeps every earlier bound.
+    """
+    import scipy.linalg
+
+    omega, V = scipy.linalg.eigh(K, M)
+    if omega[-1] <= rate_max:
+        return K
+    MV = M @ V
+    out = (MV * np.minimum(omega, rate_max)) @ MV.T
+    return np.asarray(0.5 * (out + out.T))
 
 
 def _limit(

@@ -1,20 +1,20 @@
 """One scenario: settings → experiment → run → summary figures, shared by ``run`` and sweeps.
 
-A scenario is a flat mapping of settings (the keys of ``pinadapt run``'s TOML config plus
-``robot``). :data:`KEYS` is the one table of those settings: what type each takes, where it
-goes (:func:`~pinadapt.simulation.experiment.arm_experiment` or
-:meth:`~pinadapt.simulation.experiment.Experiment.run`), its unit and label. ``pinadapt run``
-and ``pinadapt sweep`` both read it, so a key added to :data:`KEYS` in :mod:`.settings`
-(one line, plus its parameter in ``arm_experiment`` or ``Experiment.run``) is a ``run``
-setting and sweepable at once.
+A scenario is a flat mapping of settings: the rows of :mod:`pinadapt.settings` (the keys of
+``pinadapt run``'s TOML config) plus ``robot``; :data:`KEYS` are those a scenario takes.
+``pinadapt run``, ``compare`` and ``sweep`` all build their experiments from it
+(:func:`experiment_options` maps the settings to the option objects of
+:func:`~pinadapt.simulation.experiment.arm_experiment`), so a row added to the table is a
+``run`` setting and sweepable at once.
 
 :func:`run_scenario` runs one scenario to a :class:`ScenarioResult` whose ``status`` is
 ``ok``, ``diverged``, ``error`` or ``interrupted``, with scalar summary :data:`FIGURES`.
 """
 
+from ..settings import LOG_RATE
+from .options import experiment_options
 from .run import (
     FIGURES,
-    LOG_RATE,
     MAX_ROWS,
     STATUSES,
     Scenario,
@@ -52,6 +52,7 @@ __all__ = [
     "check_settings",
     "check_value",
     "closest",
+    "experiment_options",
     "figures",
     "is_example",
     "load_robot",

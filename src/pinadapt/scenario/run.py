@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -19,6 +20,9 @@ from ..exceptions import (
     PinadaptWarning,
     SimulationInterrupted,
 )
+from ..model.loading import is_example, load_robot, parse_locked, robot_spec
+from ..settings import MAX_LOG_ROWS, log_every
+from .options import experiment_options
 from .settings import KEYS, check_settings
 
 if TYPE_CHECKING:
@@ -26,10 +30,8 @@ if TYPE_CHECKING:
     from ..simulation.experiment import Experiment
     from ..simulation.loop import SimulationResult
 
-#: Logging rate of a scenario by default [Hz] (``pinadapt run``'s plots cannot show more).
-LOG_RATE = 200.0
-#: Most logged rows by default; longer runs are decimated.
-MAX_ROWS = 100_000
+#: Most logged rows by default (:data:`pinadapt.settings.MAX_LOG_ROWS`).
+MAX_ROWS = MAX_LOG_ROWS
 
 #: Scalar summary figures of a run: name → (label, unit).
 FIGURES: dict[str, tuple[str, str]] = {
@@ -48,46 +50,29 @@ STATUSES: tuple[str, ...] = ("ok", "diverged", "error", "interrupted")
 
 
 # --------------------------------------------------------------------------- robots
-def is_example(spec: str) -> bool:
-    """Whether ``spec`` names an example robot (a file of that name wins)."""
-    from ..model.examples import EXAMPLES
-
-    return spec in EXAMPLES and not Path(spec).exists()
-
-
-def robot_spec(spec: str) -> str:
-    """What loads the robot again elsewhere: an example name or an absolute path."""
-    return spec if is_example(spec) else str(Path(spec).resolve())
-
-
-def load_robot(spec: str) -> Robot:
-    """A :class:`~pinadapt.model.robot.Robot` from a URDF path or an example name.
-
-    Raises:
-        UnknownRobotError: Neither an existing file nor a known example name.
-    """
-    from ..model.robot import Robot
-
-    path = Path(spec)
-    if is_example(spec):
-        return Robot.from_example(spec)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
-        return Robot.from_urdf(path)
-    return Robot.from_example(spec)  # raises, listing the known names
+def robot_of(settings: Mapping[str, Any]) -> Robot:
+    """The robot of checked ``settings``: ``robot`` with ``package_dir`` and ``lock_joint``."""
+    return load_robot(
+        settings["robot"],
+        package_dirs=settings.get("package_dir") or (),
+        locked_joints=parse_locked(settings.get("lock_joint") or ()),
+    )
 
 
 @functools.lru_cache(maxsize=8)
-def _cached_robot(spec: str, stamp: int) -> Robot:
-    return load_robot(spec)
+def _cached_robot(key: str, stamp: int) -> Robot:
+    return robot_of(json.loads(key))
 
 
-def _robot(spec: str) -> Robot:
-    """:func:`load_robot`, cached per process (robots are immutable; a changed file reloads)."""
+def _robot(settings: Mapping[str, Any]) -> Robot:
+    """:func:`robot_of`, cached per process (robots are immutable; a changed file reloads)."""
+    spec = settings["robot"]
     try:
         stamp = 0 if is_example(spec) else Path(spec).stat().st_mtime_ns
     except OSError:
         stamp = -1
-    return _cached_robot(spec, stamp)
+    keys = ("robot", "package_dir", "lock_joint")
+    return _cached_robot(json.dumps({k: settings[k] for k in keys if k in settings}), stamp)
 
 
 # --------------------------------------------------------------------------- scenarios
@@ -120,31 +105,32 @@ class Scenario:
         checked = check_settings(settings, source)
         if "robot" not in checked:
             raise ConfigError(source, "no robot: give robot = an example name or a URDF path")
-        robot = (_robot if cache else load_robot)(checked["robot"])
-        targets: dict[str, dict[str, Any]] = {"robot": {}, "experiment": {}, "run": {}}
-        for key, value in checked.items():
-            targets[KEYS[key].goes_to][key] = value
-        experiment = arm_experiment(robot, **targets["experiment"])
-        options = targets["run"]
-        if "log_every" not in options:
-            # About LOG_RATE (the plots cannot show more), never more than MAX_ROWS rows; the
-            # summary statistics use every step regardless.
-            options["log_every"] = max(
-                1,
-                round(1.0 / (LOG_RATE * experiment.dt)),
-                math.ceil(experiment.steps / MAX_ROWS),
-            )
+        robot = (_robot if cache else robot_of)(checked)
+        experiment = arm_experiment(robot, **experiment_options(checked))
+        options = {k: v for k, v in checked.items() if KEYS[k].goes_to == "run"}
+        options["log_every"] = log_every(experiment.dt, experiment.steps, options.get("log_every"))
         return cls(checked, experiment, options)
 
     def run(self, progress: Callable[[int, int], None] | None = None) -> SimulationResult:
         """Simulate (raises :class:`DivergenceError`, :class:`SimulationInterrupted`)."""
         return self.experiment.run(progress=progress, **self.run_options)
 
-    def summary(self, result: SimulationResult) -> dict[str, Any]:
-        """The ``summary.json`` content of ``result``, with its :func:`figures`."""
-        data = summary_dict(self.experiment, result, robot=robot_spec(self.settings["robot"]))
-        data["base_parameter_names"] = list(result.parameter_names)
+    def summary(
+        self, result: SimulationResult, windows: Sequence[tuple[float, float]] = ()
+    ) -> dict[str, Any]:
+        """The ``summary.json`` content of ``result``.
+
+        :func:`summary_dict` with the robot's loading options, the base parameters' names and
+        the :func:`figures`.
+        """
+        settings = self.settings
+        data = summary_dict(
+            self.experiment, result, robot=robot_spec(settings["robot"]), windows=windows
+        )
         data["figures"] = figures(result)
+        data["base_parameter_names"] = list(result.parameter_names)
+        data["package_dirs"] = [str(Path(d).resolve()) for d in settings.get("package_dir") or ()]
+        data["locked_joints"] = parse_locked(settings.get("lock_joint") or ())
         return data
 
 
@@ -201,8 +187,36 @@ def summary_dict(
             "time": _time(setup.payload.time),
         }
     data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
+    data.update(law_keys(setup))
+    data.update(loop_keys(setup, result))
+    if getattr(setup, "gains", None) is not None:
+        data["gains"] = setup.gains.settings()
     data.update(physical_keys(setup.controller.parameterization, result))
     return data
+
+
+def law_keys(setup: Any) -> dict[str, Any]:
+    """``law`` (its name), ``law_settings``, ``adapt`` and ``theta_hat_initial`` of a run."""
+    law = setup.controller.law
+    return {
+        "law": law.name,
+        "law_settings": law.settings(),
+        "adapt": setup.adapt,
+        "theta_hat_initial": setup.theta_hat0,
+    }
+
+
+def loop_keys(setup: Any, result: Any) -> dict[str, Any]:
+    """``loop`` (every loop setting), ``saturated_fraction`` and ``torque_noise_rms``."""
+    from ..simulation.options import LoopOptions
+
+    options = setup.loop if setup.loop is not None else LoopOptions()
+    s = result.summary
+    return {
+        "loop": options.settings(),
+        "saturated_fraction": s.saturated_fraction,
+        "torque_noise_rms": s.torque_noise_rms,
+    }
 
 
 def physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:

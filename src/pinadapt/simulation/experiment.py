@@ -12,20 +12,21 @@ planar 2R) live with the lesson, in :mod:`pinadapt.lesson.experiment`.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_finite_float, as_nonnegative_float, as_positive_float
-from ..control.adaptation import make_law
+from ..control.adaptation.options import LawOptions
 from ..control.controller import SlotineLi
 from ..control.digital import Sampling
-from ..control.gains import Gains, suggest_gains
+from ..control.gains import GainOptions, Gains, suggest_gains
+from ..control.information import arm_reach
 from ..control.parameterization import (
     BaseParameterization,
     UserBasisParameterization,
@@ -41,7 +42,10 @@ from ..exceptions import (
 )
 from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
+from ..settings import default
+from .hardware import with_loop
 from .loop import SimulationResult, simulate
+from .options import LoopOptions, PayloadOptions, PriorOptions, TrajectoryOptions
 from .plant import PinocchioPlant, Plant
 from .sensors import Sensors
 
@@ -168,166 +172,277 @@ def exciting_amplitude(robot: Robot, *, largest: float = 0.4) -> FloatArray:
 def arm_experiment(
     robot: Robot,
     *,
-    t_final: float = 10.0,
-    dt: float = 1e-3,
-    payload_mass: float | None = None,
-    payload_link: str | None = None,
-    payload_com: ArrayLike = (0.0, 0.0, 0.0),
-    payload_time: float | None = None,
-    amplitude: float | None = None,
-    base_frequency: float | None = None,
-    harmonics: int | None = None,
-    bandwidth: float | None = None,
-    damping_rate: float | None = None,
-    adaptation_rate: float | None = None,
-    initial_scale: float | None = None,
-    seed: int = 0,
-    law: str = "gradient",
-    law_options: dict[str, Any] | None = None,
-    adapt: str = "base",
-    leakage: float = 0.0,
-    dead_zone: float = 0.0,
-    basis: ArrayLike | Callable[[FloatArray], ArrayLike] | None = None,
-    basis_names: Sequence[str] | None = None,
-    prior: str | None = None,
-    trajectory: Trajectory | str | Path | None = None,
-    quiet: bool = True,
-    rate_limit: float | None = None,
-    sampling: Sampling | None = None,
+    t_final: float = default("t_final"),
+    dt: float = default("dt"),
+    payload: PayloadOptions | Payload | PayloadEvent | float | None = None,
+    trajectory: TrajectoryOptions | Trajectory | str | Path | None = None,
+    prior: PriorOptions | str | None = None,
+    gains: GainOptions | None = None,
+    law: LawOptions | str | None = None,
+    loop: LoopOptions | None = None,
+    **legacy: Any,
 ) -> Experiment:
-    r"""Adaptive tracking on any arm, learning a payload when a mass is given.
+    r"""Adaptive tracking on any arm, learning a payload when one is given.
 
-    The controller adapts the base parameters from a wrong prior (``prior``, default
-    ``"perturbed"``: :data:`PRIORS`); the true arm carries the payload from ``payload_time`` on
-    (default 40 % of the run). Bounds: :math:`\hat\theta_j \in \theta_{0,j} \pm (|\theta_{0,j}|
-    + 0.1 \max|\theta_0| + m_p (1 + r^2))` with :math:`m_p` the payload mass and
-    :math:`r` [m] the arm's reach at the neutral configuration.
-
-    The desired motion is, by default, the arm's designed exciting trajectory
-    (:func:`~pinadapt.excitation.excite` with a 10 s period, cached per arm: see
-    :mod:`pinadapt.excitation.cache`); giving ``amplitude``, ``base_frequency`` or
-    ``harmonics`` selects the former sum of sines around the middle of the joint limits
-    (``trajectory="sines"`` does too, with its defaults 0.4 rad, 0.6 rad/s, 3).
+    The controller adapts the base parameters from a wrong prior (:class:`PriorOptions`,
+    default ``"perturbed"``: :data:`PRIORS`); the true arm carries the payload from its time on
+    (default 40 % of the run). Bounds: :math:`\hat\theta_j \in \theta_{0,j} \pm
+    (|\theta_{0,j}| + 0.1 \max|\theta_0| + m_p (1 + r^2))` with :math:`m_p` the payload mass
+    and :math:`r` [m] the arm's reach at the neutral configuration. The desired motion is, by
+    default, the arm's designed exciting trajectory (:func:`~pinadapt.excitation.excite` with
+    a 10 s period, cached per arm: :mod:`pinadapt.excitation.cache`); the gains are
+    :func:`~pinadapt.control.gains.suggest_gains`' for the loop the run uses.
 
     Args:
         robot: The arm.
         t_final: Duration [s].
         dt: RK4 step [s].
-        payload_mass: Payload mass [kg]; ``None`` or 0 for none.
-        payload_link: Link or frame carrying it; default :attr:`Robot.end_link` (the end of
-            the serial chain, e.g. the Panda's hand, not a finger).
-        payload_com: Its centre of mass in that frame [m].
-        payload_time: Attachment time [s].
-        amplitude: Sum of sines: largest excursion of each joint from the posture [rad, m].
-        base_frequency: Sum of sines: lowest frequency [rad/s].
-        harmonics: Sum of sines: sines per joint.
-        bandwidth: :math:`\lambda` of :math:`\Lambda = \lambda I` [1/s] (default 10).
-        damping_rate: :math:`K_D` scaling :math:`\kappa` [1/s] (default 80; see
-            :mod:`pinadapt.control.gains`).
-        adaptation_rate: :math:`\Gamma` scaling :math:`\rho` [1/s] (default 5).
-        initial_scale: :math:`\hat\theta(0) = ` scale x the prior; when given without
-            ``prior``, the prior is ``"true"`` (scale x nominal, as before priors existed).
-        seed: Seed of the prior's perturbation (and of the sum of sines' phases).
-        prior: ``"perturbed"`` or ``"true"`` (:data:`PRIORS`).
-        trajectory: A :class:`~pinadapt.control.trajectory.Trajectory`, a trajectory TOML
-            file (written by ``pinadapt excite``), ``"sines"``, or ``None`` (designed).
-        quiet: Say nothing on stderr when the default trajectory must be designed.
-        law: The adaptation law (see :data:`pinadapt.LAWS`); its gain defaults to the
-            suggested :math:`\Gamma`.
-        law_options: The law's own options (e.g. ``{"kappa": 1.0}`` for ``composite``).
-        adapt: Which parameters adapt: ``"base"``, ``"standard"`` or ``"payload"`` (only the
-            payload's 10 parameters; needs a payload mass; :math:`\hat\theta(0)` is the
-            parameterisation's ``default_prior()``, a 0.1 kg uniform sphere of radius 0.1 m
-            at the frame's origin). Laws that keep their estimate physical themselves
-            (``bregman``) get no box.
-        leakage: :math:`\sigma` of a leakage toward :math:`\hat\theta(0)` (0: none).
-        dead_zone: Width of a dead zone on :math:`\|s\|` (0: none).
-        basis: Adapt in a user's basis of the base parameters: a matrix :math:`T`
-            (:math:`\theta_u = T \theta_b`) or a linear function of the standard parameters
-            (see :class:`~pinadapt.control.parameterization.UserBasisParameterization`);
-            :math:`\hat\theta`, :math:`\theta_{true}`, :math:`\Gamma`, the bounds and the
-            plots are then in that basis.
-        basis_names: Names of the user's parameters (default ``a1``, ``a2``, ...).
-        rate_limit: Fastest mode [1/s] the suggested :math:`K_D` may give (default
-            ``0.5 / dt``).
-        sampling: The sampled loop the controller will run in (rate, delay, velocity
-            filter; :meth:`~pinadapt.simulation.hardware.LoopOptions.sampling`): the
-            suggested gains keep a gain margin of 2 in it at every posture of the trajectory,
-            lowering the default :math:`\kappa` (and :math:`\lambda`) where needed; gains
-            given explicitly are kept, with a warning when they do not.
+        payload: The payload (:class:`PayloadOptions`, a
+            :class:`~pinadapt.model.payload.Payload` / ``PayloadEvent``, or a mass [kg] alone
+            at the default link and time); ``None``: none.
+        trajectory: The motion (:class:`TrajectoryOptions`, or its ``trajectory`` alone).
+        prior: The initial estimate (:class:`PriorOptions`, or its ``prior`` alone).
+        gains: The gain rule's rates (:class:`~pinadapt.control.gains.GainOptions`).
+        law: The adaptation (:class:`~pinadapt.control.adaptation.LawOptions`, or its law's
+            name alone). Laws that keep their estimate physical themselves (``bregman``) get
+            no box.
+        loop: A loop like the robot's (:class:`LoopOptions`): the gains are suggested for it
+            and :func:`~pinadapt.simulation.hardware.with_loop` applies it.
+        **legacy: The keywords of earlier releases (``payload_mass``, ``bandwidth``, ...),
+            each mapped to its option object with a ``DeprecationWarning``.
+
+    Raises:
+        InvalidValueError: A bad value (named); ``adapt="payload"`` without a payload.
+        UnknownNameError: An unknown prior, law, link or joint (the valid ones listed).
     """
+    options = _options(payload, trajectory, prior, gains, law, loop, legacy)
+    payload, trajectory, prior, gains, law, loop = options
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
-    mass = 0.0 if payload_mass is None else as_nonnegative_float("payload mass", payload_mass)
-    scale = 1.0 if initial_scale is None else as_finite_float("initial_scale", initial_scale)
-    chosen_prior = prior if prior is not None else ("true" if initial_scale is not None else None)
-    chosen_prior = chosen_prior or "perturbed"
-    if chosen_prior not in PRIORS:
-        raise UnknownNameError("prior", chosen_prior, PRIORS)
-    link = payload_link or robot.end_link
+    mass = 0.0 if payload.mass is None else as_nonnegative_float("payload mass", payload.mass)
+    link = payload.link or robot.end_link
+    if prior.chosen() not in PRIORS:
+        raise UnknownNameError("prior", prior.chosen(), PRIORS)
     if mass > 0.0:
         robot.frame_placement(link)  # fail early, listing the links
-    elif adapt == "payload":
+    elif law.adapt == "payload":
         raise InvalidValueError("adapt", "'payload' needs a payload (give payload_mass > 0)")
-    parameterization: Any = make_parameterization(adapt, robot, payload_link=link)
-    if basis is not None:
-        if not isinstance(parameterization, BaseParameterization):
-            raise InvalidValueError("basis", "applies to adapt='base' only")
-        parameterization = UserBasisParameterization(parameterization, basis, names=basis_names)
-    # The motion is designed for (and the prior perturbed in) the arm's base parameters.
-    if isinstance(parameterization, BaseParameterization):
-        arm_base = parameterization
-    elif isinstance(parameterization, UserBasisParameterization):
-        arm_base = parameterization.base
-    else:
-        arm_base = BaseParameterization(robot)
+    parameterization, arm_base = _parameterization(robot, law, link)
     nominal = parameterization.true_parameters(robot)
-    event = None
-    if mass > 0.0:
-        when = (
-            round(0.4 * t_final, 9)  # 1.2, not 1.2000000000000002
-            if payload_time is None
-            else as_finite_float("payload time", payload_time)
-        )
-        if not 0.0 <= when <= t_final:
-            raise InvalidValueError("payload time", f"must be within [0, {t_final}], got {when}")
-        event = PayloadEvent(when, Payload(mass=mass, link=link, com=np.asarray(payload_com)))
-        change = parameterization.true_parameters(robot.with_payload(event.payload)) - nominal
-        if float(np.linalg.norm(change)) <= 1e-9 * (float(np.linalg.norm(nominal)) + mass):
-            warnings.warn(
-                f"the {mass:g} kg payload at '{link}' (centre of mass {list(event.payload.com)} m)"
-                " changes no base parameter, so no torque: it sits on its joint's axis; give it"
-                " an offset with payload_com",
-                PayloadWarning,
-                stacklevel=2,
-            )
-    sines = {"amplitude": amplitude, "base_frequency": base_frequency, "harmonics": harmonics}
-    motion = _trajectory(robot, arm_base, trajectory, sines, seed=seed, quiet=quiet)
-    gains = suggest_gains(
+    event = _payload_event(robot, payload, mass, link, t_final, parameterization, nominal)
+    motion = _trajectory(robot, arm_base, trajectory, seed=prior.seed)
+    sampling = loop.sampling() if legacy.get("sampling") is None else legacy["sampling"]
+    suggested = suggest_gains(
         robot,
         parameterization,
         motion,
-        bandwidth=bandwidth,
-        damping_rate=damping_rate,
-        adaptation_rate=adaptation_rate,
+        bandwidth=gains.bandwidth,
+        damping_rate=gains.damping_rate,
+        adaptation_rate=gains.adaptation_rate,
         duration=max(t_final, 1.0),
-        dt=dt if rate_limit is None else 0.5 / as_positive_float("rate_limit", rate_limit),
+        dt=_gain_step(dt, legacy.get("rate_limit")),
         sampling=sampling,
     )
-    reach = _reach(robot)
-    width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
-    adaptation = make_law(
-        law, Gamma=gains.Gamma, options=law_options, leakage=leakage, dead_zone=dead_zone
+    controller, theta_hat0 = _controller(
+        robot, parameterization, nominal, suggested, law, prior, mass
     )
-    if adapt == "payload":
+    experiment = Experiment(
+        name=robot.name,
+        plant=PinocchioPlant(robot, [event] if event else []),
+        controller=controller,
+        trajectory=motion,
+        theta_hat0=theta_hat0,
+        t_final=t_final,
+        dt=dt,
+        robot=robot,
+        payload=event,
+        adapt=law.adapt,
+        gains=suggested,
+    )
+    return with_loop(experiment, loop)
+
+
+#: The keywords of earlier releases: name → (option object, its field).
+LEGACY_KEYWORDS: dict[str, tuple[str, str]] = {
+    "payload_mass": ("payload", "mass"),
+    "payload_link": ("payload", "link"),
+    "payload_com": ("payload", "com"),
+    "payload_time": ("payload", "time"),
+    "amplitude": ("trajectory", "amplitude"),
+    "base_frequency": ("trajectory", "base_frequency"),
+    "harmonics": ("trajectory", "harmonics"),
+    "initial_scale": ("prior", "initial_scale"),
+    "seed": ("prior", "seed"),
+    "bandwidth": ("gains", "bandwidth"),
+    "damping_rate": ("gains", "damping_rate"),
+    "adaptation_rate": ("gains", "adaptation_rate"),
+    "law_options": ("law", "options"),
+    "adapt": ("law", "adapt"),
+    "leakage": ("law", "leakage"),
+    "dead_zone": ("law", "dead_zone"),
+    "basis": ("law", "basis"),
+    "basis_names": ("law", "basis_names"),
+}
+#: Legacy keywords without a field: ``quiet`` (design messages go to the ``pinadapt`` logger),
+#: ``rate_limit`` (a cap on the gains' fastest mode) and ``sampling`` (use ``loop``).
+_LEGACY_OTHER = ("quiet", "rate_limit", "sampling")
+_OPTION_CLASSES = {
+    "payload": PayloadOptions,
+    "trajectory": TrajectoryOptions,
+    "prior": PriorOptions,
+    "gains": GainOptions,
+    "law": LawOptions,
+}
+
+
+def _options(
+    payload: Any, trajectory: Any, prior: Any, gains: Any, law: Any, loop: Any, legacy: dict
+) -> tuple[PayloadOptions, TrajectoryOptions, PriorOptions, GainOptions, LawOptions, LoopOptions]:
+    """The option objects from the arguments, the shorthands and the legacy keywords."""
+    unknown = sorted(set(legacy) - set(LEGACY_KEYWORDS) - set(_LEGACY_OTHER))
+    if unknown:
+        valid = sorted({*LEGACY_KEYWORDS, *_LEGACY_OTHER})
+        raise TypeError(
+            f"arm_experiment() got unexpected keyword(s) {', '.join(unknown)}"
+            f"{did_you_mean(unknown[0], valid)}"
+        )
+    given: dict[str, Any] = {
+        "payload": _payload_options(payload),
+        "trajectory": trajectory
+        if isinstance(trajectory, TrajectoryOptions)
+        else TrajectoryOptions(trajectory=trajectory),
+        "prior": prior if isinstance(prior, PriorOptions) else PriorOptions(prior=prior),
+        "gains": gains if gains is not None else GainOptions(),
+        "law": law if isinstance(law, LawOptions) else LawOptions(law=law or default("law")),
+    }
+    moved = {name: value for name, value in legacy.items() if name in LEGACY_KEYWORDS}
+    if moved:
+        _warn_legacy(moved)
+        for name, value in moved.items():
+            group, item = LEGACY_KEYWORDS[name]
+            if group == "law" and item == "options":
+                value = dict(value or {})
+            given[group] = dataclasses.replace(given[group], **{item: value})
+    return (
+        given["payload"],
+        given["trajectory"],
+        given["prior"],
+        given["gains"],
+        given["law"],
+        loop if loop is not None else LoopOptions(),
+    )
+
+
+def _payload_options(payload: Any) -> PayloadOptions:
+    if payload is None or isinstance(payload, PayloadOptions):
+        return payload or PayloadOptions()
+    if isinstance(payload, (int, float)) and not isinstance(payload, bool):
+        return PayloadOptions(mass=float(payload))
+    if isinstance(payload, PayloadEvent):
+        p = payload.payload
+        return PayloadOptions(p.mass, p.link, tuple(p.com), payload.time)
+    if isinstance(payload, Payload):
+        return PayloadOptions(payload.mass, payload.link, tuple(payload.com))
+    raise InvalidValueError(
+        "payload", f"must be PayloadOptions, a Payload or a PayloadEvent, got {payload!r}"
+    )
+
+
+def _warn_legacy(moved: dict[str, Any]) -> None:
+    where = {name: "{}={}Options({}=...)".format(*_spelling(name)) for name in moved}
+    hint = "; ".join(f"{name} -> {spelling}" for name, spelling in where.items())
+    warnings.warn(
+        f"arm_experiment's keywords {', '.join(moved)} are deprecated and will be removed in"
+        f" the next release: use the option objects ({hint})",
+        DeprecationWarning,
+        stacklevel=4,
+    )
+
+
+def _spelling(name: str) -> tuple[str, str, str]:
+    group, item = LEGACY_KEYWORDS[name]
+    return group, {"gains": "Gain", "law": "Law"}.get(group, group.capitalize()), item
+
+
+def _gain_step(dt: float, rate_limit: float | None) -> float:
+    """The step the gain rule caps its rates with (a legacy ``rate_limit`` as 0.5/dt)."""
+    if rate_limit is None:
+        return dt
+    return 0.5 / as_positive_float("rate_limit", rate_limit)
+
+
+def _parameterization(robot: Robot, law: LawOptions, link: str) -> tuple[Any, Any]:
+    """What adapts, and the arm's base parameterisation the motion is designed in."""
+    parameterization: Any = make_parameterization(law.adapt, robot, payload_link=link)
+    if law.basis is not None:
+        if not isinstance(parameterization, BaseParameterization):
+            raise InvalidValueError("basis", "applies to adapt='base' only")
+        parameterization = UserBasisParameterization(
+            parameterization, law.basis, names=law.basis_names
+        )
+    if isinstance(parameterization, BaseParameterization):
+        return parameterization, parameterization
+    if isinstance(parameterization, UserBasisParameterization):
+        return parameterization, parameterization.base
+    return parameterization, BaseParameterization(robot)
+
+
+def _payload_event(
+    robot: Robot,
+    payload: PayloadOptions,
+    mass: float,
+    link: str,
+    t_final: float,
+    parameterization: Any,
+    nominal: FloatArray,
+) -> PayloadEvent | None:
+    """The payload's event (``None`` without a mass); warns if it changes no torque."""
+    if mass <= 0.0:
+        return None
+    when = (
+        round(0.4 * t_final, 9)  # 1.2, not 1.2000000000000002
+        if payload.time is None
+        else as_finite_float("payload time", payload.time)
+    )
+    if not 0.0 <= when <= t_final:
+        raise InvalidValueError("payload time", f"must be within [0, {t_final}], got {when}")
+    event = PayloadEvent(when, Payload(mass=mass, link=link, com=np.asarray(payload.com)))
+    change = parameterization.true_parameters(robot.with_payload(event.payload)) - nominal
+    if float(np.linalg.norm(change)) <= 1e-9 * (float(np.linalg.norm(nominal)) + mass):
+        warnings.warn(
+            f"the {mass:g} kg payload at '{link}' (centre of mass {list(event.payload.com)} m)"
+            " changes no base parameter, so no torque: it sits on its joint's axis; give it"
+            " an offset with payload_com",
+            PayloadWarning,
+            stacklevel=3,
+        )
+    return event
+
+
+def _controller(
+    robot: Robot,
+    parameterization: Any,
+    nominal: FloatArray,
+    gains: Gains,
+    law: LawOptions,
+    prior: PriorOptions,
+    mass: float,
+) -> tuple[SlotineLi, FloatArray]:
+    """The controller with its box, and the initial estimate."""
+    reach = arm_reach(robot)
+    width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
+    adaptation = law.make(gains.Gamma)
+    scale = 1.0
+    if prior.initial_scale is not None:
+        scale = as_finite_float("initial_scale", prior.initial_scale)
+    if law.adapt == "payload":
         theta_hat0 = np.asarray(parameterization.default_prior(), dtype=float)
-    elif chosen_prior == "true":
+    elif prior.chosen() == "true":
         theta_hat0 = scale * nominal
     else:
-        start = _in_coordinates(parameterization, perturbed_prior(robot, seed))
+        start = _in_coordinates(parameterization, perturbed_prior(robot, prior.seed))
         theta_hat0 = np.clip(scale * start, nominal - width, nominal + width)
-    # A law integrated in its own coordinates (bregman) keeps its estimate physical: no box.
-    unboxed = adaptation.owns_estimate
+    unboxed = adaptation.owns_estimate  # bregman keeps its estimate physical: no box
     controller = SlotineLi(
         parameterization,
         Lambda=gains.Lambda,
@@ -339,52 +454,35 @@ def arm_experiment(
     check_prior = getattr(adaptation, "check_prior", None)
     if check_prior is not None:
         check_prior(theta_hat0)  # bregman: a body of the prior that is not physical is named
-    return Experiment(
-        name=robot.name,
-        plant=PinocchioPlant(robot, [event] if event else []),
-        controller=controller,
-        trajectory=motion,
-        theta_hat0=theta_hat0,
-        t_final=t_final,
-        dt=dt,
-        robot=robot,
-        payload=event,
-        adapt=adapt,
-        gains=gains,
-    )
+    return controller, theta_hat0
 
 
 def _trajectory(
     robot: Robot,
     parameterization: BaseParameterization,
-    trajectory: Trajectory | str | Path | None,
-    sines: dict[str, Any],
+    options: TrajectoryOptions,
     *,
     seed: int,
-    quiet: bool,
 ) -> Trajectory:
-    """The desired motion ``arm_experiment`` was asked for (see its docstring)."""
+    """The desired motion ``arm_experiment`` was asked for (see :class:`TrajectoryOptions`)."""
+    trajectory, sines = options.trajectory, options.sines()
     if isinstance(trajectory, Trajectory):
         if trajectory.nv != robot.nv:
             raise DimensionError("trajectory", (robot.nv,), (trajectory.nv,))
         return trajectory
-    given = {k: v for k, v in sines.items() if v is not None}
-    if trajectory == "sines" or (trajectory is None and given):
+    if trajectory == "sines" or (trajectory is None and sines):
+        largest = as_positive_float("amplitude", sines.get("amplitude", default("amplitude")))
         return SumOfSines.exciting(
             safe_posture(robot),
-            exciting_amplitude(
-                robot, largest=as_positive_float("amplitude", given.get("amplitude", 0.4))
-            ),
-            base_frequency=given.get("base_frequency", 0.6),
-            harmonics=given.get("harmonics", 3),
+            exciting_amplitude(robot, largest=largest),
+            base_frequency=sines.get("base_frequency", default("base_frequency")),
+            harmonics=sines.get("harmonics", default("harmonics")),
             seed=seed,
         )
     if trajectory is None:
         from ..excitation.cache import cached_design
 
-        return cached_design(
-            robot, quiet=quiet, duration=DESIGN_PERIOD, parameterization=parameterization
-        )
+        return cached_design(robot, duration=DESIGN_PERIOD, parameterization=parameterization)
     loaded = read_trajectory(trajectory)
     if loaded.nv != robot.nv:
         raise ConfigError(str(trajectory), f"has {loaded.nv} joints; {robot.name} has {robot.nv}")
@@ -415,15 +513,6 @@ def _in_coordinates(parameterization: Any, pi: FloatArray) -> FloatArray:
     if isinstance(parameterization, UserBasisParameterization):
         return np.asarray(parameterization.T @ parameterization.base.base.from_standard(pi))
     return np.asarray(pi, dtype=float)  # the standard parameterisation
-
-
-def _reach(robot: Robot) -> float:
-    """Largest distance of a frame from the base at the neutral configuration [m]."""
-    import pinocchio as pin
-
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.neutral())
-    return float(max(np.linalg.norm(placement.translation) for placement in data.oMf))
 
 
 def _duration(value: float) -> float:

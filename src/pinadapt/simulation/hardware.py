@@ -25,8 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,106 +33,15 @@ from .._validation import FloatArray
 from ..control.actuators import as_torque_limits, effort_limits
 from ..control.adaptation import Gradient, make_law
 from ..control.controller import SlotineLi
-from ..control.digital import Sampling
-from ..control.friction import DEFAULT_SMOOTHING, FrictionParameterization, as_friction
+from ..control.friction import FrictionParameterization, as_friction
 from ..exceptions import InvalidValueError, UnknownNameError
-from .experiment import Experiment
 from .friction import FrictionPlant
-from .sensors import Sensors
+from .options import LoopOptions
 
+if TYPE_CHECKING:
+    from .experiment import Experiment
 
-@dataclass(frozen=True)
-class LoopOptions:
-    """Loop settings (see the module docs); the defaults are today's continuous loop."""
-
-    control_rate: float | None = None
-    discrete_update: str = "euler"
-    delay: bool = False
-    position_noise: float = 0.0
-    encoder_counts: int | None = None
-    noise_seed: int = 0
-    velocity_filter: float | None = None
-    velocity_filter_order: int = 2
-    torque_limits: Any = None
-    saturation_aware: bool = False
-    friction: Any = None
-    friction_smoothing: float = DEFAULT_SMOOTHING
-    adapt_friction: bool = False
-
-    def __post_init__(self) -> None:
-        if self.control_rate is None:
-            needs = [
-                name
-                for name, on in (
-                    ("delay", self.delay),
-                    ("position_noise", self.position_noise != 0.0),
-                    ("encoder_counts", self.encoder_counts is not None),
-                    ("velocity_filter", self.velocity_filter is not None),
-                    ("discrete_update", self.discrete_update != "euler"),
-                )
-                if on
-            ]
-            if needs:
-                verb = "needs" if len(needs) == 1 else "need"
-                raise InvalidValueError(
-                    "', '".join(needs), f"{verb} a control rate (control_rate / --control-rate HZ)"
-                )
-        if self.adapt_friction and self.friction is None:
-            raise InvalidValueError("adapt_friction", "needs friction in the plant (friction)")
-        no_limits = self.torque_limits is None or (
-            isinstance(self.torque_limits, str) and self.torque_limits == "none"
-        )
-        if self.saturation_aware and no_limits:
-            raise InvalidValueError("saturation_aware", "needs torque limits (torque_limits)")
-        self.sensors()  # checks noise and counts
-        self.sampling()  # checks rate, update, filter
-
-    def is_default(self) -> bool:
-        """Whether every option is at its default (today's continuous loop)."""
-        for item in dataclasses.fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, np.ndarray) or value != item.default:
-                return False
-        return True
-
-    def sampling(self) -> Sampling | None:
-        """The controller's sampling, or ``None`` in continuous time."""
-        if self.control_rate is None:
-            return None
-        return Sampling(
-            float(self.control_rate),
-            update=self.discrete_update,
-            delay=self.delay,
-            velocity_filter=self.velocity_filter,
-            filter_order=self.velocity_filter_order,
-        )
-
-    def sensors(self) -> Sensors:
-        """The position sensors."""
-        return Sensors(self.position_noise, self.encoder_counts, self.noise_seed)
-
-    def rate_limit(self, dt: float) -> float:
-        """The fastest closed-loop mode [1/s] gains should have with this loop.
-
-        :math:`\\min(0.5/dt,\\ 0.5 f_s,\\ 2\\pi f_c / 4)`: the integration step's rule of
-        :func:`~pinadapt.gains.suggest_gains`, the same for the control rate :math:`f_s`, and
-        a quarter of the velocity filter's cut-off :math:`f_c` (its phase lag there is about
-        20°), so that the damping loop is not destabilised by the filter.
-        """
-        limit = 0.5 / dt
-        if self.control_rate is not None:
-            limit = min(limit, 0.5 * float(self.control_rate))
-        if self.velocity_filter is not None:
-            limit = min(limit, 2.0 * np.pi * float(self.velocity_filter) / 4.0)
-        return float(limit)
-
-    def settings(self) -> dict[str, Any]:
-        """Every setting, JSON-ready (for summaries)."""
-        out = dataclasses.asdict(self)
-        limits = out["torque_limits"]
-        if isinstance(limits, np.ndarray):
-            out["torque_limits"] = limits.tolist()
-        return out
+__all__ = ["LoopOptions", "friction_arrays", "with_loop"]
 
 
 def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
