@@ -13,6 +13,7 @@ from pathlib import Path
 
 from pinadapt import BaseParameters, Robot, arm_experiment
 from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory, write_result_csv
+from pinadapt.simulation.options import PayloadOptions
 
 ARM = """<?xml version="1.0"?>
 <robot name="three_joint_arm">
@@ -73,7 +74,9 @@ def main(argv: list[str] | None = None) -> None:
         print("  ", name)
 
     # 3. A run: an exciting trajectory, gains scaled to the arm, a 0.3 kg payload on the tool.
-    experiment = arm_experiment(robot, t_final=args.t_final, payload_mass=0.3, payload_link="tool")
+    experiment = arm_experiment(
+        robot, t_final=args.t_final, payload=PayloadOptions(mass=0.3, link="tool")
+    )
     result = experiment.run()
     print("RMS error before/after the payload [rad, m]:")
     print("  ", result.summary.rms_before, result.summary.rms_after)

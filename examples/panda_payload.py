@@ -16,6 +16,7 @@ import numpy as np
 
 from pinadapt import Robot, arm_experiment
 from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory
+from pinadapt.simulation.options import PayloadOptions
 
 
 def rms(e: np.ndarray) -> float:
@@ -33,9 +34,7 @@ def main(argv: list[str] | None = None) -> None:
     experiment = arm_experiment(
         robot,
         t_final=args.t_final,
-        payload_mass=0.5,
-        payload_link="panda_hand",
-        payload_time=payload_time,
+        payload=PayloadOptions(mass=0.5, link="panda_hand", time=payload_time),
     )
     result = experiment.run()
     t, e = result.t, result.e

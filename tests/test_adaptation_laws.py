@@ -18,6 +18,7 @@ from pinadapt.exceptions import DimensionError, InvalidValueError, UnknownNameEr
 from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.simulation.experiment import arm_experiment
+from pinadapt.simulation.options import PriorOptions
 
 
 def test_unknown_law_lists_the_laws() -> None:
@@ -80,9 +81,9 @@ def test_v_never_rises_on_constant_parameters(
     ex = arm_experiment(
         arm,
         t_final=0.3 if robot == "panda" else 1.0,
-        initial_scale=0.7,
         law=law,
         trajectory="sines",
+        prior=PriorOptions(initial_scale=0.7),
     )
     result = ex.run()
     rise = result.summary.lyapunov_max_rise

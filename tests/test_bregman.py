@@ -9,6 +9,7 @@ import pytest
 
 from pinadapt import DimensionError, InertiaError, InvalidValueError, Robot
 from pinadapt.control.adaptation import Bregman, DeadZone, LawInput, Leakage, make_law
+from pinadapt.control.adaptation.options import LawOptions
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.gains import suggest_gains
 from pinadapt.control.parameterization import BaseParameterization, StandardParameterization
@@ -19,6 +20,7 @@ from pinadapt.model.payload import Payload
 from pinadapt.model.pseudo_inertia import PSEUDO_INERTIA_BASIS, consistent_fraction, pseudo_inertia
 from pinadapt.simulation.experiment import arm_experiment, exciting_amplitude, safe_posture
 from pinadapt.simulation.loop import SimulationResult, simulate
+from pinadapt.simulation.options import PriorOptions
 from pinadapt.simulation.plant import PinocchioPlant
 
 _PAYLOAD = Payload(
@@ -144,7 +146,12 @@ def test_refusals(panda: Robot) -> None:
     with pytest.raises(InertiaError, match="panda_link4"):
         law.check_prior(theta)
     with pytest.raises(InertiaError, match="panda_link1"):  # -π is no body
-        arm_experiment(panda, t_final=0.1, law="bregman", adapt="standard", initial_scale=-1.0)
+        arm_experiment(
+            panda,
+            t_final=0.1,
+            law=LawOptions(law="bregman", adapt="standard"),
+            prior=PriorOptions(initial_scale=-1.0),
+        )
     with pytest.raises(InertiaError, match="link1"):  # the lesson's K⁺θ̂_b(0) is not physical
         physical_lesson_experiment(law="bregman", adapt="standard")
     with pytest.raises(InvalidValueError, match="kappa"):

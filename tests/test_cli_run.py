@@ -19,6 +19,8 @@ from pinadapt import MissingDependencyError, UnknownRobotError, visualization
 from pinadapt.cli.common import RUN_FILES, run_folder
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
+from pinadapt.control.gains import GainOptions
+from pinadapt.simulation.options import PriorOptions
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR_2R = REPO / "robots" / "planar_2r.urdf"

@@ -14,6 +14,7 @@ from _chains import load_example
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
 from pinadapt.simulation.experiment import arm_experiment
+from pinadapt.simulation.options import PayloadOptions
 
 TUNING = {
     "amplitude": 0.3,
@@ -57,9 +58,12 @@ def test_toml_config_sets_every_run_option(tmp_path: Path) -> None:
     assert (summary["dt"], summary["steps"]) == (0.002, 150)
     columns = read_result_csv(out / "results.csv")
     ex = arm_experiment(
-        load_example("planar_2r"), t_final=0.3, dt=0.002, payload_mass=1.5, payload_link="link2",
-        payload_com=(0.2, 0.0, 0.0), payload_time=0.1, **TUNING,
-    )  # fmt: skip
+        load_example("planar_2r"),
+        t_final=0.3,
+        dt=0.002,
+        **TUNING,
+        payload=PayloadOptions(mass=1.5, link="link2", com=(0.2, 0.0, 0.0), time=0.1),
+    )
     names, rows = ex.run(log_every=5).table()
     assert list(columns) == names
     assert rows.shape[0] == 31

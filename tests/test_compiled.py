@@ -14,8 +14,10 @@ import pytest
 from pinadapt import BackendError, Robot, arm_experiment, lesson
 from pinadapt.lesson.experiment import lesson_experiment, physical_lesson_experiment
 from pinadapt.lesson.trajectory import LessonTrajectory
+from pinadapt.scenario import experiment_options
 from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.loop import SimulationResult
+from pinadapt.simulation.options import PayloadOptions
 
 pytest.importorskip("casadi")
 
@@ -57,9 +59,10 @@ def _assert_same_run(a: SimulationResult, b: SimulationResult, rtol: float = 1e-
 def _arm(robot: Robot, t_final: float = 0.3) -> Experiment:
     """``arm_experiment`` with a payload halfway (short, to bound compile and test time)."""
     return arm_experiment(
-        robot, t_final=t_final, payload_mass=1.0, payload_time=0.5 * t_final,
-        payload_com=(0.05, 0.0, 0.02),
-    )  # fmt: skip
+        robot,
+        t_final=t_final,
+        payload=PayloadOptions(mass=1.0, time=0.5 * t_final, com=(0.05, 0.0, 0.02)),
+    )
 
 
 def test_lesson_replay_equals_the_python_loop() -> None:
@@ -163,6 +166,8 @@ _CHILD = """
 import sys
 from pinadapt.lesson.experiment import lesson_experiment
 from pinadapt.lesson.plant import LessonPlant
+from pinadapt.scenario import experiment_options
+from pinadapt.simulation.options import PayloadOptions
 ex = lesson_experiment(t_final=0.2)
 result = ex.run(backend="compiled", status=lambda m: None)
 print(result.summary.backend, repr(float(result.tau[-1, 0])))
@@ -391,7 +396,7 @@ def test_runtime_inputs_share_one_compiled_loop(
     ]
     messages: list[str] = []
     for settings, options in variants:
-        ex = arm_experiment(planar_2r, **{**base, **settings})  # type: ignore[arg-type]
+        ex = arm_experiment(planar_2r, **experiment_options({**base, **settings}))
         compiled = ex.run(backend="compiled", status=messages.append, **options)  # type: ignore[arg-type]
         assert compiled.summary.backend == "compiled"
         _assert_same_run(compiled, ex.run(backend="python", **options))  # type: ignore[arg-type]

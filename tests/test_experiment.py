@@ -18,8 +18,10 @@ from pinadapt.lesson.experiment import (
 )
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.model.payload import PayloadWarning
+from pinadapt.scenario import experiment_options
 from pinadapt.simulation.experiment import Experiment, arm_experiment, safe_posture
 from pinadapt.simulation.loop import SimulationResult
+from pinadapt.simulation.options import PayloadOptions, PriorOptions
 
 REFERENCE = Path(__file__).parent / "data" / "lesson_reference.csv"
 
@@ -135,7 +137,9 @@ def test_lyapunov_decreases_on_the_physical_2r() -> None:
 
 def test_lyapunov_decreases_on_the_panda(panda: Robot) -> None:
     """On the Panda (43 base parameters, θ̂(0) = 0.8 × nominal), V never rises (1e-9)."""
-    result = arm_experiment(panda, t_final=1.0, initial_scale=0.8, trajectory="sines").run()
+    result = arm_experiment(
+        panda, t_final=1.0, trajectory="sines", prior=PriorOptions(initial_scale=0.8)
+    ).run()
     assert np.all(np.isfinite(result.lyapunov))
     assert result.lyapunov[-1] < result.lyapunov[0]
     assert np.max(np.diff(result.lyapunov)) <= 1e-9
@@ -170,11 +174,11 @@ def test_panda_learns_a_payload(panda: Robot) -> None:
         "prior": "true",
         "trajectory": "sines",
     }
-    ex = arm_experiment(panda, **settings)  # type: ignore[arg-type]
+    ex = arm_experiment(panda, **experiment_options(settings))
     assert ex.payload is not None
     assert ex.payload.payload.link == panda.end_link == "panda_hand"
     result = ex.run()
-    fixed = arm_experiment(panda, law="none", **settings).run()  # type: ignore[arg-type]
+    fixed = arm_experiment(panda, **experiment_options({**settings, "law": "none"})).run()
     assert result.summary.rms_after is not None
     assert fixed.summary.rms_after is not None
     assert np.max(result.summary.rms_before) < np.max(result.summary.rms_after)  # it disturbs
@@ -198,7 +202,7 @@ def test_continuous_joints_stay_normalised(kinova: Robot) -> None:
 
 def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
     """arm_experiment's defaults (payload, wrong θ̂(0) in the box, designed motion), checks."""
-    ex = arm_experiment(ur5, t_final=2.0, payload_mass=1.0)
+    ex = arm_experiment(ur5, t_final=2.0, payload=1.0)
     assert ex.payload is not None
     assert ex.payload.time == pytest.approx(0.8)
     assert ex.payload.payload.link == ur5.end_link == "wrist_3_link"
@@ -211,27 +215,29 @@ def test_arm_experiment_defaults_and_checks(ur5: Robot) -> None:
     assert ex.trajectory.at_rest
     truth = arm_experiment(ur5, t_final=1.0, prior="true", trajectory="sines")
     np.testing.assert_array_equal(truth.theta_hat0, nominal)
-    scaled = arm_experiment(ur5, t_final=1.0, initial_scale=0.8, trajectory="sines")
+    scaled = arm_experiment(
+        ur5, t_final=1.0, trajectory="sines", prior=PriorOptions(initial_scale=0.8)
+    )
     np.testing.assert_allclose(scaled.theta_hat0, 0.8 * nominal)
     posture = safe_posture(ur5)
     assert np.all(np.abs(truth.trajectory(1.234).q - posture) <= 0.4 + 1e-12)
     assert arm_experiment(ur5, t_final=1.0).payload is None
-    assert arm_experiment(ur5, t_final=1.0, payload_mass=0.0).payload is None
+    assert arm_experiment(ur5, t_final=1.0, payload=0.0).payload is None
     with pytest.raises(InvalidValueError):
-        arm_experiment(ur5, t_final=1.0, payload_mass=1.0, payload_time=2.0)
+        arm_experiment(ur5, t_final=1.0, payload=PayloadOptions(mass=1.0, time=2.0))
     with pytest.raises(InvalidValueError):
-        arm_experiment(ur5, t_final=1.0, payload_mass=-1.0)
+        arm_experiment(ur5, t_final=1.0, payload=-1.0)
     with pytest.raises(InvalidValueError):
         arm_experiment(ur5, t_final=-1.0)
     with pytest.raises(UnknownLinkError):
-        arm_experiment(ur5, t_final=1.0, payload_mass=1.0, payload_link="no_such_link")
+        arm_experiment(ur5, t_final=1.0, payload=PayloadOptions(mass=1.0, link="no_such_link"))
     with pytest.raises(UnknownNameError, match="perturbed"):
         arm_experiment(ur5, t_final=1.0, prior="oracle")
 
 
 def test_default_run_converges_on_planar_2r(planar_2r: Robot) -> None:
     """All defaults, 1 kg payload: the 2R run is bounded and meets issue 12's numbers."""
-    result = arm_experiment(planar_2r, t_final=10.0, payload_mass=1.0).run(log_every=10)
+    result = arm_experiment(planar_2r, t_final=10.0, payload=1.0).run(log_every=10)
     summary = result.summary
     assert not summary.partial
     assert summary.rms_after is not None
@@ -250,9 +256,8 @@ def test_adaptation_box_holds_the_truth_after_heavy_payloads(example_robot: Robo
     ex = arm_experiment(
         example_robot,
         t_final=1.0,
-        payload_mass=mass,
-        payload_com=(0.1, -0.1, 0.1),
         trajectory="sines",
+        payload=PayloadOptions(mass=mass, com=(0.1, -0.1, 0.1)),
     )
     assert ex.payload is not None
     parameterization = ex.controller.parameterization
@@ -269,7 +274,7 @@ def test_adaptation_box_holds_the_truth_after_heavy_payloads(example_robot: Robo
 def test_payload_on_a_joint_axis_warns(planar_2r: Robot) -> None:
     """A point mass at link1's origin (on joint 1's axis) changes no base parameter: warning."""
     with pytest.warns(PayloadWarning, match="changes no base parameter") as record:
-        ex = arm_experiment(planar_2r, t_final=1.0, payload_mass=1.0, payload_link="link1")
+        ex = arm_experiment(planar_2r, t_final=1.0, payload=PayloadOptions(mass=1.0, link="link1"))
     assert len(record) == 1
     assert "link1" in str(record[0].message)
     assert record[0].filename == __file__  # stacklevel points at the caller
@@ -286,7 +291,7 @@ def test_payload_off_the_axis_does_not_warn(planar_2r: Robot) -> None:
     """A payload that changes the base parameters (at the tip, or offset on link1) is silent."""
     with warnings.catch_warnings():
         warnings.simplefilter("error", PayloadWarning)
-        arm_experiment(planar_2r, t_final=1.0, payload_mass=1.0)
+        arm_experiment(planar_2r, t_final=1.0, payload=1.0)
         arm_experiment(
-            planar_2r, t_final=1.0, payload_mass=1.0, payload_link="link1", payload_com=(0.2, 0, 0)
+            planar_2r, t_final=1.0, payload=PayloadOptions(mass=1.0, link="link1", com=(0.2, 0, 0))
         )

@@ -14,6 +14,7 @@ import pytest
 
 from _foreign import kuka_iiwa_urdf, puma560_urdf
 from pinadapt import Robot, arm_experiment
+from pinadapt.simulation.options import PayloadOptions
 
 
 def _robot(name: str, folder: Path) -> Robot:
@@ -32,7 +33,7 @@ def test_foreign_arm_learns_a_payload(name: str, tmp_path: Path) -> None:
     """Wrong prior, 1 kg payload at 1 s: bounded, after-payload RMS <= 0.02 rad per joint."""
     robot = _robot(name, tmp_path)
     setup = arm_experiment(
-        robot, t_final=3.0, payload_mass=1.0, payload_time=1.0, trajectory="sines"
+        robot, t_final=3.0, trajectory="sines", payload=PayloadOptions(mass=1.0, time=1.0)
     )
     nominal = setup.controller.parameterization.true_parameters(robot)
     assert not np.allclose(setup.theta_hat0, nominal)

@@ -66,7 +66,7 @@ def test_options_off_give_todays_physical_replay() -> None:
 
 def test_options_off_give_todays_panda(panda: Robot) -> None:
     """Panda + 1 kg with every loop option off equals the recorded results to 1e-12."""
-    ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5, trajectory="sines")
+    ex = arm_experiment(panda, t_final=0.5, trajectory="sines", payload=1.0)
     result = with_loop(ex, LoopOptions()).run()
     np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(result.summary.rms_before, PANDA_RMS_BEFORE, rtol=1e-12)
@@ -99,14 +99,8 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
     options = LoopOptions(
         control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0, torque_limits="urdf"
     )
-    ex = arm_experiment(
-        panda,
-        payload_mass=1.0,
-        t_final=1.0,
-        trajectory="sines",
-        sampling=options.sampling(),
-    )
-    result = with_loop(ex, options).run(lyapunov=False)
+    ex = arm_experiment(panda, t_final=1.0, trajectory="sines", loop=options, payload=1.0)
+    result = ex.run(lyapunov=False)
     assert np.all(np.abs(result.tau) <= [87, 87, 87, 87, 12, 12, 12])
     assert np.max(np.abs(result.e)) < 0.05
     assert result.q_measured is not None

@@ -59,11 +59,10 @@ def test_problem_6_large_gain_diverges_where_a_small_one_stays_bounded() -> None
 def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     """On an arm with continuous joints the sampled loop measures angles and logs them."""
     from pinadapt import arm_experiment
-    from pinadapt.simulation.hardware import LoopOptions, with_loop
+    from pinadapt.simulation.hardware import LoopOptions
 
     options = LoopOptions(control_rate=500.0, position_noise=1e-4, velocity_filter=40.0)
-    setup = arm_experiment(kinova, t_final=0.05, trajectory="sines", sampling=options.sampling())  # type: ignore[arg-type]
-    ex = with_loop(setup, options)
+    ex = arm_experiment(kinova, t_final=0.05, trajectory="sines", loop=options)  # type: ignore[arg-type]
     result = ex.run()
     assert result.q_measured is not None
     assert result.qdot_measured is not None

@@ -28,7 +28,10 @@ TINY = {"robot": "planar_2r", "t_final": 0.3}
             {"adaptaton_rate": 1.0},
             ["unknown key 'adaptaton_rate'", "did you mean 'adaptation_rate'"],
         ),
-        ({"zzz": 1}, ["unknown key 'zzz'", "keys are: adapt, adaptation_rate, amplitude"]),
+        (
+            {"zzz": 1},
+            ["unknown key 'zzz'", "keys are: adapt, adapt_friction, adaptation_rate, amplitude"],
+        ),
         ({"t_final": "long"}, ["'t_final' must be a number"]),
         ({"harmonics": 2.5}, ["'harmonics' must be a whole number"]),
         ({"payload_mass": True}, ["'payload_mass' must be a number"]),

@@ -15,6 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from pinadapt.control.adaptation.options import LawOptions
+from pinadapt.simulation.options import PayloadOptions
+
 from ..exceptions import InvalidValueError
 from .common import _compiling, _slug, load_robot, pad
 from .laws import LAW_NAMES, parse_options
@@ -159,14 +162,14 @@ def _experiment(args: argparse.Namespace, robot: Any, spec: LawSpec) -> Any:
         robot,
         t_final=args.t_final or 10.0,
         dt=args.dt,
-        payload_mass=args.payload_mass,
-        payload_link=args.payload_link,
-        payload_com=args.payload_com or (0.0, 0.0, 0.0),
-        payload_time=args.payload_time,
-        law=spec.law,
-        law_options=spec.options,
-        adapt=adapt,
         **spec.experiment,
+        payload=PayloadOptions(
+            mass=args.payload_mass,
+            link=args.payload_link,
+            com=args.payload_com or (0.0, 0.0, 0.0),
+            time=args.payload_time,
+        ),
+        law=LawOptions(law=spec.law, options=spec.options, adapt=adapt),
     )
 
 

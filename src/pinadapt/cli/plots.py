@@ -352,7 +352,9 @@ def _floor_log_axis(ax: Any, t: np.ndarray, values: np.ndarray) -> None:
     if floor is None or not finite.size:
         return
     top = max(float(np.max(finite)), floor)
-    ax.set_ylim(floor, top * (top / floor) ** 0.05 if top > floor else 10.0 * floor)
+    upper = top * (top / floor) ** 0.05 if top > floor else 10.0 * floor
+    if floor > 0.0 and np.isfinite(upper):  # a floor that underflowed leaves the autoscale
+        ax.set_ylim(floor, upper)
 
 
 def _fit_left(figure: Any, pad_px: float = 4.0) -> None:

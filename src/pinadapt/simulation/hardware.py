@@ -51,8 +51,12 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         InvalidValueError: Torque limits from a URDF on an arm without one, bad values.
         UnknownNameError: A joint name the arm does not have.
     """
-    if options.is_default():
+    if options.is_default() or experiment.loop == options:
         return experiment
+    if experiment.loop is not None:
+        raise InvalidValueError(
+            "loop", "the experiment already runs in a loop of its own: apply one loop, once"
+        )
     controller = experiment.controller
     names = _joint_names(experiment)
     plant: Any = experiment.plant
