@@ -46,7 +46,7 @@ def test_suggested_gains_are_spd(panda: Robot, panda_gains: tuple) -> None:
 
 
 def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
-    """Λ = λ I, Γ scales with the adaptation rate, and K_D = κ (M(q*) + δ I) with δ >= 0."""
+    """Λ = λ I, Γ scales with ρ, and K_D = κ (M(q*) + δ I), δ = 0.1 max M_ii, when nothing clips."""
     gains, parameterization, trajectory = panda_gains
     faster = suggest_gains(
         panda, parameterization, trajectory, bandwidth=2.0, adaptation_rate=3.0, dt=1e-3
@@ -54,25 +54,55 @@ def test_gains_scale_with_their_rates(panda: Robot, panda_gains: tuple) -> None:
     np.testing.assert_array_equal(faster.Lambda, 2.0 * np.eye(panda.nv))
     np.testing.assert_allclose(faster.Gamma, 3.0 / 5.0 * gains.Gamma, rtol=1e-12)  # default ρ = 5
     np.testing.assert_allclose(faster.K_D, gains.K_D, rtol=1e-12)
-    for kappa in (20.0, 80.0):
-        K_D = suggest_gains(panda, parameterization, trajectory, damping_rate=kappa).K_D
-        floor = K_D / kappa - panda.mass_matrix(panda.configuration(trajectory(0.0).q))
-        delta = float(floor[0, 0])
-        assert delta >= 0.0
-        np.testing.assert_allclose(floor, delta * np.eye(panda.nv), atol=1e-12)
+    M = panda.mass_matrix(panda.configuration(trajectory(0.0).q))
+    delta = 0.1 * float(np.max(np.diag(M)))
+    for kappa in (20.0, 80.0):  # a fine step: no mode reaches 0.5/dt, so the clip does nothing
+        K_D = suggest_gains(panda, parameterization, trajectory, damping_rate=kappa, dt=1e-6).K_D
+        np.testing.assert_allclose(K_D, kappa * (M + delta * np.eye(panda.nv)), rtol=1e-12)
+
+
+def _modes(robot: Robot, K_D: np.ndarray, trajectory: object, times: np.ndarray) -> np.ndarray:
+    """The modes of M(q)⁻¹ K_D at each posture of ``trajectory`` at ``times`` (rows)."""
+    import scipy.linalg
+
+    return np.array(
+        [
+            scipy.linalg.eigh(
+                K_D,
+                robot.mass_matrix(robot.configuration(trajectory(float(t)).q)),
+                eigvals_only=True,
+            )
+            for t in times
+        ]
+    )
 
 
 def test_stiffest_mode_respects_the_step(planar_2r: Robot, panda: Robot) -> None:
-    """The fastest mode of M(q*)⁻¹ K_D stays at or below 0.5/dt, even with a coarse step."""
+    """No mode of M(q)⁻¹ K_D exceeds 0.5/dt at a sampled posture, and K_D ≤ κ (M(q*) + δ I)."""
     for robot in (planar_2r, panda):
         parameterization, trajectory = _setup(robot)
+        M = robot.mass_matrix(robot.configuration(trajectory(0.0).q))
         for dt in (1e-3, 1e-2):
             gains = suggest_gains(robot, parameterization, trajectory, dt=dt, samples=20)
-            M = robot.mass_matrix(robot.configuration(trajectory(0.0).q))
-            rates = np.linalg.eigvals(np.linalg.solve(M, gains.K_D)).real
+            rates = _modes(robot, gains.K_D, trajectory, np.linspace(0.0, 10.0, 20))
             assert rates.max() <= 0.5 / dt * (1 + 1e-9)
-            # every mode at least the damping rate (80 1/s, capped at 0.5/dt)
-            assert rates.min() >= min(80.0, 0.5 / dt) * (1 - 1e-9)
+            kappa = min(80.0, 0.5 / dt)
+            unclipped = kappa * (M + 0.1 * float(np.max(np.diag(M))) * np.eye(robot.nv))
+            assert np.linalg.eigvalsh(unclipped - gains.K_D)[0] >= -1e-9 * kappa
+
+
+def test_fastest_mode_is_bounded_along_the_designed_motion(panda: Robot) -> None:
+    """On the Panda's designed motion modes stay <= 0.5/dt where sampled, < 2.78/dt between."""
+    from pinadapt.excitation.cache import cached_design
+    from pinadapt.simulation.experiment import DESIGN_PERIOD
+
+    parameterization = BaseParameterization(panda)
+    trajectory = cached_design(panda, duration=DESIGN_PERIOD, parameterization=parameterization)
+    gains = suggest_gains(panda, parameterization, trajectory, dt=1e-3)
+    sampled = _modes(panda, gains.K_D, trajectory, np.linspace(0.0, 10.0, 200))
+    assert sampled.max() <= 500.0 * (1 + 1e-9)
+    between = _modes(panda, gains.K_D, trajectory, np.arange(0.0, 10.0, 0.01))
+    assert between.max() <= 2780.0
 
 
 def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tuple) -> None:

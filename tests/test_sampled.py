@@ -62,11 +62,15 @@ def test_continuous_joints_measured_and_filtered(kinova: object) -> None:
     from pinadapt.simulation.hardware import LoopOptions, with_loop
 
     options = LoopOptions(control_rate=500.0, position_noise=1e-4, velocity_filter=40.0)
-    ex = with_loop(arm_experiment(kinova, t_final=0.05, trajectory="sines"), options)  # type: ignore[arg-type]
-    result = ex.run()
+    ex = arm_experiment(
+        kinova, t_final=0.05, trajectory="sines", rate_limit=options.rate_limit(1e-3)
+    )  # type: ignore[arg-type]
+    result = with_loop(ex, options).run()  # gains limited for the loop, as `run` does
     assert result.q_measured is not None
     assert result.qdot_measured is not None
-    assert np.max(np.abs(result.q_measured - result.q)) < 1e-3
+    # a reading is the angle at the last control instant (at most one period old), plus noise
+    stale = np.max(np.abs(result.qdot), axis=0) * 0.002 + 5e-4
+    assert np.all(np.abs(result.q_measured - result.q) <= stale)
     assert np.all(np.isfinite(result.qdot_measured))
     assert np.any(result.qdot_measured != 0.0)
     assert result.summary.control_period == pytest.approx(0.002)

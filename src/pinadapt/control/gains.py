@@ -4,13 +4,20 @@ The rules (documented so that runs are reproducible):
 
 - :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
   error for the same :math:`s`).
-- :math:`K_D = \kappa\,(M(q^*) + \delta I)` at the trajectory's start :math:`q^*`: every mode
-  of the filtered error decays at about :math:`\kappa` 1/s (default 80) or faster. The floor
-  :math:`\delta = \min(0.1 \max_i M_{ii},\ \mu_{min}(r_{max}/\kappa - 1))`, with
-  :math:`\mu_{min}` the smallest eigenvalue of :math:`M` along the trajectory, stiffens light
-  wrist joints as far as the step allows: the fastest mode :math:`\kappa(1 + \delta/\mu_{min})`
-  stays below :math:`r_{max} = 0.5/\Delta t`, well inside RK4's stability limit
-  :math:`2.78/\Delta t` (:math:`\kappa` itself is capped at :math:`r_{max}`).
+- :math:`K_D` starts at :math:`\kappa\,(M(q^*) + \delta I)` at the trajectory's start
+  :math:`q^*`, where every mode of the filtered error (the eigenvalues of :math:`M^{-1} K_D`)
+  then decays at :math:`\kappa` 1/s (default 80) or faster, and is clipped along the
+  trajectory. The floor :math:`\delta = 0.1 \max_i M_{ii}(q^*)` stiffens light wrist joints;
+  each direction keeps as much of it as the step allows at its own inertia.
+- The clip: at each sampled posture :math:`q_k` in turn, with :math:`M_k = M(q_k)` of the arm
+  alone, :math:`K_D V = M_k V \Omega` and :math:`V^T M_k V = I`,
+  :math:`K_D \leftarrow M_k V \min(\Omega, r_{max}) V^T M_k`. It lowers :math:`K_D` only along
+  the modes of :math:`M_k^{-1} K_D` faster than :math:`r_{max} = 0.5/\Delta t` and never
+  raises it, so no mode at any sampled posture is faster than :math:`r_{max}`, well inside
+  RK4's stability limit :math:`2.78/\Delta t` (:math:`\kappa` itself is capped at
+  :math:`r_{max}`). A direction along which the arm's inertia changes by more than
+  :math:`r_{max}/\kappa` over the motion (joints that align at some posture) is slower than
+  :math:`\kappa` at its heavy postures.
 - :math:`\Gamma = \rho\, S\,(S \bar W_K S + \epsilon\,\lambda_{max} I)^{-1} S`, with
   :math:`\bar W_K = \frac1T \int Y^T K_D^{-1} Y\, dt` the excitation of the desired trajectory
   (:mod:`pinadapt.control.information`, :math:`v = \dot q_d, a = \ddot q_d`), :math:`S` the
@@ -28,6 +35,7 @@ The rules (documented so that runs are reproducible):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +49,8 @@ from .trajectory import Trajectory
 
 #: :math:`\epsilon`: directions excited less than this fraction of the best get the floor.
 GAMMA_FLOOR = 1e-2
+#: :math:`\delta` of :math:`K_D`'s floor, as a fraction of the largest joint inertia.
+DAMPING_FLOOR = 0.1
 
 
 @dataclass(frozen=True)
@@ -90,22 +100,9 @@ def suggest_gains(
     rate_max = 0.5 / as_positive_float("dt", dt)
     kappa = min(kappa, rate_max)  # a coarse step caps the damping rate
     times = np.linspace(0.0, span, max(2, samples))
-    configurations = [robot.configuration(trajectory(float(t)).q) for t in times]
-    M_start = robot.mass_matrix(configurations[0])
-    mu_min = min(float(np.linalg.eigvalsh(robot.mass_matrix(q))[0]) for q in configurations)
-    if mu_min <= 1e-12 * max(1.0, float(np.max(np.abs(np.diag(M_start))))):
-        light = [j.name for j in robot.joints if M_start[j.idx_v, j.idx_v] <= 1e-12]
-        raise InvalidValueError(
-            "robot",
-            "has a singular mass matrix: every moving joint must carry mass or inertia"
-            + (
-                f" (nothing moves with {', '.join(light)}; a link without <inertial>?)"
-                if light
-                else ""
-            ),
-        )
-    delta = min(0.1 * float(np.max(np.diag(M_start))), max(0.0, mu_min * (rate_max / kappa - 1)))
-    K_D = kappa * (M_start + delta * np.eye(robot.nv))
+    masses = [robot.mass_matrix(robot.configuration(trajectory(float(t)).q)) for t in times]
+    _check_masses(robot, masses)
+    K_D = _damping(masses, kappa, rate_max)
     K_D_inv = np.linalg.inv(K_D)
     points = [trajectory(float(t)) for t in times]
     stack = regressor_stack(
@@ -128,3 +125,52 @@ def suggest_gains(
     Gamma = rho * scales[:, None] * inverse * scales[None, :]
     Gamma = 0.5 * (Gamma + Gamma.T)
     return Gains(Lambda=lam * np.eye(robot.nv), K_D=K_D, Gamma=Gamma)
+
+
+def _damping(masses: Sequence[FloatArray], rate: float, rate_max: float) -> FloatArray:
+    """:math:`\\kappa(M(q^*) + \\delta I)` clipped at ``masses`` (module docstring).
+
+    Args:
+        masses: :math:`M(q_k)` of the arm alone at the sampled postures, the start first.
+        rate: :math:`\\kappa` [1/s], at most ``rate_max``.
+        rate_max: :math:`r_{max}` [1/s], the fastest mode allowed at any sampled posture.
+    """
+    delta = DAMPING_FLOOR * float(np.max(np.diag(masses[0])))
+    K_D = rate * (masses[0] + delta * np.eye(masses[0].shape[0]))
+    for M in masses:
+        K_D = _clip(K_D, M, rate_max)
+    return K_D
+
+
+def _clip(K: FloatArray, M: FloatArray, rate_max: float) -> FloatArray:
+    """``K`` with every mode of :math:`M^{-1} K` capped at ``rate_max`` [1/s].
+
+    The modes are the generalised eigenvalues :math:`\\Omega` of :math:`(K, M)`:
+    :math:`K V = M V \\Omega` with :math:`V^T M V = I`, so :math:`K = M V \\Omega V^T M`, and
+    :math:`M V \\min(\\Omega, r_{max}) V^T M` lies below both :math:`K` and :math:`r_{max} M`
+    (Loewner order).
+    """
+    import scipy.linalg
+
+    omega, V = scipy.linalg.eigh(K, M)
+    if omega[-1] <= rate_max:
+        return K
+    MV = M @ V
+    out = (MV * np.minimum(omega, rate_max)) @ MV.T
+    return np.asarray(0.5 * (out + out.T))
+
+
+def _check_masses(robot: Robot, masses: Sequence[FloatArray]) -> None:
+    """Refuse a mass matrix that is singular somewhere along the motion."""
+    M_start = masses[0]
+    mu_min = min(float(np.linalg.eigvalsh(M)[0]) for M in masses)
+    if mu_min > 1e-12 * max(1.0, float(np.max(np.abs(np.diag(M_start))))):
+        return
+    light = [j.name for j in robot.joints if M_start[j.idx_v, j.idx_v] <= 1e-12]
+    raise InvalidValueError(
+        "robot",
+        "has a singular mass matrix: every moving joint must carry mass or inertia"
+        + (
+            f" (nothing moves with {', '.join(light)}; a link without <inertial>?)" if light else ""
+        ),
+    )
