@@ -105,6 +105,24 @@ def test_fastest_mode_is_bounded_along_the_designed_motion(panda: Robot) -> None
     assert between.max() <= 2780.0
 
 
+def test_damping_is_sized_for_the_payload(planar_2r: Robot) -> None:
+    """K_D = κ (M̂(q*) + δ I) with the loaded arm's M̂, clipped to 0.5/dt for the arm alone."""
+    from pinadapt.model.payload import Payload
+
+    parameterization, trajectory = _setup(planar_2r)
+    payload = Payload(mass=1.0, link=planar_2r.end_link)
+    q0 = planar_2r.configuration(trajectory(0.0).q)
+    M, loaded = planar_2r.mass_matrix(q0), planar_2r.with_payload(payload).mass_matrix(q0)
+    delta = 0.1 * float(np.max(np.diag(M)))
+    fine = suggest_gains(planar_2r, parameterization, trajectory, dt=1e-6, payload=payload)
+    np.testing.assert_allclose(fine.K_D, 80.0 * (loaded + delta * np.eye(2)), rtol=1e-12)
+    gains = suggest_gains(planar_2r, parameterization, trajectory, dt=1e-3, payload=payload)
+    rates = _modes(planar_2r, gains.K_D, trajectory, np.linspace(0.0, 10.0, 200))
+    assert rates.max() <= 500.0 * (1 + 1e-9)
+    alone = suggest_gains(planar_2r, parameterization, trajectory, dt=1e-3)
+    assert np.linalg.eigvalsh(gains.K_D - alone.K_D)[0] > 0.0  # stiffer in every direction
+
+
 def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tuple) -> None:
     """A Panda run at dt = 1e-3 with the suggested gains stays finite and tracks."""
     gains, parameterization, trajectory = panda_gains

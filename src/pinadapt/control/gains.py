@@ -4,11 +4,14 @@ The rules (documented so that runs are reproducible):
 
 - :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
   error for the same :math:`s`).
-- :math:`K_D` starts at :math:`\kappa\,(M(q^*) + \delta I)` at the trajectory's start
+- :math:`K_D` starts at :math:`\kappa\,(\hat M(q^*) + \delta I)` at the trajectory's start
   :math:`q^*`, where every mode of the filtered error (the eigenvalues of :math:`M^{-1} K_D`)
   then decays at :math:`\kappa` 1/s (default 80) or faster, and is clipped along the
-  trajectory. The floor :math:`\delta = 0.1 \max_i M_{ii}(q^*)` stiffens light wrist joints;
-  each direction keeps as much of it as the step allows at its own inertia.
+  trajectory. :math:`\hat M = M` of the arm alone, or of the arm carrying the payload it is
+  to carry when one is given (the controller still has to learn it): damping sized to the
+  arm alone cannot hold a payload that outweighs a light wrist, or a light arm. The floor
+  :math:`\delta = 0.1 \max_i M_{ii}(q^*)` (of the arm alone) stiffens light wrist joints; each
+  direction keeps as much of it as the step allows at its own inertia.
 - The clip: at each sampled posture :math:`q_k` in turn, with :math:`M_k = M(q_k)` of the arm
   alone, :math:`K_D V = M_k V \Omega` and :math:`V^T M_k V = I`,
   :math:`K_D \leftarrow M_k V \min(\Omega, r_{max}) V^T M_k`. It lowers :math:`K_D` only along
@@ -42,6 +45,7 @@ import numpy as np
 
 from .._validation import FloatArray, as_positive_float
 from ..exceptions import InvalidValueError
+from ..model.payload import Payload
 from ..model.robot import Robot
 from .information import information, parameter_scales, regressor_stack, sample_weights
 from .parameterization import Parameterization
@@ -79,6 +83,7 @@ def suggest_gains(
     duration: float = 10.0,
     samples: int = 200,
     dt: float = 1e-3,
+    payload: Payload | None = None,
 ) -> Gains:
     """Gains scaled to ``robot`` along ``trajectory`` (rules in the module docstring).
 
@@ -92,6 +97,8 @@ def suggest_gains(
         duration: Time span the trajectory is sampled over [s].
         samples: Number of samples.
         dt: The integration step [s] the gains must stay stable with.
+        payload: The payload the arm is to carry, if known: :math:`K_D` is sized for the arm
+            carrying it (and stays stable without it).
     """
     lam = as_positive_float("bandwidth", bandwidth)
     kappa = as_positive_float("damping_rate", damping_rate)
@@ -102,7 +109,10 @@ def suggest_gains(
     times = np.linspace(0.0, span, max(2, samples))
     masses = [robot.mass_matrix(robot.configuration(trajectory(float(t)).q)) for t in times]
     _check_masses(robot, masses)
-    K_D = _damping(masses, kappa, rate_max)
+    start = masses[0]
+    if payload is not None:
+        start = robot.with_payload(payload).mass_matrix(robot.configuration(trajectory(0.0).q))
+    K_D = _damping(start, masses, kappa, rate_max)
     K_D_inv = np.linalg.inv(K_D)
     points = [trajectory(float(t)) for t in times]
     stack = regressor_stack(
@@ -127,16 +137,19 @@ def suggest_gains(
     return Gains(Lambda=lam * np.eye(robot.nv), K_D=K_D, Gamma=Gamma)
 
 
-def _damping(masses: Sequence[FloatArray], rate: float, rate_max: float) -> FloatArray:
-    """:math:`\\kappa(M(q^*) + \\delta I)` clipped at ``masses`` (module docstring).
+def _damping(
+    start: FloatArray, masses: Sequence[FloatArray], rate: float, rate_max: float
+) -> FloatArray:
+    """:math:`\\kappa(\\hat M(q^*) + \\delta I)` clipped at ``masses`` (module docstring).
 
     Args:
+        start: :math:`\\hat M(q^*)`, the (loaded) arm's mass matrix at the start.
         masses: :math:`M(q_k)` of the arm alone at the sampled postures, the start first.
         rate: :math:`\\kappa` [1/s], at most ``rate_max``.
         rate_max: :math:`r_{max}` [1/s], the fastest mode allowed at any sampled posture.
     """
     delta = DAMPING_FLOOR * float(np.max(np.diag(masses[0])))
-    K_D = rate * (masses[0] + delta * np.eye(masses[0].shape[0]))
+    K_D = rate * (start + delta * np.eye(start.shape[0]))
     for M in masses:
         K_D = _clip(K_D, M, rate_max)
     return K_D

@@ -295,6 +295,7 @@ def arm_experiment(
         adaptation_rate=adaptation_rate,
         duration=max(t_final, 1.0),
         dt=dt if rate_limit is None else 0.5 / as_positive_float("rate_limit", rate_limit),
+        payload=None if event is None else event.payload,
     )
     reach = _reach(robot)
     width = np.abs(nominal) + 0.1 * float(np.max(np.abs(nominal))) + mass * (1.0 + reach**2)
