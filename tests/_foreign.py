@@ -1,4 +1,6 @@
-"""Arms written by nobody in this project: the PUMA 560 from published tables, pybullet's iiwa.
+"""Arms written by nobody in this project, from published tables, pybullet_data, example-robot-data.
+
+None of them is a pinadapt example.
 
 - PUMA 560: standard DH table and the inertial parameters of Armstrong, Khatib & Burdick
   (1986), "The explicit dynamic model and inertial parameters of the PUMA 560 arm", IEEE ICRA,
@@ -7,6 +9,14 @@
   its y axis); the paper gives no speeds, so every joint gets a 2 rad/s velocity limit.
   Link 3's published inertia breaks the triangle inequality (pinadapt warns; kept as published).
 - KUKA iiwa: ``kuka_iiwa/model.urdf`` of the ``pybullet`` wheel's pybullet_data.
+- UFACTORY xArm6: ``xarm/xarm6_robot.urdf`` of pybullet_data. Its last joint moves 1e-4 kg·m²,
+  the wrist pitch before it 8e-3 kg·m²; links 2 and 3 break the triangle inequality (pinadapt
+  warns; kept as shipped).
+- MPI-IS's FingerEdu (``finger_edu``, 3 joints, 0.34 kg) and the left arm of PAL's TIAGo Pro
+  (every other joint locked) from example-robot-data (a pinadapt dependency).
+
+``tests/data/designs/`` holds the designed default trajectory of the last three (see its
+README), so that tests run them with every default without designing for a minute.
 """
 
 from __future__ import annotations
@@ -65,9 +75,34 @@ def puma560_urdf(path: Path) -> Path:
 
 def kuka_iiwa_urdf() -> Path | None:
     """pybullet_data's KUKA iiwa URDF, or None without pybullet."""
+    return _pybullet_data("kuka_iiwa/model.urdf")
+
+
+def xarm6_urdf() -> Path | None:
+    """pybullet_data's UFACTORY xArm6 URDF, or None without pybullet."""
+    return _pybullet_data("xarm/xarm6_robot.urdf")
+
+
+def _pybullet_data(relative: str) -> Path | None:
     try:
         import pybullet_data  # type: ignore[import-not-found]
     except ImportError:
         return None
-    path = Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf"
+    path = Path(pybullet_data.getDataPath()) / relative
     return path if path.is_file() else None
+
+
+#: example-robot-data URDFs (relative to its ``robots/`` folder) and the joints that move.
+FINGER_EDU = ("finger_edu_description/robots/finger_edu.urdf", "finger_")
+TIAGO_PRO_LEFT_ARM = ("tiago_pro_description/robots/tiago_pro.urdf", "arm_left_")
+
+
+def example_robot_data_arm(relative: str, moving: str) -> tuple[Path, list[str]]:
+    """An example-robot-data URDF and the joints to lock (those not named ``moving...``)."""
+    import pinocchio as pin
+
+    from pinadapt.model.examples import example_robot_data_share
+
+    path = example_robot_data_share() / "example-robot-data" / "robots" / relative
+    model = pin.buildModelFromUrdf(str(path))
+    return path, [name for name in list(model.names)[1:] if not name.startswith(moving)]
