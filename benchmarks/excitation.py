@@ -11,6 +11,9 @@ Foreign arms (written by nobody here):
   Armstrong, Khatib & Burdick (1986) (details and sources in ``tests/_foreign.py``).
 - ``kuka_iiwa``: ``kuka_iiwa/model.urdf`` shipped by the ``pybullet`` wheel (pybullet_data),
   when pybullet is installed (``pip install pybullet``); skipped otherwise.
+- ``xarm6``: pybullet_data's ``xarm/xarm6_robot.urdf`` (skipped without pybullet).
+- ``finger_edu``, ``tiago_pro_left_arm``, ``talos_left_arm``: example-robot-data's FingerEdu
+  and the left arms of TIAGo Pro and TALOS, every other joint locked.
 
 Usage: ``python benchmarks/excitation.py [ARM ...] [--out benchmarks/excitation-results.json]``
 (timings are under whatever load the machine has; the cache folder is a temporary one unless
@@ -33,7 +36,29 @@ import numpy as np
 EXAMPLE_ARMS = ["panda", "ur3", "ur5", "ur10", "z1", "xarm7", "so101", "kinova", "planar_2r"]
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from _foreign import kuka_iiwa_urdf, puma560_urdf  # noqa: E402 - the tests' generators
+from _foreign import (  # noqa: E402 - the tests' generators
+    FINGER_EDU,
+    TALOS_LEFT_ARM,
+    TIAGO_PRO_LEFT_ARM,
+    example_robot_data_arm,
+    kuka_iiwa_urdf,
+    puma560_urdf,
+    xarm6_urdf,
+)
+
+FOREIGN_ARMS = [
+    "puma560",
+    "kuka_iiwa",
+    "xarm6",
+    "finger_edu",
+    "tiago_pro_left_arm",
+    "talos_left_arm",
+]
+EXAMPLE_ROBOT_DATA = {
+    "finger_edu": FINGER_EDU,
+    "tiago_pro_left_arm": TIAGO_PRO_LEFT_ARM,
+    "talos_left_arm": TALOS_LEFT_ARM,
+}
 
 
 def load(name: str, folder: Path):
@@ -41,9 +66,12 @@ def load(name: str, folder: Path):
 
     if name == "puma560":
         return Robot.from_urdf(puma560_urdf(folder / "puma560.urdf"), name="puma560")
-    if name == "kuka_iiwa":
-        path = kuka_iiwa_urdf()
-        return None if path is None else Robot.from_urdf(path, name="kuka_iiwa")
+    if name in ("kuka_iiwa", "xarm6"):
+        path = kuka_iiwa_urdf() if name == "kuka_iiwa" else xarm6_urdf()
+        return None if path is None else Robot.from_urdf(path, name=name)
+    if name in EXAMPLE_ROBOT_DATA:
+        path, locked = example_robot_data_arm(*EXAMPLE_ROBOT_DATA[name])
+        return Robot.from_urdf(path, locked_joints=locked, name=name)
     return Robot.from_example(name)
 
 
@@ -147,7 +175,7 @@ def convergence_2r() -> list[dict[str, object]]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("arms", nargs="*", default=[*EXAMPLE_ARMS, "puma560", "kuka_iiwa"])
+    parser.add_argument("arms", nargs="*", default=[*EXAMPLE_ARMS, *FOREIGN_ARMS])
     parser.add_argument(
         "--out", type=Path, default=Path(__file__).with_name("excitation-results.json")
     )

@@ -12,11 +12,12 @@ None of them is a pinadapt example.
 - UFACTORY xArm6: ``xarm/xarm6_robot.urdf`` of pybullet_data. Its last joint moves 1e-4 kg·m²,
   the wrist pitch before it 8e-3 kg·m²; links 2 and 3 break the triangle inequality (pinadapt
   warns; kept as shipped).
-- MPI-IS's FingerEdu (``finger_edu``, 3 joints, 0.34 kg) and the left arm of PAL's TIAGo Pro
-  (every other joint locked) from example-robot-data (a pinadapt dependency).
+- MPI-IS's FingerEdu (``finger_edu``, 3 joints, 0.34 kg) and the left arms of PAL's TIAGo Pro
+  and TALOS (every other joint locked) from example-robot-data (a pinadapt dependency).
 
-``tests/data/designs/`` holds the designed default trajectory of the last three (see its
-README), so that tests run them with every default without designing for a minute.
+``tests/data/designs/`` holds the designed default trajectory of xArm6, FingerEdu and TIAGo
+Pro's arm (see its README), so that tests run them with every default without designing for a
+minute.
 """
 
 from __future__ import annotations
@@ -95,6 +96,7 @@ def _pybullet_data(relative: str) -> Path | None:
 #: example-robot-data URDFs (relative to its ``robots/`` folder) and the joints that move.
 FINGER_EDU = ("finger_edu_description/robots/finger_edu.urdf", "finger_")
 TIAGO_PRO_LEFT_ARM = ("tiago_pro_description/robots/tiago_pro.urdf", "arm_left_")
+TALOS_LEFT_ARM = ("talos_data/robots/talos_left_arm.urdf", "arm_left_")
 
 
 def example_robot_data_arm(relative: str, moving: str) -> tuple[Path, list[str]]:
