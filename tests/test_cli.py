@@ -393,6 +393,8 @@ def test_info_panda(capsys: pytest.CaptureFixture[str]) -> None:
     assert numbered == list(range(1, 44))
     assert "panda_joint7" in stdout
     assert "panda_hand" in stdout
+    assert "joint armature [kg·m²], damping [N·m·s/rad], friction loss [N·m]:" in stdout
+    assert re.search(r"^  panda_joint7 +0 +0\.003 +0$", stdout, re.MULTILINE)  # the URDF's
 
 
 def test_info_list(capsys: pytest.CaptureFixture[str]) -> None:

@@ -43,18 +43,27 @@ class PinadaptError(Exception):
 
 
 class URDFError(PinadaptError):
-    """A URDF file is missing, unreadable, unsafe or describes an unusable robot.
+    """A robot file (URDF, or MJCF) is missing, unreadable, unsafe or describes an unusable robot.
 
     Attributes:
         path: The file, or ``None`` for a URDF given as a string.
         reason: What is wrong with it.
+        kind: The file's format as the message names it: ``"URDF"`` or ``"MJCF"``.
     """
 
-    def __init__(self, path: str | Path | None, reason: str) -> None:
+    def __init__(self, path: str | Path | None, reason: str, *, kind: str = "URDF") -> None:
         self.path = None if path is None else Path(path)
         self.reason = reason
-        where = f"URDF '{path}'" if path is not None else "URDF"
+        self.kind = kind
+        where = f"{kind} '{path}'" if path is not None else kind
         super().__init__(f"{where}: {reason}")
+
+
+class MJCFError(URDFError):
+    """An MJCF (MuJoCo XML) file is missing, unreadable, unsafe or describes an unusable robot."""
+
+    def __init__(self, path: str | Path | None, reason: str, *, kind: str = "MJCF") -> None:
+        super().__init__(path, reason, kind=kind)
 
 
 class FloatingBaseError(URDFError):

@@ -26,6 +26,11 @@ def _info(args: argparse.Namespace) -> int:
             f"[{joint.lower:.4g}, {joint.upper:.4g}]" if math.isfinite(joint.lower) else "unlimited"
         )
         print(f"  {joint.name:24s} {joint.kind:10s} {limits}")
+    print("joint armature [kg·m²], damping [N·m·s/rad], friction loss [N·m]:")
+    for joint, *values in zip(
+        robot.joints, robot.armature, robot.damping, robot.friction_loss, strict=True
+    ):
+        print(f"  {joint.name:24s} " + " ".join(f"{v:<10.4g}" for v in values).rstrip())
     print("links (moving bodies, with their mass):")
     for body, inertia in zip(robot.body_names, list(robot.model.inertias)[1:], strict=True):
         print(f"  {body:24s} {inertia.mass:.6g} kg")

@@ -101,8 +101,12 @@ class Robot:
             joints.
         name: A display name.
         urdf: The URDF text the model came from (kept for visualisation and editing).
-        source: The URDF file, if any.
+        source: The URDF or MJCF file, if any.
         package_dirs: Folders that ``package://`` paths resolve against.
+        mjcf: The MJCF text the model came from, if it came from one.
+        locked_joints: The file's joints that were locked, with their positions (``None``:
+            neutral), as :meth:`from_urdf` takes them (a MuJoCo plant of the same file locks
+            them too).
 
     Raises:
         FloatingBaseError: The model has a floating or planar joint.
@@ -118,14 +122,18 @@ class Robot:
         urdf: str | None = None,
         source: Path | None = None,
         package_dirs: Sequence[Path] = (),
+        mjcf: str | None = None,
+        locked_joints: Mapping[str, float | None] | None = None,
     ) -> None:
-        _check_joints(model, source)
+        _check_joints(model, source, "URDF" if mjcf is None else "MJCF")
         self._model = model
         self._data = model.createData()
         self.name = name or model.name or "robot"
         self.urdf = urdf
+        self.mjcf = mjcf
         self.source = source
         self.package_dirs = tuple(Path(p) for p in package_dirs)
+        self.locked_joints: Mapping[str, float | None] = dict(locked_joints or {})
         self._regressor = SlotineLiRegressor(model)
         self.body_names = tuple(_body_name(model, j) for j in range(1, model.njoints))
         for body, inertia in zip(self.body_names, list(model.inertias)[1:], strict=True):
@@ -180,10 +188,93 @@ class Robot:
             with contextlib.suppress(URDFError):
                 dirs.append(example_robot_data_share())
         _check_joints(model, file)
-        model = _lock_joints(model, locked_joints)
+        locked = _locked(locked_joints)
+        model = _lock_joints(model, locked)
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
-        return cls(model, name=name, urdf=text, source=file, package_dirs=dirs)
+        return cls(
+            model, name=name, urdf=text, source=file, package_dirs=dirs, locked_joints=locked
+        )
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        path: str | Path,
+        *,
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
+        gravity: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> Robot:
+        """Load a fixed-base arm from an MJCF (MuJoCo XML) file (``pin.buildModelFromMJCF``).
+
+        The joints' armature, damping and friction loss are read with the inertials
+        (:attr:`armature`, :attr:`damping`, :attr:`friction_loss`). The file is checked
+        first (see :mod:`pinadapt.model.mjcf`: safe XML, a ``<mujoco>`` root, one body in
+        ``<worldbody>``), and a fixed root body keeps the pose the file gives it.
+
+        Args:
+            path: The MJCF file.
+            locked_joints: Joints to remove, as names (locked at their neutral position) or a
+                mapping from name to position [rad or m] (``None``: neutral).
+            gravity: Gravity vector in the world frame [m/s²]; default (0, 0, -9.81) (the
+                file's ``<option gravity>`` is not read).
+            name: Display name; default the model's name.
+
+        Raises:
+            MJCFError: Missing, unsafe, malformed or unusable file.
+            FloatingBaseError: A free or ball joint (named).
+            UnsupportedJointError: Several joints in one body (named).
+            InertiaError: Negative or non-finite masses or inertias.
+            UnknownNameError: A locked joint that does not exist.
+        """
+        from .mjcf import build_mjcf_model, read_mjcf_text
+
+        file = Path(path)
+        text = read_mjcf_text(file)
+        model = build_mjcf_model(file, text)
+        _check_joints(model, file, "MJCF")
+        locked = _locked(locked_joints)
+        model = _lock_joints(model, locked)
+        if gravity is not None:
+            model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
+        return cls(
+            model,
+            name=name,
+            mjcf=text,
+            source=file,
+            package_dirs=[file.resolve().parent],
+            locked_joints=locked,
+        )
+
+    @classmethod
+    def from_file(
+        cls,
+        path: str | Path,
+        *,
+        package_dirs: Iterable[str | Path] | None = None,
+        locked_joints: Iterable[str] | Mapping[str, float | None] = (),
+        gravity: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> Robot:
+        """Load a URDF (``.urdf``) or an MJCF (``.xml``, ``.mjcf``) arm by its format.
+
+        A ``.xml`` file is read as a URDF when its root element is ``<robot>``, as an MJCF
+        when it is ``<mujoco>``. ``package_dirs`` applies to URDFs only.
+
+        Raises:
+            URDFError: Not a URDF or MJCF file (an ``MJCFError`` for MJCF problems), or as
+                :meth:`from_urdf` and :meth:`from_mjcf`.
+        """
+        file = Path(path)
+        if _file_format(file) == "mjcf":
+            return cls.from_mjcf(file, locked_joints=locked_joints, gravity=gravity, name=name)
+        return cls.from_urdf(
+            file,
+            package_dirs=package_dirs,
+            locked_joints=locked_joints,
+            gravity=gravity,
+            name=name,
+        )
 
     @classmethod
     def from_example(
@@ -299,6 +390,35 @@ class Robot:
     def gravity(self) -> FloatArray:
         """Gravity in the world frame [m/s²]."""
         return np.array(self._model.gravity.linear)
+
+    @property
+    def armature(self) -> FloatArray:
+        """Rotor inertia reflected at each joint [kg·m², kg] (``model.armature``).
+
+        It adds to the diagonal of :math:`M(q)`: ``pin.crba``, ``pin.rnea``, ``pin.aba`` and
+        the kinetic energy include it; the regressor :meth:`regressor` does not. Read from an
+        MJCF's ``armature``; zero from a URDF.
+        """
+        return np.array(self._model.armature, dtype=float)
+
+    @property
+    def damping(self) -> FloatArray:
+        """Viscous joint damping :math:`D` [N·m·s/rad, N·s/m] (``model.damping``).
+
+        The torque :math:`-D \\dot q` MuJoCo applies at each joint; Pinocchio's algorithms do
+        not apply it (a :class:`~pinadapt.PinocchioPlant` does). Read from an MJCF's
+        ``damping`` or a URDF's ``<dynamics damping>``.
+        """
+        return np.array(self._model.damping, dtype=float)
+
+    @property
+    def friction_loss(self) -> FloatArray:
+        """Dry joint friction [N·m, N] (``model.friction``): an MJCF's ``frictionloss``.
+
+        A URDF's ``<dynamics friction>``. MuJoCo applies it as a friction constraint; no
+        Pinocchio algorithm applies it.
+        """
+        return np.array(self._model.friction, dtype=float)
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -432,6 +552,8 @@ class Robot:
             urdf=self.urdf,
             source=self.source,
             package_dirs=self.package_dirs,
+            mjcf=self.mjcf,
+            locked_joints=self.locked_joints,
         )
 
 
@@ -446,28 +568,55 @@ def _joint_kind(shortname: str) -> str:
     return "unsupported"
 
 
-def _check_joints(model: pin.Model, source: Path | None) -> None:
+def _check_joints(model: pin.Model, source: Path | None, kind: str = "URDF") -> None:
     for j in range(1, model.njoints):
         shortname = model.joints[j].shortname()
         if shortname in _FLOATING:
-            kind = _FLOATING[shortname]
             raise FloatingBaseError(
                 source,
-                f"joint '{model.names[j]}' is {kind}; pinadapt supports fixed-base arms only "
-                "(revolute, continuous and prismatic joints)",
+                f"joint '{model.names[j]}' is {_FLOATING[shortname]}; pinadapt supports "
+                "fixed-base arms only (revolute, continuous and prismatic joints)",
+                kind=kind,
             )
         if _joint_kind(shortname) == "unsupported":
             raise UnsupportedJointError(
                 source,
                 f"joint '{model.names[j]}' has type {shortname}; supported: revolute, "
                 "continuous, prismatic",
+                kind=kind,
             )
     if model.njoints < 2:
-        raise URDFError(source, "the robot has no moving joint")
+        raise URDFError(source, "the robot has no moving joint", kind=kind)
+
+
+def _locked(locked: Iterable[str] | Mapping[str, float | None]) -> dict[str, float | None]:
+    """Locked joints as a mapping from name to position (``None``: neutral)."""
+    return dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked)
+
+
+def _file_format(file: Path) -> str:
+    """``"urdf"`` or ``"mjcf"``: by suffix, and by root element for ``.xml``."""
+    suffix = file.suffix.lower()
+    if suffix == ".urdf":
+        return "urdf"
+    if suffix == ".mjcf":
+        return "mjcf"
+    if suffix != ".xml":
+        raise URDFError(
+            file, f"unknown suffix '{file.suffix}': robot files are .urdf, .xml (URDF or MJCF)"
+        )
+    from lxml import etree
+
+    try:
+        for _, element in etree.iterparse(str(file), events=("start",), resolve_entities=False):
+            return "mjcf" if element.tag == "mujoco" else "urdf"
+    except (OSError, etree.XMLSyntaxError):
+        pass  # from_urdf reports it
+    return "urdf"
 
 
 def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float | None]) -> pin.Model:
-    positions = dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked)
+    positions = _locked(locked)
     if not positions:
         return model
     names = list(model.names[1:])

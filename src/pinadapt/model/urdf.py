@@ -20,7 +20,7 @@ import numpy as np
 from lxml import etree
 
 from .._validation import FloatArray
-from ..exceptions import InertiaError, URDFError, did_you_mean
+from ..exceptions import InertiaError, MJCFError, URDFError, did_you_mean
 
 if TYPE_CHECKING:  # yourdfpy pulls in trimesh: about a second, so it is imported on use
     import yourdfpy
@@ -64,37 +64,63 @@ def read_urdf_text(path: str | Path) -> str:
     Raises:
         URDFError: The file is missing, too large, empty, not XML or not a URDF.
     """
-    file = Path(path)
-    if not file.is_file():
-        reason = "is a directory, not a file" if file.exists() else "no such file"
-        raise URDFError(file, reason)
-    try:
-        size = file.stat().st_size
-        if size > MAX_URDF_BYTES:
-            raise URDFError(file, f"file is {size} bytes, larger than {MAX_URDF_BYTES}")
-        raw = file.read_bytes()
-    except OSError as error:
-        raise URDFError(file, f"cannot read it ({error.strerror})") from None
-    return check_urdf_text(raw, file)
+    return read_xml_text(path, root="robot", kind="URDF")
 
 
 def check_urdf_text(raw: bytes | str, path: str | Path | None = None) -> str:
     """Check URDF content (see :func:`read_urdf_text`) and return it as text."""
+    return check_xml_text(raw, path, root="robot", kind="URDF")
+
+
+def read_xml_text(path: str | Path, *, root: str, kind: str) -> str:
+    """Read a robot file: safe, well-formed XML whose root element is ``<root>``.
+
+    Args:
+        path: The file.
+        root: The expected root element (``"robot"`` for URDF, ``"mujoco"`` for MJCF).
+        kind: The format's name in messages (``"URDF"``, ``"MJCF"``).
+
+    Raises:
+        URDFError: The file is missing, too large, empty, not XML or has another root
+            (an :class:`~pinadapt.exceptions.MJCFError` for ``kind="MJCF"``).
+    """
+    file = Path(path)
+    if not file.is_file():
+        reason = "is a directory, not a file" if file.exists() else "no such file"
+        raise _error(kind, file, reason)
+    try:
+        size = file.stat().st_size
+        if size > MAX_URDF_BYTES:
+            raise _error(kind, file, f"file is {size} bytes, larger than {MAX_URDF_BYTES}")
+        raw = file.read_bytes()
+    except OSError as error:
+        raise _error(kind, file, f"cannot read it ({error.strerror})") from None
+    return check_xml_text(raw, file, root=root, kind=kind)
+
+
+def check_xml_text(raw: bytes | str, path: str | Path | None, *, root: str, kind: str) -> str:
+    """Check robot-file content (see :func:`read_xml_text`) and return it as text."""
     data = raw.encode() if isinstance(raw, str) else raw
     if not data.strip():
-        raise URDFError(path, "file is empty")
+        raise _error(kind, path, "file is empty")
     if _DTD.search(data):
-        raise URDFError(path, "document type declarations (<!DOCTYPE>/<!ENTITY>) are not allowed")
+        raise _error(
+            kind, path, "document type declarations (<!DOCTYPE>/<!ENTITY>) are not allowed"
+        )
     try:
-        root = etree.fromstring(data, parser=_PARSER)
+        element = etree.fromstring(data, parser=_PARSER)
     except etree.XMLSyntaxError as error:
-        raise URDFError(path, f"not well-formed XML ({error})") from None
-    if root.tag != "robot":
-        raise URDFError(path, f"root element is <{root.tag}>, expected <robot>")
+        raise _error(kind, path, f"not well-formed XML ({error})") from None
+    if element.tag != root:
+        raise _error(kind, path, f"root element is <{element.tag}>, expected <{root}>")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
-        raise URDFError(path, "not UTF-8 text") from None
+        raise _error(kind, path, "not UTF-8 text") from None
+
+
+def _error(kind: str, path: str | Path | None, reason: str) -> URDFError:
+    return MJCFError(path, reason) if kind == "MJCF" else URDFError(path, reason, kind=kind)
 
 
 def parse_urdf(text: str, path: str | Path | None = None) -> yourdfpy.URDF:
