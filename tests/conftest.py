@@ -19,6 +19,7 @@ from pinadapt import EXAMPLES, Robot
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR_2R_URDF = REPO / "robots" / "planar_2r.urdf"
+ARM3_MJCF = Path(__file__).resolve().parent / "data" / "arm3.xml"
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -73,6 +74,12 @@ def ur5() -> Robot:
 def kinova() -> Robot:
     """Kinova Jaco2 (three continuous joints)."""
     return load_example("kinova")
+
+
+@pytest.fixture(scope="session")
+def arm3() -> Robot:
+    """The 3-joint MJCF test arm (tests/data/arm3.xml): armature, damping, friction loss."""
+    return Robot.from_mjcf(ARM3_MJCF)
 
 
 @pytest.fixture(scope="session", params=sorted(EXAMPLES))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from pinadapt.exceptions import InvalidValueError, UnknownNameError
 from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
+from pinadapt.simulation.plant import PinocchioPlant
 
 # Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines) computed by main's
 # code without the loop options (Python backend), printed with repr: the loop must keep them.
@@ -64,11 +67,19 @@ def test_options_off_give_todays_physical_replay() -> None:
 
 
 def test_options_off_give_todays_panda(panda: Robot) -> None:
-    """Panda + 1 kg equals the pre-loop code's results to 1e-12."""
+    """Panda + 1 kg without joint damping equals the pre-loop code's results to 1e-12.
+
+    The plant applies the URDF's joint damping (0.003 N·m·s/rad) by default; these numbers
+    are from before it did, so the plant is built here without it.
+    """
     ex = arm_experiment(panda, payload_mass=1.0, t_final=0.5, trajectory="sines")
-    result = with_loop(ex, LoopOptions()).run()
+    assert isinstance(ex.plant, PinocchioPlant)
+    undamped = PinocchioPlant(panda, ex.plant.events, damping=0.0)
+    result = with_loop(dataclasses.replace(ex, plant=undamped), LoopOptions()).run()
     np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(result.summary.rms_before, PANDA_RMS_BEFORE, rtol=1e-12)
+    damped = with_loop(ex, LoopOptions()).run()  # the URDF's damping moves the arm a little
+    assert 1e-6 < float(np.max(np.abs(damped.q_final - PANDA_Q_FINAL))) < 1e-4
 
 
 def test_sampling_at_the_step_tracks_like_the_continuous_run(physical_sampled: object) -> None:

@@ -84,12 +84,15 @@ def test_accelerations_and_mass_matrices_agree(planar_2r: Robot, rng: np.random.
 
 
 def test_acceleration_solves_the_dynamics(panda: Robot, rng: np.random.Generator) -> None:
-    """PinocchioPlant's q̈ satisfies M q̈ + C q̇ + g = τ."""
+    """PinocchioPlant's q̈ satisfies M q̈ + C q̇ + g + D q̇ = τ (the URDF's damping D)."""
     plant = PinocchioPlant(panda)
+    np.testing.assert_allclose(plant.damping, 0.003)  # the URDF's <dynamics damping>
     q, qdot, _, tau = random_state(panda, rng)
     qddot = plant.acceleration(0.0, q, qdot, tau)
     M, C, g = reference_dynamics(panda.model, q, qdot)
-    np.testing.assert_allclose(M @ qddot + C @ qdot + g, tau, atol=1e-9)
+    np.testing.assert_allclose(M @ qddot + C @ qdot + g + 0.003 * qdot, tau, atol=1e-9)
+    undamped = PinocchioPlant(panda, damping=0.0).acceleration(0.0, q, qdot, tau)
+    np.testing.assert_allclose(M @ undamped + C @ qdot + g, tau, atol=1e-9)
 
 
 def test_payload_switches_at_its_time(planar_2r: Robot) -> None:
@@ -271,3 +274,57 @@ def test_pinocchio_plant_sorts_its_events(planar_2r: Robot) -> None:
     assert plant.events == (early, late)
     assert plant.event_times == (1.0, 2.0)
     assert plant.robot_at(1.5).total_mass() == pytest.approx(planar_2r.total_mass() + 1.0)
+
+
+# --------------------------------------------------------------------------- armature, damping
+def test_armature_and_damping_are_the_true_arm(arm3: Robot, rng: np.random.Generator) -> None:
+    """q̈ solves (M + diag(a)) q̈ + C q̇ + g + D q̇ = τ; M and the energy include the armature."""
+    plant = PinocchioPlant(arm3)
+    np.testing.assert_allclose(plant.armature, [0.1, 0.1, 0.02])
+    np.testing.assert_allclose(plant.damping, [1.5, 1.5, 0.5])
+    rigid = arm3.model.copy()
+    rigid.armature[:] = 0.0
+    for _ in range(5):
+        q, qdot, _, tau = random_state(arm3, rng)
+        M, C, g = reference_dynamics(rigid, q, qdot)
+        M_true = M + np.diag(arm3.armature)
+        qddot = plant.acceleration(0.0, q, qdot, tau)
+        np.testing.assert_allclose(M_true @ qddot + C @ qdot + g + arm3.damping * qdot, tau,
+                                   atol=1e-10)  # fmt: skip
+        np.testing.assert_allclose(plant.mass_matrix(0.0, q), M_true, atol=1e-12)
+        energy = 0.5 * qdot @ M_true @ qdot
+        assert plant.kinetic_energy(0.0, q, qdot) == pytest.approx(energy, rel=1e-12)
+
+
+def test_friction_truth_is_the_plants_damping(arm3: Robot) -> None:
+    """A friction parameterisation's true viscous friction is the plant's damping."""
+    from pinadapt import FrictionParameterization
+
+    param = FrictionParameterization(BaseParameterization(arm3))
+    truth = PinocchioPlant(arm3).true_parameters(0.0, param)
+    assert truth is not None
+    np.testing.assert_allclose(truth[-6:], [1.5, 1.5, 0.5, 0.0, 0.0, 0.0])
+    other = PinocchioPlant(arm3, damping=[0.0, 2.0, 0.0]).true_parameters(0.0, param)
+    assert other is not None
+    np.testing.assert_allclose(other[-6:-3], [0.0, 2.0, 0.0])
+    with pytest.raises(InvalidValueError, match="damping"):
+        PinocchioPlant(arm3, damping=-1.0)
+
+
+def test_no_truth_for_a_plant_with_other_bodies(arm3: Robot, panda: Robot) -> None:
+    """θ_true is unknown (None, one TruthWarning) when the plant's bodies are not the model's."""
+    from pinadapt import TruthWarning
+
+    moved = Robot.from_mjcf(_arm3_file(), locked_joints=["j3"])
+    model = Robot.from_mjcf(_arm3_file(), locked_joints=["j2"])
+    with pytest.warns(TruthWarning, match="bodies are not the model's"):
+        truth = PinocchioPlant(moved).true_parameters(0.0, BaseParameterization(model))
+    assert truth is None
+    same = PinocchioPlant(arm3.with_payload(point_mass(1.0, "tool")))
+    assert same.true_parameters(0.0, BaseParameterization(arm3)) is not None
+
+
+def _arm3_file():
+    from conftest import ARM3_MJCF
+
+    return ARM3_MJCF

@@ -95,3 +95,21 @@ def test_key_tells_kinematics_apart(ur5: Robot, panda: Robot) -> None:
     assert key != SymbolicArm(panda.model).key()
     payload = ur5.with_payload(point_mass(1.0, ur5.body_names[-1]))
     assert SymbolicArm(payload.model).key() == key
+
+
+def test_armature_matches_pinocchio(arm3: Robot, rng: np.random.Generator) -> None:
+    """With the model's armature, symbolic rnea, aba and energy equal Pinocchio's (with it)."""
+    assert np.any(arm3.armature)
+    _check(arm3, rng)
+    arm = SymbolicArm(arm3.model)
+    q_s, v_s, tau_s, armature = (ca.SX.sym(n, arm3.nv) for n in ("q", "v", "tau", "armature"))
+    aba = ca.Function(
+        "aba", [q_s, v_s, tau_s, armature], [arm.aba(q_s, v_s, tau_s, None, armature)]
+    )
+    q, qdot, _, tau = random_state(arm3, rng)
+    rigid = arm3.model.copy()
+    rigid.armature[:] = 0.0
+    # an armature given as a value replaces the model's (the compiled plant passes its own)
+    zero = np.array(aba(q, qdot, tau, np.zeros(arm3.nv))).ravel()
+    assert _relative(zero, pin.aba(rigid, rigid.createData(), q, qdot, tau)) < RTOL
+    assert SymbolicArm(rigid).key() != arm.key()

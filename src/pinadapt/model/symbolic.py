@@ -18,7 +18,10 @@ joint frames, spatial motion :math:`(v, \omega)` linear part first, standard par
   renormalisation).
 
 Inertias are either the model's (numeric constants) or a symbolic :math:`\pi`, so that one
-compiled function serves every payload segment. Importing this module imports CasADi.
+compiled function serves every payload segment; so is the joints' armature (rotor inertia,
+``model.armature``), which ``rnea``, ``aba`` and ``kinetic_energy`` include as Pinocchio's
+algorithms do (it adds to the diagonal of :math:`M`; the regressor has no armature column).
+Importing this module imports CasADi.
 """
 
 from __future__ import annotations
@@ -196,17 +199,30 @@ class SymbolicArm:
         self.parameters = np.concatenate(
             [np.asarray(i.toDynamicParameters()) for i in list(model.inertias)[1:]]
         )
+        self.armature = np.array(model.armature, dtype=float)
         self.continuous = "continuous" in self.kinds
 
     def key(self) -> tuple[Any, ...]:
-        """Everything the expressions depend on besides the inertias (for caching)."""
+        """Everything the expressions depend on besides the inertias (for caching).
+
+        The model's armature is part of it: it is the default of ``rnea``, ``aba`` and
+        ``kinetic_energy``.
+        """
         return (
             tuple(self.kinds),
             tuple(self.parents),
             tuple(tuple(a.round(17).tolist()) for a in self.axes),
             tuple((R.tobytes(), p.tobytes()) for R, p in self.placements),
             self.gravity.tobytes(),
+            self.armature.tobytes(),
         )
+
+    def _armature(self, armature: Any | None) -> Any:
+        """The armature to use: the given one (symbolic or numeric), else the model's."""
+        if armature is None or isinstance(armature, (np.ndarray, list, tuple)):
+            values = self.armature if armature is None else armature
+            return [float(value) for value in values]  # numbers, not NumPy scalars, meet SX
+        return armature
 
     # ------------------------------------------------------------------ kinematics
     def _subspace(self, i: int) -> Any:
@@ -260,9 +276,19 @@ class SymbolicArm:
 
     # ------------------------------------------------------------------ dynamics
     def rnea(
-        self, q: Any, qdot: Any, qddot: Any, pi: Any | None = None, *, gravity: bool = True
+        self,
+        q: Any,
+        qdot: Any,
+        qddot: Any,
+        pi: Any | None = None,
+        *,
+        gravity: bool = True,
+        armature: Any | None = None,
     ) -> Any:
-        """Inverse dynamics :math:`\\tau = M \\ddot q + C \\dot q + g` (``pin.rnea``)."""
+        """Inverse dynamics :math:`\\tau = M \\ddot q + C \\dot q + g` (``pin.rnea``).
+
+        ``armature`` (default the model's) adds :math:`\\mathrm{armature} \\odot \\ddot q`.
+        """
         X = self.transforms(q)
         v, vj = self._velocities(X, qdot)
         inertias = self._inertias(pi)
@@ -280,7 +306,9 @@ class SymbolicArm:
             a.append(ai)
             Iv = ca.mtimes(inertias[i], v[i])
             f.append(ca.mtimes(inertias[i], ai) + _force_cross(v[i], Iv))
-        return self._backward(X, f)
+        tau = self._backward(X, f)
+        rotor = self._armature(armature)
+        return tau + ca.vertcat(*[rotor[k] * qddot[k] for k in range(self.nv)])
 
     def _backward(self, X: list[_Transform], f: list[Any]) -> Any:
         """RNEA's backward pass: the joint torques of body wrenches ``f`` (``f`` is consumed).
@@ -295,8 +323,15 @@ class SymbolicArm:
                 f[parent - 1] = f[parent - 1] + X[i].act_force(f[i])
         return ca.vertcat(*tau)
 
-    def aba(self, q: Any, qdot: Any, tau: Any, pi: Any | None = None) -> Any:
-        """Forward dynamics :math:`\\ddot q = M^{-1}(\\tau - C \\dot q - g)` (``pin.aba``)."""
+    def aba(
+        self, q: Any, qdot: Any, tau: Any, pi: Any | None = None, armature: Any | None = None
+    ) -> Any:
+        """Forward dynamics :math:`\\ddot q = M^{-1}(\\tau - C \\dot q - g)` (``pin.aba``).
+
+        :math:`M` includes ``armature`` (default the model's), added to each joint's
+        :math:`D_i = S_i^T U_i`, as Pinocchio's ABA does.
+        """
+        rotor = self._armature(armature)
         X = self.transforms(q)
         v, vj = self._velocities(X, qdot)
         IA = self._inertias(pi)
@@ -308,7 +343,7 @@ class SymbolicArm:
         for i in reversed(range(self.nb)):
             S = self._subspace(i)
             U[i] = ca.mtimes(IA[i], S)
-            D[i] = ca.dot(S, U[i])
+            D[i] = ca.dot(S, U[i]) + rotor[self.idx_v[i]]
             u[i] = tau[self.idx_v[i]] - ca.dot(S, pA[i])
             parent = self.parents[i]
             if parent:
@@ -333,14 +368,22 @@ class SymbolicArm:
             a.append(ai + self._subspace(i) * acc)
         return ca.vertcat(*qddot)
 
-    def kinetic_energy(self, q: Any, qdot: Any, pi: Any | None = None) -> Any:
-        """:math:`\\tfrac12 \\dot q^T M(q) \\dot q` (``pin.computeKineticEnergy``)."""
+    def kinetic_energy(
+        self, q: Any, qdot: Any, pi: Any | None = None, armature: Any | None = None
+    ) -> Any:
+        """:math:`\\tfrac12 \\dot q^T M(q) \\dot q` (``pin.computeKineticEnergy``).
+
+        :math:`M` includes ``armature`` (default the model's).
+        """
+        rotor = self._armature(armature)
         X = self.transforms(q)
         v, _ = self._velocities(X, qdot)
         inertias = self._inertias(pi)
         energy = SX(0)
         for i in range(self.nb):
             energy = energy + ca.dot(v[i], ca.mtimes(inertias[i], v[i]))
+        for k in range(self.nv):
+            energy = energy + rotor[k] * qdot[k] * qdot[k]
         return 0.5 * energy
 
     def _blocks(self, q: Any, x: Any, y: Any, a: Any) -> tuple[list[_Transform], list[Any]]:

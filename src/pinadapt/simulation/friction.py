@@ -13,7 +13,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float
-from ..control.friction import DEFAULT_SMOOTHING, as_friction, friction_torque
+from ..control.friction import (
+    DEFAULT_SMOOTHING,
+    FrictionParameterization,
+    as_friction,
+    friction_torque,
+)
 from .plant import Plant
 
 
@@ -83,14 +88,17 @@ class FrictionPlant:
         return self.plant.kinetic_energy(t, q, v)
 
     def true_parameters(self, t: float, parameterization: Any) -> FloatArray | None:
-        """The wrapped plant's, with this friction where ``parameterization`` models it."""
-        rigid = getattr(parameterization, "rigid", None)
-        if rigid is None:
+        """The wrapped plant's, with this friction where ``parameterization`` models it.
+
+        The viscous friction adds to the wrapped plant's joint damping (``plant.damping``).
+        """
+        if not isinstance(parameterization, FrictionParameterization):
             return self.plant.true_parameters(t, parameterization)
-        inner = self.plant.true_parameters(t, rigid)
+        inner = self.plant.true_parameters(t, parameterization.rigid)
         if inner is None:
             return None
-        return np.concatenate((inner, self.viscous, self.coulomb))
+        damping = np.asarray(getattr(self.plant, "damping", 0.0), dtype=float)
+        return np.concatenate((inner, self.viscous + damping, self.coulomb))
 
     def __getattr__(self, name: str) -> Any:  # robot, robot_at, ... of the wrapped plant
         if name == "plant":
