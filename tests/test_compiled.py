@@ -341,3 +341,14 @@ def test_generic_law_path_and_a_box_held_at_both_bounds(planar_2r: Robot) -> Non
     assert held_low.any()
     assert held_high.any()
     _assert_same_run(compiled, python)
+
+
+def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
+    """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
+    ex = arm_experiment(
+        arm3, t_final=0.3, payload_mass=0.5, payload_time=0.15, payload_link="tool",
+        trajectory="sines",
+    )  # fmt: skip
+    assert np.any(ex.plant.damping)
+    assert ex.controller._known is not None  # the model's armature, compiled too
+    _assert_same_run(*_both(ex))

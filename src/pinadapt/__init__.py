@@ -17,6 +17,7 @@ __version__ = "0.1.0"
 _EXPORTS: dict[str, str] = {
     "ADAPT": "control.parameterization",
     "AdaptationLaw": "control.adaptation",
+    "ArmatureParameterization": "control.armature",
     "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
@@ -117,6 +118,7 @@ __all__ = [
     "EXAMPLES",
     "LAWS",
     "AdaptationLaw",
+    "ArmatureParameterization",
     "BackendError",
     "BaseParameterization",
     "BaseParameters",
@@ -242,6 +244,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         NoAdaptation,
         make_law,
     )
+    from .control.armature import ArmatureParameterization
     from .control.controller import ControlOutput, SlotineLi
     from .control.digital import DigitalController, Sampling
     from .control.fourier import FourierTrajectory

@@ -298,11 +298,14 @@ class SlotineLi:
 
         Raises:
             NotImplementedError: The law has no compiled form or an internal state, or the
-                parameterisation is affine (``known_torque``).
+                parameterisation is affine (``known_torque``) without compiling its known
+                torque (``compiles_known_torque``: the model's armature does).
         """
         import casadi as ca
 
-        if self._known is not None:
+        if self._known is not None and not getattr(
+            self.parameterization, "compiles_known_torque", False
+        ):
             raise NotImplementedError("an affine parameterisation (known_torque) is not compiled")
         law_form = getattr(self.law, "symbolic", None)
         if law_form is None or self.law.state_size() != 0:
@@ -353,6 +356,9 @@ class SlotineLi:
                         Y = regressor(q, qdot, qdot_r, qddot_r)
                     tau = ca.mtimes(Y, theta) - apply(1, s)
                     update = law.rates(Y, s, theta)
+                known = getattr(regressor, "known_torque", None)
+                if known is not None:  # the parameterisation's compiled affine term
+                    tau = tau + known(q, qdot, qdot_r, qddot_r)
                 if self._bounded:
                     lower, upper = parts[3], parts[4]
                     out = ca.logic_or(

@@ -88,6 +88,9 @@ class FrictionParameterization:
         known = getattr(rigid, "known_torque", None)
         if known is not None:
             self.known_torque = known
+        for name in ("known_armature", "known_torque_is_armature"):
+            if hasattr(rigid, name):
+                setattr(self, name, getattr(rigid, name))
         if getattr(rigid, "split", None) is not None:
             self.split = self._split
 
@@ -111,10 +114,16 @@ class FrictionParameterization:
     def true_parameters(
         self, robot: Any, friction: tuple[ArrayLike, ArrayLike] | None = None
     ) -> Any:
-        """The rigid part of ``robot`` and its friction (``(viscous, coulomb)``, default none)."""
+        """The rigid part of ``robot`` and its friction ``(viscous, coulomb)``.
+
+        By default the robot's joint damping (``robot.damping``, which a
+        :class:`~pinadapt.PinocchioPlant` applies) is its viscous friction, and it has no
+        Coulomb friction.
+        """
         rigid = np.asarray(self.rigid.true_parameters(robot), dtype=float)
         if friction is None:
-            return np.concatenate((rigid, np.zeros(2 * self.nv)))
+            damping = getattr(robot, "damping", None)
+            friction = (np.zeros(self.nv) if damping is None else damping, np.zeros(self.nv))
         viscous, coulomb = friction
         return np.concatenate(
             (

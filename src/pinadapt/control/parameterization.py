@@ -13,6 +13,14 @@ Three are provided:
 Each also maps a Pinocchio robot's true inertias to its own coordinates
 (:meth:`~Parameterization.true_parameters`), so that runs can log :math:`\theta_{true}` and the
 Lyapunov function in the coordinates of :math:`\hat\theta`.
+
+The rotor inertia of each joint (the model's armature, ``Robot.armature``; an MJCF's
+``armature``) adds :math:`\mathrm{diag}(a_m)\,\ddot q` to the torque and has no column in the
+rigid-body regressor. Where the model has one, :class:`BaseParameterization`,
+:class:`StandardParameterization` and :class:`UserBasisParameterization` are affine,
+:math:`Y\theta + a_m \odot a` (``known_torque``), so that :math:`Y \theta_{true}` plus the known
+term is ``pin.rnea`` of the model, armature included (:class:`~pinadapt.ArmatureParameterization`
+adapts the armature instead).
 """
 
 from __future__ import annotations
@@ -41,7 +49,9 @@ class Parameterization(Protocol):
       hot path (see :class:`BaseParameterization`);
     - ``known_torque(q, qdot, v, a)``, the torque of a part of the arm whose inertias are known
       (the parameterisation is then affine, :math:`Y \\theta + b`, e.g. only a payload
-      adapted); the controller adds it to :math:`Y \\hat\\theta`;
+      adapted, or the model's armature :math:`a_m \\odot a`); the controller adds it to
+      :math:`Y \\hat\\theta`; ``known_armature``, the armature it includes (what
+      :class:`~pinadapt.ArmatureParameterization` takes out when it adapts the armature);
     - ``bodies``, a tuple of ``(name, slice)``: parameterisations whose parameters are whole
       rigid bodies (10 standard parameters each, Pinocchio's order) name them, so that
       physically consistent laws (``bregman``) and consistency checks can find them.
@@ -93,11 +103,39 @@ def check_parameterization(parameterization: object) -> None:
         )
 
 
-class StandardParameterization:
+class _KnownArmature:
+    """The model's armature as the known part of a rigid-body parameterisation.
+
+    Sets ``known_torque`` (:math:`a_m \\odot a`) only where the model has an armature, so that
+    arms without one keep a linear parameterisation.
+    """
+
+    #: The compiled form adds :meth:`known_torque` too (see ``SlotineLi.symbolic``).
+    compiles_known_torque = True
+    #: Its ``known_torque`` is the armature term alone.
+    known_torque_is_armature = True
+
+    def _set_armature(self, robot: Robot) -> None:
+        #: The model's armature [kg·m², kg]: its torque is known, not adapted.
+        self.known_armature = robot.armature
+        if np.any(self.known_armature):
+            self.known_torque = self._armature_torque
+
+    def _armature_torque(
+        self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray
+    ) -> FloatArray:
+        """:math:`a_m \\odot a`: the model's rotor inertias at the reference acceleration."""
+        return np.asarray(self.known_armature * a)
+
+
+class StandardParameterization(_KnownArmature):
     """The full standard regressor of ``robot`` (10 parameters per body).
 
+    Affine in the model's armature where it has one (see the module docs).
+
     Args:
-        robot: The controller's model of the arm (kinematics; its inertias are not used).
+        robot: The controller's model of the arm (kinematics and armature; its inertias are
+            not used).
     """
 
     def __init__(self, robot: Robot) -> None:
@@ -108,6 +146,7 @@ class StandardParameterization:
         self.bodies: tuple[tuple[str, slice], ...] = tuple(
             (name, slice(10 * i, 10 * i + 10)) for i, name in enumerate(robot.body_names)
         )
+        self._set_armature(robot)
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y(q, \\dot q, v, a)`, ``nv`` x ``10·nbodies``."""
@@ -122,11 +161,14 @@ class StandardParameterization:
         return _symbolic_regressor(self.robot, range(10 * self.robot.n_bodies))
 
 
-class BaseParameterization:
+class BaseParameterization(_KnownArmature):
     """The base regressor :math:`Y_b` of ``robot``, with :math:`\\theta_b = K \\pi`.
 
+    Affine in the model's armature where it has one (see the module docs).
+
     Args:
-        robot: The controller's model of the arm (kinematics; its inertias are not used).
+        robot: The controller's model of the arm (kinematics and armature; its inertias are
+            not used).
         base: Its base parameters; computed with defaults when omitted.
     """
 
@@ -137,6 +179,7 @@ class BaseParameterization:
         self.nq, self.nv = robot.nq, robot.nv
         self._columns = np.asarray(self.base.independent, dtype=np.intp)
         self._regressor = SlotineLiRegressor(robot.model)
+        self._set_armature(robot)
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_b(q, \\dot q, v, a)`, ``nv`` x ``rank``."""
@@ -156,13 +199,20 @@ class BaseParameterization:
 
 
 class _SymbolicRegressor:
-    """The regressor's columns ``columns`` as CasADi expressions (compiled backend)."""
+    """The regressor's columns ``columns`` as CasADi expressions (compiled backend).
+
+    With the model's armature it has ``known_torque`` (:math:`a_m \\odot a`), as the numeric
+    parameterisation.
+    """
 
     def __init__(self, robot: Robot, columns: Sequence[int]) -> None:
         from ..model.symbolic import symbolic_arm
 
         self.arm = symbolic_arm(robot)
         self.columns = list(columns)
+        armature = robot.armature
+        if np.any(armature):
+            self.known_torque = lambda q, qdot, v, a: _times(armature, a)
 
     def split(self, q: Any, x: Any, y: Any, a: Any) -> Any:
         """:math:`Y` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
@@ -193,12 +243,21 @@ class _SymbolicRegressor:
         return self.arm.difference(self.arm.configuration(q_d), q)
 
 
+def _times(values: FloatArray, vector: Any) -> Any:
+    """``values ⊙ vector`` for numbers ``values`` and a CasADi ``vector``."""
+    import casadi as ca
+
+    return ca.vertcat(*[float(v) * vector[i] for i, v in enumerate(values)])
+
+
 def _symbolic_regressor(
     robot: Robot, columns: Sequence[int]
 ) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
     from ..model.symbolic import symbolic_arm
 
-    key = ("slotine_li_regressor", symbolic_arm(robot).key(), tuple(int(c) for c in columns))
+    known = bool(np.any(robot.armature))  # the armature is in the arm's key
+    columns_key = tuple(int(c) for c in columns)
+    key = ("slotine_li_regressor", symbolic_arm(robot).key(), columns_key, known)
     return key, np.zeros(0), lambda P: _SymbolicRegressor(robot, columns)
 
 
@@ -282,6 +341,11 @@ class UserBasisParameterization:
         self.units = tuple(units) if units is not None else ("",) * rank
         self.robot = base.robot
         self.nq, self.nv = base.nq, base.nv
+        self.known_armature = base.known_armature
+        self.known_torque_is_armature = True
+        known = getattr(base, "known_torque", None)
+        if known is not None:  # the model's armature
+            self.known_torque = known
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_b T^{-1}`, ``nv`` x ``rank``."""

@@ -87,6 +87,8 @@ class PayloadParameterization:
         self._model0.gravity = pin.Motion.Zero()
         self._data0 = self._model0.createData()
         self._zero = np.zeros(robot.nv)
+        #: The model's armature, which :meth:`known_torque` includes (``pin.rnea`` does).
+        self.known_armature = robot.armature
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_j A`, ``nv`` x 10."""
@@ -101,7 +103,8 @@ class PayloadParameterization:
     ) -> FloatArray:
         """The nominal arm's :math:`M(q) a + C(q, \\dot q) v + g(q)`.
 
-        Two ``pin.rnea`` passes, the construction of :mod:`pinadapt.model.regressor`.
+        Two ``pin.rnea`` passes, the construction of :mod:`pinadapt.model.regressor`; the
+        model's armature is in :math:`M` (``pin.rnea`` includes it).
         """
         x, y = 0.5 * (qdot + v), 0.5 * (qdot - v)
         tau = np.array(pin.rnea(self._model, self._data, q, x, a))
