@@ -54,6 +54,8 @@ _EXPORTS: dict[str, str] = {
     "LoopOptions": "simulation.hardware",
     "MJCFError": "exceptions",
     "MissingDependencyError": "exceptions",
+    "MujocoPlant": "simulation.mujoco_plant",
+    "MujocoWarning": "simulation.mujoco_model",
     "NoAdaptation": "control.adaptation",
     "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
@@ -153,6 +155,8 @@ __all__ = [
     "LoopOptions",
     "MJCFError",
     "MissingDependencyError",
+    "MujocoPlant",
+    "MujocoWarning",
     "NoAdaptation",
     "NotExcitingError",
     "NotIdentifiableError",
@@ -302,6 +306,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.friction import FrictionPlant
     from .simulation.hardware import LoopOptions, with_loop
     from .simulation.loop import simulate
+    from .simulation.mujoco_model import MujocoWarning
+    from .simulation.mujoco_plant import MujocoPlant
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
     from .simulation.result import SimulationResult, Summary
     from .simulation.sensors import Sensors
