@@ -185,6 +185,7 @@ def test_payload_is_the_robots_with_payload(mujoco, arm3: Robot, rng) -> None:
     np.testing.assert_allclose(
         inertia.toDynamicParameters(), expected.toDynamicParameters(), atol=1e-12
     )
+    np.testing.assert_allclose(plant.mass_matrix(0.2, q), arm3.mass_matrix(q), atol=1e-12)  # back
     assert plant.event_times == (0.5,)
     assert plant.robot_at(0.7).total_mass() == pytest.approx(arm3.total_mass() + 0.8)
 
@@ -350,3 +351,20 @@ def test_divergence_is_reported_as_nan(
     assert np.all(np.isfinite(q))
     assert panda_plant.model.opt.timestep == 5e-4
     assert (tmp_path / "MUJOCO_LOG.TXT").is_file()
+
+
+def test_the_loop_runs_on_its_accelerations(mujoco, panda: Robot) -> None:
+    """simulate() with MuJoCo's q̈ in its own RK4 (no step): the Pinocchio plant's run to 1e-9."""
+    import dataclasses
+
+    from pinadapt import Plant, arm_experiment
+
+    ex = arm_experiment(panda, t_final=0.3, payload_mass=1.0, trajectory="sines")
+    plant = MujocoPlant(panda, ex.plant.events, meshes=False)
+    assert isinstance(plant, Plant)
+    reference = ex.run()
+    result = dataclasses.replace(ex, plant=plant).run(backend="auto")
+    assert result.summary.backend == "python"
+    assert "MujocoPlant has no compiled form" in str(result.summary.backend_reason)
+    np.testing.assert_allclose(result.q, reference.q, atol=1e-9)
+    np.testing.assert_allclose(result.lyapunov, reference.lyapunov, rtol=1e-9)

@@ -123,8 +123,9 @@ class MujocoPlant:
             self._robots.append(self._robots[-1].with_payload(event.payload))
             self._inertials.append(self._with_payload(self._inertials[-1], event.payload))
         self._active = 0
+        self._span = (-math.inf, self._times[1] if events else math.inf)  # of the active one
         self._cache: dict[tuple[int, int], FloatArray | None] = {}
-        self._ids = [int(mujoco.mjtWarning.__members__[w]) for w in _BAD_STATE]
+        self._views()
 
     @classmethod
     def from_file(
@@ -176,9 +177,26 @@ class MujocoPlant:
         return 0
 
     # ----------------------------------------------------------------- state
+    def _views(self) -> None:
+        """Live views of ``data``'s arrays and warning counters (the hot path reuses them)."""
+        data, warnings = self.data, self._mujoco.mjtWarning.__members__
+        self._qpos_view, self._qvel_view, self._ctrl = data.qpos, data.qvel, data.ctrl
+        self._warnings = [data.warning[int(warnings[name])] for name in _BAD_STATE]
+        self._option, self._timestep = self.model.opt, float(self.model.opt.timestep)
+
+    def _bad_states(self) -> int:
+        """How many bad states or controls MuJoCo has met in ``data`` so far."""
+        qpos, qvel, qacc, ctrl = self._warnings
+        return int(qpos.number + qvel.number + qacc.number + ctrl.number)
+
     def _use(self, t: float) -> None:
         """Put the payload segment in force at ``t`` into the model."""
+        start, end = self._span
+        if start <= t < end:  # the hot path: still in the active segment
+            return
         i = self._segment(t)
+        times = [*self._times, math.inf]
+        self._span = (times[i], times[i + 1])
         if i == self._active:
             return
         mass, ipos, iquat, inertia = self._inertials[i]
@@ -187,24 +205,25 @@ class MujocoPlant:
         self._mujoco.mj_setConst(self.model, self.data)
         self._active = i
 
-    def _set(self, q: FloatArray, qdot: FloatArray | None = None) -> None:
-        data = self.data
+    def _set(self, q: FloatArray, qdot: FloatArray | None = None, data: Any = None) -> None:
+        """Write a configuration (and velocity) of the robot into ``data`` (default ours)."""
+        qpos, qvel = (self._qpos_view, self._qvel_view) if data is None else (data.qpos, data.qvel)
         if self._plain:
-            data.qpos[:] = q
+            qpos[:] = q
             if qdot is not None:
-                data.qvel[:] = qdot
+                qvel[:] = qdot
             return
-        data.qpos[self._qpos] = self.angles(q)
+        qpos[self._qpos] = self.angles(q)
         if qdot is not None:
-            data.qvel[self._dof] = qdot
+            qvel[self._dof] = qdot
 
     def _state(self) -> tuple[FloatArray, FloatArray]:
-        data = self.data
+        qpos, qvel = self._qpos_view, self._qvel_view
         if self._plain:
-            return data.qpos.copy(), data.qvel.copy()
-        angles = data.qpos[self._qpos]
+            return qpos.copy(), qvel.copy()
+        angles = qpos[self._qpos]
         q = self.robot.configuration(angles) if self._continuous else angles.copy()
-        return q, data.qvel[self._dof].copy()
+        return q, qvel[self._dof].copy()
 
     def integrate(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """``pin.integrate``: continuous joints stay on the unit circle."""
@@ -225,16 +244,16 @@ class MujocoPlant:
         (MuJoCo itself prints its warning and appends it to ``MUJOCO_LOG.TXT`` in the
         working folder, unless ``mujoco.set_mju_user_warning`` installs another handler).
         """
-        mujoco, model, data = self._mujoco, self.model, self.data
-        self._use(t)
-        if model.opt.timestep != dt:
-            model.opt.timestep = dt
+        if self.events:
+            self._use(t)
+        if dt != self._timestep:
+            self._option.timestep = self._timestep = float(dt)
         self._set(q, qdot)
-        data.ctrl[:] = tau
-        data.time = t
-        bad = [data.warning[i].number for i in self._ids]
-        mujoco.mj_step(model, data)
-        if [data.warning[i].number for i in self._ids] != bad:
+        self._ctrl[:] = tau
+        self.data.time = t
+        bad = self._bad_states()
+        self._mujoco.mj_step(self.model, self.data)
+        if self._bad_states() != bad:
             return np.full(self.nq, np.nan), np.full(self.nv, np.nan)
         return self._state()
 
@@ -247,7 +266,7 @@ class MujocoPlant:
         """
         self._use(t)
         self._set(q, qdot)
-        self.data.ctrl[:] = tau
+        self._ctrl[:] = tau
         self._mujoco.mj_forward(self.model, self.data)
         return np.array(self.data.qacc[self._dof])
 
@@ -311,9 +330,7 @@ class MujocoPlant:
         pin.forwardKinematics(self.robot.model, pin_data, neutral)
         frame = pin_data.oMi[joint] * placement
         data = mujoco.MjData(model)
-        self_data, self.data = self.data, data
-        self._set(neutral)
-        self.data = self_data
+        self._set(neutral, data=data)
         mujoco.mj_kinematics(model, data)
         world = pin.SE3(data.xmat[body].reshape(3, 3).copy(), data.xpos[body].copy())
         relative = world.inverse() * frame
