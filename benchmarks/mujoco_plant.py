@@ -5,15 +5,19 @@
    state kept in ``data``) and ``MujocoPlant.step`` (which also sets the state it is given,
    the torque, and reads the next state in the robot's joint order).
 2. A 1 kHz loop for 10 s of simulated time: the deployable ``DigitalController`` (Python;
-   example-robot-data's Panda URDF as its model, base parameters, gradient law, the defaults of
-   ``arm_experiment`` with gains limited to what a 50 Hz velocity filter carries, as
-   ``pinadapt run --velocity-filter 50`` chooses them, 1e-4 rad of position noise) drives
+   example-robot-data's Panda URDF as its model, base parameters, gradient law,
+   ``arm_experiment``'s sum of sines, gains limited to what a 50 Hz velocity filter carries
+   and the URDF's torque limits, as ``pinadapt run --control-rate 1000 --velocity-filter 50
+   --torque-limits urdf`` chooses them; 1e-4 rad of position noise) drives
    ``MujocoPlant.step`` of the plant Panda with a 1 kg payload at 4 s. Reported: the
-   real-time factor (simulated / wall time), the share of the wall time spent in
+   real-time factor (simulated / elapsed time), the share of the time spent in
    ``MujocoPlant.step`` and in the bare ``mj_step`` inside it, and the RMS tracking error of
    the last 2 s. The same loop with a ``PinocchioPlant`` stepped by RK4 (four ``pin.aba``) is
    timed for comparison. There is no compiled form of the digital controller's step, so its
    speed with a compiled controller is not measured.
+
+Times are the process's CPU time (``time.process_time``), so that other work on a shared
+machine does not count; on an idle machine elapsed time is about the same.
 
     python benchmarks/mujoco_plant.py [--seconds 10] [--save benchmarks/results/mujoco_plant.json]
 """
@@ -36,6 +40,8 @@ from pinadapt.control.digital import DigitalController, Sampling
 from pinadapt.simulation.hardware import LoopOptions, with_loop
 from pinadapt.simulation.mujoco_plant import MujocoPlant
 
+#: CPU time of this process [s]: on a shared machine it leaves out the time others take.
+_clock = time.process_time
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "robots" / "panda_plant.xml"
 DT = 1e-3
@@ -51,14 +57,14 @@ def mj_step_cost(integrator: str, steps: int = 20_000, repeats: int = 3) -> dict
     bare, wrapped = [], []
     q, qdot, tau = data.qpos.copy(), np.zeros(7), np.zeros(7)
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = _clock()
         for _ in range(steps):
             mujoco.mj_step(model, data)
-        bare.append((time.perf_counter() - start) / steps)
-        start = time.perf_counter()
+        bare.append((_clock() - start) / steps)
+        start = _clock()
         for k in range(steps):
             q, qdot = plant.step(k * DT, q, qdot, tau, DT)
-        wrapped.append((time.perf_counter() - start) / steps)
+        wrapped.append((_clock() - start) / steps)
     return {"mj_step_us": 1e6 * min(bare), "MujocoPlant_step_us": 1e6 * min(wrapped)}
 
 
@@ -113,22 +119,22 @@ def closed_loop(plant: Any, model: Robot, seconds: float, seed: int = 0) -> dict
     steps = round(seconds / DT)
     errors = np.zeros((steps, model.nv))
     in_plant = 0.0
-    start = time.perf_counter()
+    start = _clock()
     for k in range(steps):
         t = k * DT
         tau = digital.step(t, q + rng.normal(0.0, 1e-4, model.nv))
         errors[k] = q - trajectory(t).q
-        tic = time.perf_counter()
+        tic = _clock()
         q, qdot = step(t, q, qdot, tau, DT)
-        in_plant += time.perf_counter() - tic
+        in_plant += _clock() - tic
         if not np.all(np.isfinite(q)):
             return {"diverged_at_s": t}
-    wall = time.perf_counter() - start
+    elapsed = _clock() - start
     last = errors[-round(2.0 / DT) :]
     return {
-        "wall_s": wall,
-        "real_time_factor": seconds / wall,
-        "plant_step_share": in_plant / wall,
+        "cpu_s": elapsed,
+        "real_time_factor": seconds / elapsed,
+        "plant_step_share": in_plant / elapsed,
         "rms_last_2s_rad": float(np.linalg.norm(np.sqrt(np.mean(last * last, axis=0)))),
     }
 
@@ -159,10 +165,10 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{name:18s}: diverged at t = {row['diverged_at_s']:.3f} s")
             continue
         integrator = name.split()[-1]
-        share = costs[integrator]["mj_step_us"] * 1e-6 * args.seconds / DT / row["wall_s"]
+        share = costs[integrator]["mj_step_us"] * 1e-6 * args.seconds / DT / row["cpu_s"]
         row["mj_step_share"] = share if name.startswith("Mujoco") else None
         print(f"{name:18s}: {row['real_time_factor']:.1f}x real time, plant step "
-              f"{100 * row['plant_step_share']:.0f} % of the wall time"
+              f"{100 * row['plant_step_share']:.0f} % of the time"
               + (f" (bare mj_step {100 * share:.0f} %)" if name.startswith("Mujoco") else "")
               + f", RMS error of the last 2 s {row['rms_last_2s_rad']:.4f} rad")  # fmt: skip
     if args.save is not None:
