@@ -368,3 +368,18 @@ def test_the_loop_runs_on_its_accelerations(mujoco, panda: Robot) -> None:
     assert "MujocoPlant has no compiled form" in str(result.summary.backend_reason)
     np.testing.assert_allclose(result.q, reference.q, atol=1e-9)
     np.testing.assert_allclose(result.lyapunov, reference.lyapunov, rtol=1e-9)
+
+
+def test_friction_wrapper_does_not_pass_step_on(mujoco, panda_plant: MujocoPlant) -> None:
+    """FrictionPlant(MujocoPlant) has no step: MuJoCo's would leave its friction out."""
+    from pinadapt import FrictionPlant
+
+    wrapped = FrictionPlant(panda_plant, 0.5, 0.2)
+    assert not hasattr(wrapped, "step")
+    assert wrapped.robot is panda_plant.robot  # the rest is passed on
+
+
+def test_a_robot_without_its_file_is_refused(mujoco, panda: Robot) -> None:
+    """MuJoCo needs the file the arm came from."""
+    with pytest.raises(InvalidValueError, match="has no URDF or MJCF text"):
+        MujocoPlant(Robot(panda.model))

@@ -101,6 +101,7 @@ class FrictionPlant:
         return np.concatenate((inner, self.viscous + damping, self.coulomb))
 
     def __getattr__(self, name: str) -> Any:  # robot, robot_at, ... of the wrapped plant
-        if name == "plant":
+        # Not the wrapped plant's own integrator (a MuJoCo plant's step): it has no friction.
+        if name in ("plant", "step"):
             raise AttributeError(name)
         return getattr(self.plant, name)

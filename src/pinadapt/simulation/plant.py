@@ -32,7 +32,13 @@ from ..model.robot import Robot
 
 @runtime_checkable
 class Plant(Protocol):
-    """The true dynamics :math:`M \\ddot q + C \\dot q + g = \\tau`."""
+    """The true dynamics :math:`M \\ddot q + C \\dot q + g = \\tau`.
+
+    A plant with its own integrator also offers ``step(t, q, qdot, tau, dt) -> (q_next,
+    qdot_next)``, one step of it under a torque held over the step
+    (:class:`~pinadapt.simulation.mujoco_plant.MujocoPlant`); a wrapper that changes the
+    dynamics (:class:`~pinadapt.FrictionPlant`) does not pass it on.
+    """
 
     @property
     def nq(self) -> int:
