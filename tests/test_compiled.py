@@ -402,3 +402,14 @@ def test_runtime_inputs_share_one_compiled_loop(
         _assert_same_run(compiled, ex.run(backend="python", **options))  # type: ignore[arg-type]
     assert sum(m.startswith("compiling") for m in messages) == 1, messages
     assert len(list((tmp_path / "cache").glob("loop-*.so"))) == 1
+
+
+def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
+    """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
+    ex = arm_experiment(
+        arm3, t_final=0.3, payload_mass=0.5, payload_time=0.15, payload_link="tool",
+        trajectory="sines",
+    )  # fmt: skip
+    assert np.any(ex.plant.damping)
+    assert ex.controller._known is not None  # the model's armature, compiled too
+    _assert_same_run(*_both(ex))

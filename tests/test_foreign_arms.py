@@ -65,9 +65,7 @@ def test_light_wrist_and_light_arm_hold_a_payload(
 ) -> None:
     """Every default, designed motion, 1 kg at 40 %: after-payload RMS <= 0.02 rad per joint."""
     robot = _robot(name, tmp_path)
-    setup = arm_experiment(
-        robot, t_final=t_final, payload=1.0, trajectory=DESIGNS / f"{name}.toml"
-    )
+    setup = arm_experiment(robot, t_final=t_final, payload=1.0, trajectory=DESIGNS / f"{name}.toml")
     result = setup.run(log_every=10)
     assert not result.summary.partial
     assert result.summary.rms_after is not None

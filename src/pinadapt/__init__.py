@@ -17,6 +17,7 @@ __version__ = "0.1.0"
 _EXPORTS: dict[str, str] = {
     "ADAPT": "control.parameterization",
     "AdaptationLaw": "control.adaptation",
+    "ArmatureParameterization": "control.armature",
     "BackendError": "exceptions",
     "BaseParameterization": "control.parameterization",
     "BaseParameters": "model.base_parameters",
@@ -51,7 +52,10 @@ _EXPORTS: dict[str, str] = {
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
     "LoopOptions": "simulation.hardware",
+    "MJCFError": "exceptions",
     "MissingDependencyError": "exceptions",
+    "MujocoPlant": "simulation.mujoco_plant",
+    "MujocoWarning": "simulation.mujoco_model",
     "NoAdaptation": "control.adaptation",
     "NotExcitingError": "exceptions",
     "NotIdentifiableError": "exceptions",
@@ -117,6 +121,7 @@ __all__ = [
     "EXAMPLES",
     "LAWS",
     "AdaptationLaw",
+    "ArmatureParameterization",
     "BackendError",
     "BaseParameterization",
     "BaseParameters",
@@ -149,7 +154,10 @@ __all__ = [
     "LessonPlant",
     "LessonTrajectory",
     "LoopOptions",
+    "MJCFError",
     "MissingDependencyError",
+    "MujocoPlant",
+    "MujocoWarning",
     "NoAdaptation",
     "NotExcitingError",
     "NotIdentifiableError",
@@ -242,6 +250,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         NoAdaptation,
         make_law,
     )
+    from .control.armature import ArmatureParameterization
     from .control.controller import ControlOutput, SlotineLi
     from .control.digital import DigitalController, Sampling
     from .control.fourier import FourierTrajectory
@@ -268,6 +277,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         InertiaError,
         InvalidValueError,
         MissingDependencyError,
+        MJCFError,
         NotExcitingError,
         NotIdentifiableError,
         OutputError,
@@ -299,6 +309,8 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     from .simulation.friction import FrictionPlant
     from .simulation.hardware import LoopOptions, with_loop
     from .simulation.loop import simulate
+    from .simulation.mujoco_model import MujocoWarning
+    from .simulation.mujoco_plant import MujocoPlant
     from .simulation.plant import PinocchioPlant, Plant, TruthWarning
     from .simulation.result import SimulationResult, Summary
     from .simulation.sensors import Sensors
