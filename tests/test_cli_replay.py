@@ -16,6 +16,7 @@ from pinadapt.cli.output import read_result_csv
 #: The CLI in a child process that prints one line when its simulation reports progress.
 _CHILD = textwrap.dedent(
     """
+    import dataclasses
     import sys
     import pinadapt.simulation.experiment as experiment
     from pinadapt.cli.main import main
@@ -23,7 +24,7 @@ _CHILD = textwrap.dedent(
     real = experiment.simulate
 
     def simulate(*args, **kwargs):
-        report = kwargs.get("progress")
+        report = kwargs["options"].progress
 
         def progress(done, steps):
             if report is not None:
@@ -33,7 +34,7 @@ _CHILD = textwrap.dedent(
                 print("simulating", flush=True)
 
         progress.told = False
-        kwargs["progress"] = progress
+        kwargs["options"] = dataclasses.replace(kwargs["options"], progress=progress)
         return real(*args, **kwargs)
 
     experiment.simulate = simulate

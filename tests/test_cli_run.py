@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import os
@@ -60,7 +61,7 @@ def _interrupt_at(monkeypatch: pytest.MonkeyPatch, step: int) -> None:
             if done >= step:
                 raise KeyboardInterrupt
 
-        kwargs["progress"] = progress
+        kwargs["options"] = dataclasses.replace(kwargs["options"], progress=progress)
         return real(*args, **kwargs)
 
     monkeypatch.setattr(pinadapt.simulation.experiment, "simulate", interrupted)

@@ -13,6 +13,7 @@ import pytest
 from _chains import load_example
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
+from pinadapt.scenario import experiment_options
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.options import PayloadOptions
 
@@ -61,7 +62,7 @@ def test_toml_config_sets_every_run_option(tmp_path: Path) -> None:
         load_example("planar_2r"),
         t_final=0.3,
         dt=0.002,
-        **TUNING,
+        **experiment_options(TUNING),
         payload=PayloadOptions(mass=1.5, link="link2", com=(0.2, 0.0, 0.0), time=0.1),
     )
     names, rows = ex.run(log_every=5).table()

@@ -406,10 +406,8 @@ def test_runtime_inputs_share_one_compiled_loop(
 
 def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
     """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
-    ex = arm_experiment(
-        arm3, t_final=0.3, payload_mass=0.5, payload_time=0.15, payload_link="tool",
-        trajectory="sines",
-    )  # fmt: skip
+    payload = PayloadOptions(mass=0.5, time=0.15, link="tool")
+    ex = arm_experiment(arm3, t_final=0.3, trajectory="sines", payload=payload)
     assert np.any(ex.plant.damping)
     assert ex.controller._known is not None  # the model's armature, compiled too
     _assert_same_run(*_both(ex))

@@ -13,7 +13,7 @@ from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.control.stability import GAIN_MARGIN, fastest_rate, is_stable, postures
 from pinadapt.control.trajectory import SumOfSines
 from pinadapt.simulation.experiment import exciting_amplitude, safe_posture
-from pinadapt.simulation.loop import simulate
+from pinadapt.simulation.loop import RunOptions, simulate
 from pinadapt.simulation.plant import PinocchioPlant
 
 
@@ -167,7 +167,7 @@ def test_panda_run_with_suggested_gains_is_stable(panda: Robot, panda_gains: tup
         theta_hat0=0.9 * nominal,
         t_final=1.0,
         dt=1e-3,
-        log_every=10,
+        options=RunOptions(log_every=10),
     )
     assert not result.summary.partial
     assert np.all(np.isfinite(result.q))

@@ -12,8 +12,8 @@ from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
 
 # Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines, the gains of
-# pinadapt.control.gains, the URDF's joint damping in the plant) without the loop options
-# (Python backend), printed with repr: the loop options, all off, must keep them.
+# pinadapt.control.gains) without the loop options (Python backend), printed with repr: the
+# loop options, all off, must keep them.
 PHYSICAL_RMS_BEFORE = [0.07504591690843515, 0.10472169697536467]
 PHYSICAL_RMS_AFTER = [0.15885252211891793, 0.06436004151294052]
 PHYSICAL_THETA_FINAL = [
@@ -25,22 +25,22 @@ PHYSICAL_THETA_FINAL = [
     1.0004241781822198,
 ]
 PANDA_Q_FINAL = [
-    -0.051822940802557345,
-    0.07695128070258894,
-    -0.34942918547682406,
-    -1.5289263808756435,
-    -0.009294863406302076,
-    2.0310369384425857,
-    0.14533455576661233,
+    -0.05182091193449096,
+    0.07695138515507965,
+    -0.34943212666402584,
+    -1.528927043490239,
+    -0.00928534573119156,
+    2.031041387556242,
+    0.14528190699802435,
 ]
 PANDA_RMS_BEFORE = [
-    0.0021246321421840193,
-    0.0006037202581372117,
-    0.0031195040249623438,
-    0.0008339187069587819,
-    0.0009670819315101539,
-    0.001020742385428705,
-    0.0005091859480982607,
+    0.0021224883763167578,
+    0.0006037134664680859,
+    0.0031166282355813216,
+    0.0008337963646361344,
+    0.0009727940801094331,
+    0.0010204512879843813,
+    0.0005214787578272173,
 ]
 
 
@@ -70,8 +70,6 @@ def test_options_off_give_todays_panda(panda: Robot) -> None:
     result = with_loop(ex, LoopOptions()).run()
     np.testing.assert_allclose(result.q_final, PANDA_Q_FINAL, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(result.summary.rms_before, PANDA_RMS_BEFORE, rtol=1e-12)
-    damped = with_loop(ex, LoopOptions()).run()  # the URDF's damping moves the arm a little
-    assert 1e-6 < float(np.max(np.abs(damped.q_final - PANDA_Q_FINAL))) < 1e-4
 
 
 def test_sampling_at_the_step_tracks_like_the_continuous_run(physical_sampled: object) -> None:

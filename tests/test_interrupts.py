@@ -126,9 +126,9 @@ _DRIVER = textwrap.dedent(
 
         experiment.suggest_gains = suggest_gains
     elif moment == "simulation":
-        import pinadapt.simulation.loop as loop
+        import pinadapt.simulation.records as records
 
-        original = loop._Stats.add
+        original = records.Statistics.add
         calls = [0]
 
         def add(self, *args):
@@ -137,7 +137,7 @@ _DRIVER = textwrap.dedent(
                 pause()
             return original(self, *args)
 
-        loop._Stats.add = add
+        records.Statistics.add = add
     elif moment == "writing":
         import pinadapt.cli.output as output
 

@@ -357,12 +357,13 @@ def test_the_loop_runs_on_its_accelerations(mujoco, panda: Robot) -> None:
     """simulate() with MuJoCo's q̈ in its own RK4 (no step): the Pinocchio plant's run to 1e-9."""
     import dataclasses
 
-    from pinadapt import Plant, arm_experiment
+    from pinadapt import PinocchioPlant, Plant, arm_experiment
 
-    ex = arm_experiment(panda, t_final=0.3, payload_mass=1.0, trajectory="sines")
+    ex = arm_experiment(panda, t_final=0.3, trajectory="sines", payload=1.0)
     plant = MujocoPlant(panda, ex.plant.events, meshes=False)
     assert isinstance(plant, Plant)
-    reference = ex.run()
+    damped = PinocchioPlant(panda, ex.plant.events)  # the URDF's damping, as MuJoCo applies it
+    reference = dataclasses.replace(ex, plant=damped).run()
     result = dataclasses.replace(ex, plant=plant).run(backend="auto")
     assert result.summary.backend == "python"
     assert "MujocoPlant has no compiled form" in str(result.summary.backend_reason)

@@ -26,7 +26,7 @@ from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.lesson.plant import LessonPlant
 from pinadapt.lesson.trajectory import LessonTrajectory
 from pinadapt.simulation.experiment import Experiment
-from pinadapt.simulation.loop import SimulationResult, simulate
+from pinadapt.simulation.loop import RunOptions, SimulationResult, simulate
 from pinadapt.simulation.plant import PinocchioPlant
 
 LESSON_COLUMNS = [
@@ -41,6 +41,10 @@ def _unbounded_controller(K_D: object = lesson.K_D) -> SlotineLi:
     return SlotineLi(LessonParameterization(), Lambda=lesson.LAMBDA, K_D=K_D, Gamma=lesson.GAMMA)
 
 
+#: The keywords of RunOptions (how a run is carried out).
+RUN_FIELDS = ("log_every", "lyapunov", "progress", "backend", "status")
+
+
 def _run(**kwargs: object) -> SimulationResult:
     """The lesson's plant (no payload) and trajectory with an unbounded controller."""
     options: dict[str, object] = {
@@ -52,7 +56,14 @@ def _run(**kwargs: object) -> SimulationResult:
     options.update(kwargs)
     controller = options.pop("controller", _unbounded_controller())
     plant = options.pop("plant", LessonPlant(steps=()))
-    return simulate(plant, controller, LessonTrajectory(), **options)  # type: ignore[arg-type]
+    run = {k: options.pop(k) for k in RUN_FIELDS if k in options}
+    return simulate(
+        plant,
+        controller,
+        LessonTrajectory(),
+        **options,
+        options=RunOptions(**run),  # type: ignore[arg-type]
+    )
 
 
 def _run_experiment(
@@ -60,9 +71,15 @@ def _run_experiment(
 ) -> SimulationResult:
     """Simulate ``ex`` (as ``Experiment.run``) with the given backend."""
     return simulate(
-        ex.plant, ex.controller, ex.trajectory, theta_hat0=ex.theta_hat0, t_final=ex.t_final,
-        dt=ex.dt, q0=ex.q0, backend=backend, **kwargs,  # type: ignore[arg-type]
-    )  # fmt: skip
+        ex.plant,
+        ex.controller,
+        ex.trajectory,
+        theta_hat0=ex.theta_hat0,
+        t_final=ex.t_final,
+        dt=ex.dt,
+        q0=ex.q0,
+        options=RunOptions(backend=backend, **kwargs),  # type: ignore[arg-type]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -186,9 +203,14 @@ def test_defaults_and_options(planar_2r: Robot) -> None:
     )
     theta0 = np.array([-5.0, 0.0, 5.0, 0.5, 0.5, 0.5])
     result = simulate(
-        PinocchioPlant(planar_2r), controller, LessonTrajectory(), theta_hat0=theta0,
-        t_final=0.05, dt=1e-3, lyapunov=False,
-    )  # fmt: skip
+        PinocchioPlant(planar_2r),
+        controller,
+        LessonTrajectory(),
+        theta_hat0=theta0,
+        t_final=0.05,
+        dt=1e-3,
+        options=RunOptions(lyapunov=False),
+    )
     np.testing.assert_allclose(result.q[0], LessonTrajectory()(0.0).q, atol=1e-15)
     np.testing.assert_array_equal(result.e[0], np.zeros(2))
     np.testing.assert_array_equal(result.theta_hat[0], [-1.0, 0.0, 2.0, 0.5, 0.5, 0.5])
@@ -337,16 +359,21 @@ def test_lyapunov_recomputed_from_the_log(planar_2r: Robot) -> None:
     physical = SlotineLi(parameterization, Lambda=[4.0, 6.0], K_D=[20.0, 15.0], Gamma=Gamma)
     trajectory = LessonTrajectory()
     result = simulate(
-        PinocchioPlant(planar_2r, [event]), physical, trajectory, theta_hat0=0.7 * truth,
-        t_final=0.4, dt=1e-3, log_every=7,
-    )  # fmt: skip
+        PinocchioPlant(planar_2r, [event]),
+        physical,
+        trajectory,
+        theta_hat0=0.7 * truth,
+        t_final=0.4,
+        dt=1e-3,
+        options=RunOptions(log_every=7),
+    )
     loaded = planar_2r.with_payload(event.payload).model
     models = [loaded if t >= event.time else planar_2r.model for t in result.t]
     _check_logged_lyapunov(result, physical, trajectory, models)
     assert np.ptp(result.theta_true, axis=0).max() > 0.1  # θ_true does change at the payload
 
     ex = lesson_experiment(t_final=4.0)
-    kernel = _run_experiment(ex, fast=True, log_every=50)
+    kernel = _run_experiment(ex, log_every=50)
     _check_logged_lyapunov(kernel, ex.controller, ex.trajectory, None)
 
 
@@ -404,13 +431,13 @@ def test_divergence_names_the_part_and_components_that_blew_up() -> None:
     [(0, "q"), (2, "qdot"), (4, "theta_hat"), (None, "state")],
 )
 def test_blown_picks_the_first_part_at_the_limit(part: int | None, expected: str) -> None:
-    """_blown blames q, q̇ or θ̂ (whichever first reaches |·| = DIVERGENCE_LIMIT), else 'state'."""
-    from pinadapt.simulation.loop import DIVERGENCE_LIMIT, _blown
+    """Blown blames q, q̇ or θ̂ (whichever first reaches |·| = DIVERGENCE_LIMIT), else 'state'."""
+    from pinadapt.simulation.records import DIVERGENCE_LIMIT, blown
 
     x = np.full(6, 1e5)  # q (2), qdot (2), theta_hat (2): each well below the limit
     if part is not None:
         x[part], x[part + 1] = DIVERGENCE_LIMIT, 0.0  # |part| exactly at the limit: blown
-    name, values = _blown(x, 2, 2)
+    name, values = blown(x, 2, 2)
     assert name == expected
     slices = {"q": x[:2], "qdot": x[2:4], "theta_hat": x[4:], "state": x}
     np.testing.assert_array_equal(values, slices[expected])
@@ -419,18 +446,27 @@ def test_blown_picks_the_first_part_at_the_limit(part: int | None, expected: str
 def test_loop_options_name_what_the_compiled_loop_lacks(planar_2r: Robot) -> None:
     """Torque limits and a control rate reach the compiled backend's reason for falling back."""
     from pinadapt.control.digital import Sampling
+    from pinadapt.simulation.continuous import ContinuousControl
     from pinadapt.simulation.loop import _loop_options
 
     base = BaseParameterization(planar_2r)
     limited = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits=[7.0, 3.0])
-    assert _loop_options(None, limited) == {"torque_limits": [7.0, 3.0]}
+    theta, zero = np.zeros(len(base.names)), np.zeros(2)
+    control = ContinuousControl(limited, theta, zero, zero)
+    assert _loop_options(control) == {"torque_limits": [7.0, 3.0]}
     free = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0)
-    assert _loop_options(None, free) == {}
+    assert _loop_options(ContinuousControl(free, theta, zero, zero)) == {}
     pytest.importorskip("casadi")
     result = simulate(
-        PinocchioPlant(planar_2r), free, LessonTrajectory(), theta_hat0=np.zeros(len(base.names)),
-        t_final=0.01, dt=1e-3, sampling=Sampling(rate=500.0), backend="auto",
-    )  # fmt: skip
+        PinocchioPlant(planar_2r),
+        free,
+        LessonTrajectory(),
+        theta_hat0=np.zeros(len(base.names)),
+        t_final=0.01,
+        dt=1e-3,
+        sampling=Sampling(rate=500.0),
+        options=RunOptions(backend="auto"),
+    )
     assert result.summary.backend == "python"
     assert result.summary.backend_reason == "the option control_rate=500.0 is not compiled"
 

@@ -22,7 +22,7 @@ from pinadapt.control.stability import (
 )
 from pinadapt.control.trajectory import ConstantPosture, SumOfSines
 from pinadapt.exceptions import DivergenceError
-from pinadapt.simulation.loop import simulate
+from pinadapt.simulation.loop import RunOptions, simulate
 from pinadapt.simulation.plant import PinocchioPlant
 from pinadapt.simulation.sensors import Sensors
 
@@ -119,10 +119,9 @@ def _hold_run(robot: Robot, lighter: float, sampling: Sampling) -> float:
             t_final=1.0,
             dt=1e-3,
             q0=posture + 1e-4,
-            log_every=1,
             sampling=sampling,
             sensors=Sensors(),
-            backend="python",
+            options=RunOptions(log_every=1, backend="python"),
         )
     except DivergenceError:
         return np.inf

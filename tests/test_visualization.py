@@ -45,6 +45,7 @@ from pinadapt import (
 )
 from pinadapt import visualization as viz
 from pinadapt.model.payload import PayloadEvent, point_mass
+from pinadapt.simulation.loop import RunOptions
 
 
 # --------------------------------------------------------------------------- helpers
@@ -151,7 +152,7 @@ def run_2r(planar_2r: Robot) -> tuple[Any, PayloadEvent]:
         theta_hat0=parameterization.true_parameters(planar_2r),
         t_final=1.0,
         dt=1e-3,
-        log_every=10,
+        options=RunOptions(log_every=10),
     )
     return result, event
 

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import FloatArray, as_positive_float
-from ..exceptions import InvalidValueError
+from ..exceptions import InvalidValueError, PinadaptWarning
 from ..model.robot import Robot
 from ..settings import default
 from .digital import Sampling
@@ -98,7 +98,7 @@ class GainOptions:
     adaptation_rate: float | None = None
 
 
-class GainWarning(UserWarning):
+class GainWarning(PinadaptWarning):
     """Gains given explicitly leave the loop less stable than the required margin."""
 
 

@@ -16,14 +16,14 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidValueError
+from ..exceptions import InvalidValueError, PinadaptWarning
 from .robot import Robot
 
 #: Joint kinds that move the same way (a continuous joint is a revolute without limits).
 _MOTION = {"revolute": "rotation", "continuous": "rotation", "prismatic": "translation"}
 
 
-class JointOrderWarning(UserWarning):
+class JointOrderWarning(PinadaptWarning):
     """The plant's joints were paired with the model's by order (no name in common)."""
 
 

@@ -44,7 +44,7 @@ from ..model.payload import Payload, PayloadEvent, PayloadWarning
 from ..model.robot import Robot
 from ..settings import default
 from .hardware import with_loop
-from .loop import SimulationResult, simulate
+from .loop import RunOptions, SimulationResult, simulate
 from .options import LoopOptions, PayloadOptions, PriorOptions, TrajectoryOptions
 from .plant import PinocchioPlant, Plant
 from .sensors import Sensors
@@ -113,13 +113,9 @@ class Experiment:
             t_final=self.t_final,
             dt=self.dt,
             q0=self.q0,
-            log_every=log_every,
-            lyapunov=lyapunov,
-            progress=progress,
             sampling=self.sampling,
             sensors=self.sensors,
-            backend=backend,
-            status=status,
+            options=RunOptions(log_every, lyapunov, progress, backend, status),
         )
 
     @property
@@ -248,7 +244,10 @@ def arm_experiment(
     )
     experiment = Experiment(
         name=robot.name,
-        plant=PinocchioPlant(robot, [event] if event else []),
+        # The model as its own plant: rigid bodies only. A URDF's joint damping is a
+        # simulator's joint friction, and without the rotor inertia that carries it on a real
+        # arm it makes light wrists stiff beyond any step (xarm7's D/M reaches 1.5e4 1/s).
+        plant=PinocchioPlant(robot, [event] if event else [], damping=0.0),
         controller=controller,
         trajectory=motion,
         theta_hat0=theta_hat0,

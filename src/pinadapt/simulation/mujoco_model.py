@@ -40,7 +40,13 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import FloatArray
-from ..exceptions import InvalidValueError, MissingDependencyError, MJCFError, URDFError
+from ..exceptions import (
+    InvalidValueError,
+    MissingDependencyError,
+    MJCFError,
+    PinadaptWarning,
+    URDFError,
+)
 from ..model.robot import Robot
 from .mujoco_urdf import READABLE as READABLE_MESHES
 from .mujoco_urdf import urdf_for_mujoco
@@ -51,7 +57,7 @@ INTEGRATORS = ("rk4", "euler", "implicit", "implicitfast")
 AGREEMENT = 1e-8
 
 
-class MujocoWarning(UserWarning):
+class MujocoWarning(PinadaptWarning):
     """Something of the robot's file the MuJoCo plant leaves out or adds (one notice each)."""
 
 

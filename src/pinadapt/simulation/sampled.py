@@ -11,9 +11,9 @@ keeps its one RK4 loop over plant steps :math:`dt` and changes two things:
 - between control instants the torque is held (zero-order hold) and RK4 integrates the
   plant's :math:`(q, \dot q)` alone.
 
-:class:`SampledLoop` (private to the loop) does the control-instant work and keeps its
-statistics: the share of control periods with any joint saturated, and the RMS per joint of
-the measurement-induced torque noise :math:`\tau(q_m, \hat{\dot q}) - \tau(q, \dot q)` (both
+:class:`SampledControl` does the control-instant work and keeps its statistics: the share of
+control periods with any joint saturated, and the RMS per joint of the measurement-induced
+torque noise :math:`\tau(q_m, \hat{\dot q}) - \tau(q, \dot q)` (both
 with the same estimate, at the same instant).
 """
 
@@ -30,7 +30,9 @@ from ..control.controller import ControlOutput, SlotineLi
 from ..control.digital import DigitalController, Sampling
 from ..control.trajectory import Trajectory, TrajectoryPoint
 from ..exceptions import InvalidValueError
+from .continuous import StepStart
 from .plant import Plant
+from .records import DIVERGENCE_LIMIT, DivergedError
 from .sensors import Sensors
 
 #: Relative tolerance on h / dt being a whole number.
@@ -55,8 +57,20 @@ def steps_per_period(period: float, dt: float) -> int:
     return every
 
 
-class SampledLoop:
-    """Control-instant work of a sampled run (private to :mod:`pinadapt.simulation.loop`)."""
+class SampledControl:
+    """Sampled control: the deployable controller at its control instants, its torque held.
+
+    Args:
+        plant: The true arm (its readings come from ``sensors``).
+        controller: The controller the deployable one runs.
+        trajectory: The desired motion.
+        sampling: The controller's sampling.
+        sensors: The position sensors (default exact).
+        theta_hat0: Initial estimate.
+        dt: The plant's step [s] (the control period must be a whole number of it).
+    """
+
+    state0: FloatArray = np.zeros(0)
 
     def __init__(
         self,
@@ -87,6 +101,45 @@ class SampledLoop:
         self.q_measured, self.qdot_measured = np.zeros(n), np.zeros(n)
         self.noise_sq, self.samples, self.saturated = np.zeros(n), 0, 0
 
+    def start(
+        self,
+        k: int,
+        t: float,
+        q: FloatArray,
+        qdot: FloatArray,
+        extra: FloatArray,
+        desired: TrajectoryPoint,
+    ) -> StepStart:
+        """At a control instant the controller steps; the torque held otherwise.
+
+        Raises:
+            DivergedError: The estimate blew up at this control instant.
+        """
+        del extra
+        if k % self.every == 0:  # a control instant
+            self.sample(t, q, qdot, desired)
+            estimate = self.digital.theta_hat
+            if not float(estimate @ estimate) < DIVERGENCE_LIMIT**2:
+                raise DivergedError(t, "theta_hat", estimate)
+        e = self.controller.error(q, desired.q)
+        return StepStart(self.tau, e, self.theta, self.state, self.state0)
+
+    def tally(self, tau: FloatArray) -> None:
+        """Saturation is counted per control period (in :meth:`sample`)."""
+        del tau
+
+    def rates(
+        self, t: float, q: FloatArray, qdot: FloatArray, extra: FloatArray, desired: Any
+    ) -> tuple[FloatArray, FloatArray]:
+        """The held torque (the control has no state of its own in ``x``)."""
+        del t, q, qdot, extra, desired
+        return self.tau, self.state0
+
+    def end_step(self, x: FloatArray, nq: int, nv: int) -> int:
+        """Nothing to restore: the estimate lives in the deployable controller."""
+        del nq, nv
+        return x.shape[0]
+
     def sample(self, t: float, q: FloatArray, qdot: FloatArray, desired: TrajectoryPoint) -> None:
         """One control instant: measure, let the deployable controller step, keep statistics."""
         digital = self.digital
@@ -116,8 +169,13 @@ class SampledLoop:
         applied = self.digital.sample_applied
         return self.controller(q, qdot, desired, self.theta, self.state, t, applied)
 
-    def statistics(self) -> dict[str, Any]:
-        """``saturated_fraction`` and ``torque_noise_rms`` for the summary."""
+    def s(self, t: float, q: FloatArray, qdot: FloatArray, desired: Any) -> FloatArray:
+        """:math:`s` at the true state (for the Lyapunov function)."""
+        return self.true_output(t, q, qdot, desired).s
+
+    def statistics(self, steps: int) -> dict[str, Any]:
+        """``saturated_fraction``, ``torque_noise_rms`` and ``control_period``."""
+        del steps
         count = self.samples
         return {
             "saturated_fraction": (self.saturated / count if count else math.nan)

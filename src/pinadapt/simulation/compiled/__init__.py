@@ -214,11 +214,11 @@ def run(
     function only updates the run record (so Ctrl-C and a divergence leave it consistent).
 
     Raises:
-        loop._DivergedError: As the Python loop, at the same step.
+        DivergedError: As the Python loop, at the same step.
         PinadaptError: The compiled step failed.
     """
     from ...exceptions import PinadaptError
-    from ..loop import _blown, _DivergedError
+    from ..records import DivergedError, blown
 
     if plan.library is None:
         compile_plan(plan, status)
@@ -247,11 +247,11 @@ def run(
         log.size = _logged(last, log_every, steps)
         if code == 1:  # the torque of step k + done diverged: that step is not counted
             state.step, state.time = k + done, (k + done) * dt
-            raise _DivergedError((k + done) * dt, "tau", row[layout.column("tau")].copy())
+            raise DivergedError((k + done) * dt, "tau", row[layout.column("tau")].copy())
         state.x = x.copy()
         if code == 2:
             state.step, state.time = last + 1, last * dt
-            raise _DivergedError(last * dt + dt, *_blown(state.x, nq, n))
+            raise DivergedError(last * dt + dt, *blown(state.x, nq, n))
         state.step, state.time = (last if last == steps else last + 1), last * dt
         k += done
         if progress is not None and k <= steps:
