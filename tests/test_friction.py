@@ -39,3 +39,31 @@ def test_names_and_true_parameters(planar_2r: Robot) -> None:
     np.testing.assert_array_equal(truth[-4:], 0.0)
     with_friction = param.true_parameters(planar_2r, ([1, 2], [3, 4]))
     np.testing.assert_array_equal(with_friction[-4:], [1, 2, 3, 4])
+
+
+def test_momentum_regressors_add_friction_at_the_measured_velocity(
+    planar_2r: Robot, rng: np.random.Generator
+) -> None:
+    """Y_r θ = the rigid part's plus τ_f(q̇) (not at q̇_r); Y_p has no friction columns."""
+    base = BaseParameterization(planar_2r)
+    param = FrictionParameterization(base, smoothing=0.05)
+    q, qdot = rng.standard_normal(2), rng.standard_normal(2)
+    theta_b = base.true_parameters(planar_2r)
+    viscous, coulomb = np.array([0.3, 0.1]), np.array([1.0, 0.4])
+    theta = np.concatenate((theta_b, viscous, coulomb))
+    rigid, terms = base.momentum_regressors(q, qdot), param.momentum_regressors(q, qdot)
+    np.testing.assert_allclose(terms.momentum @ theta, rigid.momentum @ theta_b, atol=1e-14)
+    np.testing.assert_array_equal(terms.momentum[:, len(theta_b) :], 0.0)
+    expected = rigid.rest @ theta_b + friction_torque(qdot, viscous, coulomb, 0.05)
+    np.testing.assert_allclose(terms.rest @ theta, expected, atol=1e-13)
+    assert not hasattr(FrictionParameterization(_Bare(base)), "momentum_regressors")
+
+
+class _Bare:
+    """A parameterisation with only what the controller needs (no momentum regressors)."""
+
+    def __init__(self, inner: BaseParameterization) -> None:
+        self.names, self.nq, self.nv, self._inner = inner.names, inner.nq, inner.nv, inner
+
+    def __call__(self, q: np.ndarray, qdot: np.ndarray, v: np.ndarray, a: np.ndarray):
+        return self._inner(q, qdot, v, a)

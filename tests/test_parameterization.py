@@ -150,3 +150,47 @@ def test_user_basis_rejects_bad_bases(planar_2r: Robot) -> None:
         UserBasisParameterization(base, np.zeros((r, r)))
     with pytest.raises(InvalidValueError, match="linear"):
         UserBasisParameterization(base, lambda pi: base.base.K @ pi + 1.0)
+
+
+def _momentum_form_reference(robot: Robot, q: np.ndarray, qdot: np.ndarray) -> tuple:
+    """M(q) q̇ and g − Cᵀ(q, q̇) q̇ straight from Pinocchio."""
+    M, C, g = reference_dynamics(robot.model, q, qdot)
+    return M @ qdot, g - C.T @ qdot
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
+def test_momentum_regressors_in_every_coordinates(
+    name: str, request: pytest.FixtureRequest, rng: np.random.Generator
+) -> None:
+    """Standard, base and user-basis momentum regressors give M q̇ and g − Cᵀq̇ exactly."""
+    from pinadapt import UserBasisParameterization
+
+    robot: Robot = request.getfixturevalue(name)
+    base = BaseParameterization(robot)
+    rank = len(base.names)
+    T = np.eye(rank) + 0.3 * np.random.default_rng(4).standard_normal((rank, rank))
+    for param in (StandardParameterization(robot), base, UserBasisParameterization(base, T)):
+        theta = param.true_parameters(robot)
+        for _ in range(3):
+            q, qdot, _, _ = random_state(robot, rng)
+            momentum, rest = _momentum_form_reference(robot, q, qdot)
+            terms = param.momentum_regressors(q, qdot)
+            assert terms.momentum_known is None
+            assert terms.rest_known is None
+            scale = _torque_scale(momentum, rest)
+            np.testing.assert_allclose(terms.momentum @ theta, momentum, atol=1e-11 * scale)
+            np.testing.assert_allclose(terms.rest @ theta, rest, atol=1e-11 * scale)
+
+
+def test_lesson_momentum_regressors_are_its_closed_form(
+    planar_2r: Robot, rng: np.random.Generator
+) -> None:
+    """The lesson's closed-form Y_p θ and Y_r θ equal Pinocchio's M q̇ and g − Cᵀq̇."""
+    closed = LessonParameterization()
+    theta = closed.true_parameters(planar_2r)
+    for _ in range(10):
+        q, qdot, _, _ = random_state(planar_2r, rng)
+        momentum, rest = _momentum_form_reference(planar_2r, q, qdot)
+        terms = closed.momentum_regressors(q, qdot)
+        np.testing.assert_allclose(terms.momentum @ theta, momentum, atol=1e-12)
+        np.testing.assert_allclose(terms.rest @ theta, rest, atol=1e-12)

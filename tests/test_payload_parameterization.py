@@ -85,3 +85,27 @@ def test_sphere_prior() -> None:
     assert np.all(np.isnan(physical_body(np.zeros(10)).com))
     with pytest.raises(InvalidValueError):
         sphere(0.0, 0.1)
+
+
+def test_momentum_regressors_are_the_carrying_arms(panda: Robot) -> None:
+    """Y_p θ + b_p = M q̇ and Y_r θ + b_r = g − Cᵀq̇ of the arm carrying the payload."""
+    link = "panda_hand"
+    param = PayloadParameterization(panda, link)
+    carrying = panda.with_payload(_payload(link))
+    theta = param.true_parameters(carrying)
+    model, data = carrying.model, carrying.model.createData()
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q, qdot = rng.uniform(-1, 1, 7), rng.normal(size=7)
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, qdot)
+        g = pin.computeGeneralizedGravity(model, data, q)
+        terms = param.momentum_regressors(q, qdot)
+        assert terms.momentum_known is not None
+        assert terms.rest_known is not None
+        np.testing.assert_allclose(
+            terms.momentum @ theta + terms.momentum_known, M @ qdot, atol=1e-11
+        )
+        rest = terms.rest @ theta + terms.rest_known
+        np.testing.assert_allclose(rest, g - C.T @ qdot, atol=1e-10)

@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float, as_vector
 from ..exceptions import InvalidValueError
-from .parameterization import Parameterization, check_parameterization
+from .parameterization import MomentumRegressors, Parameterization, check_parameterization
 
 #: :math:`v_s` [rad/s, m/s] of the smoothed Coulomb term by default.
 DEFAULT_SMOOTHING = 0.01
@@ -90,6 +90,8 @@ class FrictionParameterization:
             self.known_torque = known
         if getattr(rigid, "split", None) is not None:
             self.split = self._split
+        if getattr(rigid, "momentum_regressors", None) is not None:
+            self.momentum_regressors = self._momentum_regressors
 
     def _columns(self, Y: FloatArray, v: FloatArray) -> FloatArray:
         n = self.nv
@@ -107,6 +109,22 @@ class FrictionParameterization:
     def _split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
         """The same from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
         return self._columns(self.rigid.split(q, x, y, a), x - y)  # type: ignore[attr-defined]
+
+    def _momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """The rigid part's, with friction at :math:`\\dot q` in :math:`Y_r` (none in :math:`Y_p`).
+
+        The momentum form holds the plant's friction :math:`F_v \\dot q + F_c
+        \\tanh(\\dot q / v_s)`, at the measured velocity: the filtered prediction error
+        compares the torque with the dynamics, not the controller's reference.
+        """
+        rigid = self.rigid.momentum_regressors(q, qdot)  # type: ignore[attr-defined]
+        qdot = np.asarray(qdot, dtype=float)
+        return MomentumRegressors(
+            self._columns(rigid.momentum, np.zeros_like(qdot)),  # no friction columns
+            self._columns(rigid.rest, qdot),
+            rigid.momentum_known,
+            rigid.rest_known,
+        )
 
     def true_parameters(
         self, robot: Any, friction: tuple[ArrayLike, ArrayLike] | None = None

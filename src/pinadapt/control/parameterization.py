@@ -18,7 +18,7 @@ Lyapunov function in the coordinates of :math:`\hat\theta`.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray
 from ..exceptions import DimensionError, InvalidValueError, UnknownNameError
 from ..model.base_parameters import BaseParameters
+from ..model.momentum import MomentumRegressor
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
 
@@ -45,6 +46,10 @@ class Parameterization(Protocol):
     - ``bodies``, a tuple of ``(name, slice)``: parameterisations whose parameters are whole
       rigid bodies (10 standard parameters each, Pinocchio's order) name them, so that
       physically consistent laws (``bregman``) and consistency checks can find them.
+    - ``momentum_regressors(q, qdot)``, the regressors of the momentum form
+      :math:`\\tau = \\dot p - C^T \\dot q + g` (:class:`MomentumRegressors`), exactly; the
+      composite law filters them (without it, it takes :math:`\\dot M \\dot q` by a central
+      difference of the regressor).
 
     ``true_parameters`` is optional at run time: without it (or where it fails) a run logs no
     :math:`\\theta_{true}` and no Lyapunov function, and warns once.
@@ -72,6 +77,33 @@ class Parameterization(Protocol):
     def true_parameters(self, robot: Robot) -> FloatArray:
         """The parameters of ``robot`` (its true inertias) in these coordinates."""
         ...
+
+
+class MomentumRegressors(NamedTuple):
+    """The momentum form's regressors in a parameterisation's coordinates (``nv`` x p each).
+
+    Attributes:
+        momentum: :math:`Y_p` with :math:`Y_p \\theta + b_p = M(q) \\dot q`.
+        rest: :math:`Y_r` with :math:`Y_r \\theta + b_r = g(q) - C^T(q, \\dot q) \\dot q`
+            plus the terms of the velocity alone the parameterisation models (friction at
+            :math:`\\dot q`).
+        momentum_known: :math:`b_p`, the known part of an affine parameterisation (``None``:
+            zero).
+        rest_known: :math:`b_r` (``None``: zero).
+    """
+
+    momentum: FloatArray
+    rest: FloatArray
+    momentum_known: FloatArray | None = None
+    rest_known: FloatArray | None = None
+
+
+def standard_momentum_regressors(
+    regressor: MomentumRegressor, q: FloatArray, qdot: FloatArray
+) -> MomentumRegressors:
+    """:class:`MomentumRegressors` of the standard parameters: :math:`(Y_p, Y_g - Y_T)`."""
+    terms = regressor(q, qdot)
+    return MomentumRegressors(terms.momentum, terms.gravity - terms.coriolis_transpose)
 
 
 #: What a parameterisation must have at run time.
@@ -108,10 +140,15 @@ class StandardParameterization:
         self.bodies: tuple[tuple[str, slice], ...] = tuple(
             (name, slice(10 * i, 10 * i + 10)) for i, name in enumerate(robot.body_names)
         )
+        self._momentum = MomentumRegressor(robot.model)
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y(q, \\dot q, v, a)`, ``nv`` x ``10·nbodies``."""
         return self.robot.regressor(q, qdot, v, a)
+
+    def momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """:math:`Y_p` and :math:`Y_r = Y_g - Y_T` (:mod:`pinadapt.model.momentum`)."""
+        return standard_momentum_regressors(self._momentum, q, qdot)
 
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\pi` of ``robot``."""
@@ -137,10 +174,19 @@ class BaseParameterization:
         self.nq, self.nv = robot.nq, robot.nv
         self._columns = np.asarray(self.base.independent, dtype=np.intp)
         self._regressor = SlotineLiRegressor(robot.model)
+        self._momentum = MomentumRegressor(robot.model)
 
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_b(q, \\dot q, v, a)`, ``nv`` x ``rank``."""
         return self._regressor(q, qdot, v, a).take(self._columns, axis=1)
+
+    def momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """The standard :class:`MomentumRegressors`' base columns (as :math:`Y_b`)."""
+        full = standard_momentum_regressors(self._momentum, q, qdot)
+        columns = self._columns
+        return MomentumRegressors(
+            full.momentum.take(columns, axis=1), full.rest.take(columns, axis=1)
+        )
 
     def split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_b` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2` (no checks)."""
@@ -290,6 +336,11 @@ class UserBasisParameterization:
     def split(self, q: FloatArray, x: FloatArray, y: FloatArray, a: FloatArray) -> FloatArray:
         """:math:`Y_b T^{-1}` from :math:`x = (\\dot q + v)/2`, :math:`y = (\\dot q - v)/2`."""
         return self.base.split(q, x, y, a) @ self.T_inv
+
+    def momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """The base :class:`MomentumRegressors` times :math:`T^{-1}`."""
+        base = self.base.momentum_regressors(q, qdot)
+        return MomentumRegressors(base.momentum @ self.T_inv, base.rest @ self.T_inv)
 
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta_u = T \\theta_b` of ``robot``."""

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float, as_vector
 from ..exceptions import InvalidValueError
+from ..model.momentum import MomentumRegressor
 from ..model.pseudo_inertia import (
     PSEUDO_INERTIA_BASIS,
     inertia_matrix,
@@ -31,6 +32,7 @@ from ..model.pseudo_inertia import (
 )
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import PARAMETER_SUFFIXES, Robot
+from .parameterization import MomentumRegressors, standard_momentum_regressors
 
 #: Mass [kg] of the default prior: a light body, so that the estimate is learned, not given.
 PRIOR_MASS = 0.1
@@ -81,6 +83,7 @@ class PayloadParameterization:
         self._A_inv = np.linalg.inv(self.A)
         self._nominal = robot.standard_parameters().values
         self._regressor = SlotineLiRegressor(robot.model)
+        self._momentum = MomentumRegressor(robot.model)
         self._model = robot.model
         self._data = robot.model.createData()
         self._model0 = pin.Model(robot.model)
@@ -106,6 +109,17 @@ class PayloadParameterization:
         x, y = 0.5 * (qdot + v), 0.5 * (qdot - v)
         tau = np.array(pin.rnea(self._model, self._data, q, x, a))
         return tau - pin.rnea(self._model0, self._data0, q, y, self._zero)
+
+    def momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """:math:`Y_{p,j} A` and :math:`Y_{r,j} A`, with the nominal arm's part as known terms."""
+        full = standard_momentum_regressors(self._momentum, q, qdot)
+        columns, nominal = self._columns, self._nominal
+        return MomentumRegressors(
+            full.momentum[:, columns] @ self.A,
+            full.rest[:, columns] @ self.A,
+            full.momentum @ nominal,
+            full.rest @ nominal,
+        )
 
     def to_joint(self, theta: ArrayLike) -> FloatArray:
         """The payload's parameters in its joint's coordinates, :math:`A \\theta`."""

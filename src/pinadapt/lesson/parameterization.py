@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import lesson
 from .._validation import FloatArray
+from ..control.parameterization import MomentumRegressors
 from ..model.robot import Robot
 
 
@@ -24,6 +25,22 @@ class LessonParameterization:
     def __call__(self, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """The lesson's 2 x 5 :math:`Y`."""
         return lesson.regressor(q, qdot, v, a)
+
+    def momentum_regressors(self, q: FloatArray, qdot: FloatArray) -> MomentumRegressors:
+        """The closed forms of :math:`M \\dot q` and :math:`g - C^T \\dot q` in :math:`\\theta`.
+
+        :math:`T = \\tfrac12 \\dot q^T M \\dot q` depends on :math:`q` through
+        :math:`c_2` only, so :math:`C^T \\dot q = \\partial T / \\partial q =
+        (0,\\ -\\theta_2 s_2 \\dot q_1 (\\dot q_1 + \\dot q_2))`.
+        """
+        c2, s2 = np.cos(q[1]), np.sin(q[1])
+        c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
+        v1, v2 = qdot
+        momentum = np.array(
+            [[v1, c2 * (2.0 * v1 + v2), v2, 0.0, 0.0], [0.0, c2 * v1, v1 + v2, 0.0, 0.0]]
+        )
+        rest = np.array([[0.0, 0.0, 0.0, c1, c12], [0.0, s2 * v1 * (v1 + v2), 0.0, 0.0, c12]])
+        return MomentumRegressors(momentum, rest)
 
     def true_parameters(self, robot: Robot) -> FloatArray:
         """:math:`\\theta = L \\pi` of a planar 2R ``robot`` (see :func:`lesson.parameter_map`)."""
