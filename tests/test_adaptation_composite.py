@@ -9,6 +9,7 @@ import pytest
 from pinadapt import Robot
 from pinadapt.control.adaptation import Composite, LawInput
 from pinadapt.control.adaptation.composite import _momentum_regressor, _rest_regressor
+from pinadapt.control.adaptation.projection import tangent_cone_projection
 from pinadapt.control.parameterization import StandardParameterization
 from pinadapt.exceptions import DimensionError, InvalidValueError
 from pinadapt.simulation.result import SimulationResult
@@ -114,24 +115,34 @@ def test_bad_options_are_refused(option: str, value: float) -> None:
         Composite(1.0, least_squares=1)  # type: ignore[arg-type]
 
 
-def test_box_projection_is_orthogonal_in_the_information_metric(planar_2r: Robot) -> None:
-    """Blocked components become 0 and R(Δ' − Δ) is nonzero only on them (R-orthogonal)."""
+def test_box_projection_is_the_tangent_cone_projection_in_the_information_metric(
+    planar_2r: Robot,
+) -> None:
+    """project() is the tangent-cone projection with P = R⁻¹ of the state (Γ if constant)."""
     param = StandardParameterization(planar_2r)
+    p, rng = len(param.names), np.random.default_rng(5)
+    at_lower, at_upper = rng.random(p) < 0.3, rng.random(p) < 0.2
+    at_upper &= ~at_lower
+    update = rng.normal(size=p)
     law = Composite(1.0)
     law.bind(param)
-    p = len(param.names)
-    rng = np.random.default_rng(5)
     z = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
     A = rng.normal(size=(p, p))
     R = A @ A.T + p * np.eye(p)
     z[-p * p :] = R.ravel()
-    update = rng.normal(size=p)
-    blocked = np.zeros(p, dtype=bool)
-    blocked[[1, 4, 7]] = True
-    projected = law.project(update, blocked, z)
-    assert np.all(projected[blocked] == 0.0)
-    residual = R @ (projected - update)
-    np.testing.assert_allclose(residual[~blocked], 0.0, atol=1e-10)
+    projected = law.project(update, at_lower, at_upper, z)
+    expected = tangent_cone_projection(update, np.linalg.inv(R), at_lower, at_upper)
+    np.testing.assert_allclose(projected, expected, rtol=1e-10, atol=1e-12)
+    assert np.all(projected[at_lower] >= 0.0)
+    assert np.all(projected[at_upper] <= 0.0)
+    gains = np.linspace(1.0, 2.0, p)
+    constant = Composite(gains, least_squares=False)
+    constant.bind(param)
+    z = constant.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    np.testing.assert_allclose(
+        constant.project(update, at_lower, at_upper, z),
+        tangent_cone_projection(update, np.diag(gains), at_lower, at_upper),
+    )
 
 
 def test_prediction_error_vanishes_with_an_affine_parameterisation(planar_2r: Robot) -> None:

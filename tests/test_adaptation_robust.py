@@ -91,9 +91,9 @@ def test_modifications_are_the_wrapped_law_but_for_its_rates(
     z[z.size - p * p :] += 0.01 * rng.normal(size=p * p)  # R ≠ Γ⁻¹ and not quite symmetric
     np.testing.assert_array_equal(law.gain(theta, z), inner.gain(theta, z))
     assert law.lyapunov(theta, truth, z) == inner.lyapunov(theta, truth, z)
-    update, blocked = rng.normal(size=p), np.arange(p) < 3
+    update, at_lower, at_upper = rng.normal(size=p), np.arange(p) < 3, np.arange(p) == 4
     np.testing.assert_array_equal(
-        law.project(update, blocked, z), inner.project(update, blocked, z)
+        law.project(update, at_lower, at_upper, z), inner.project(update, at_lower, at_upper, z)
     )
     np.testing.assert_array_equal(law.constrain(theta, z.copy()), inner.constrain(theta, z.copy()))
     rate = rng.normal(size=z.size)

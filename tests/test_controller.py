@@ -337,11 +337,12 @@ def _standard_2r_point(planar_2r: Robot) -> tuple[StandardParameterization, tupl
 
 @pytest.mark.parametrize("name", ["gradient", "composite"])
 def test_law_rates_projects_exactly_the_outward_components(planar_2r: Robot, name: str) -> None:
-    """law_rates gives the law's projection of the components pushing out at their bounds only.
+    """law_rates gives the law's projection onto the tangent cone of the bounds θ̂ touches.
 
     Each bound case is built from the unprojected update's signs: at a lower bound a negative
-    component is blocked and a positive one free, at an upper bound the reverse; the expected
-    update is the law's own projection of the blocked set, and __call__ agrees.
+    component points out and a positive one in, at an upper bound the reverse; the expected
+    update is the law's own projection given the components at each bound, inside the cone
+    (gradient: the outward ones zeroed), and __call__ agrees.
     """
     param, (q, qdot), desired = _standard_2r_point(planar_2r)
     p, rng = len(param.names), np.random.default_rng(2)
@@ -362,18 +363,24 @@ def test_law_rates_projects_exactly_the_outward_components(planar_2r: Robot, nam
     lower[positive[1::2]] = theta[positive[1::2]]  # free
     blocked = np.zeros(p, dtype=bool)
     blocked[negative[::2]] = blocked[positive[::2]] = True
+    at_lower, at_upper = theta <= lower, theta >= upper
     boxed = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law, lower=lower, upper=upper)
     update, z_rate = boxed.law_rates(raw.law_input, theta, z)  # type: ignore[arg-type]
-    np.testing.assert_array_equal(update, law.project(update0, blocked, z))
-    assert np.all(update[blocked] == 0.0)
-    moving = np.concatenate([negative[1::2], positive[1::2]])
-    assert np.all(update[moving] != 0.0)
+    np.testing.assert_array_equal(update, law.project(update0, at_lower, at_upper, z))
+    assert np.all(update[at_lower] >= 0.0)
+    assert np.all(update[at_upper] <= 0.0)
+    if name == "gradient":
+        assert np.all(update[blocked] == 0.0)
+        moving = np.concatenate([negative[1::2], positive[1::2]])
+        np.testing.assert_array_equal(update[moving], update0[moving])
+    else:
+        assert not np.array_equal(update, update0)
     out = boxed(q, qdot, desired, theta, z)
     np.testing.assert_array_equal(out.theta_hat_dot, update)
     np.testing.assert_array_equal(out.law_state_dot, z_rate)
     only_lower = np.where(blocked & (update0 < 0.0), theta, -np.inf)  # no upper bound touched
     floor = SlotineLi(param, Lambda=5.0, K_D=20.0, law=law, lower=only_lower)
-    expected = law.project(update0, blocked & (update0 < 0.0), z)
+    expected = law.project(update0, theta <= only_lower, np.zeros(p, dtype=bool), z)
     np.testing.assert_array_equal(floor.law_rates(raw.law_input, theta, z)[0], expected)  # type: ignore[arg-type]
     np.testing.assert_array_equal(floor(q, qdot, desired, theta, z).theta_hat_dot, expected)
 

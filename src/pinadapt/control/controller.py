@@ -231,10 +231,9 @@ class SlotineLi:
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:  # inline: this is the hot path (same as _law_projection)
             at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
-            if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
-                blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
-                if blocked.any():
-                    update = self.law.project(update, blocked, state)
+            touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap first
+            if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
+                update = self.law.project(update, at_lower, at_upper, state)
         if self._follow is not None:  # a law integrated in its own coordinates
             state_dot = self._follow(theta_hat, state, update, state_dot)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot, inputs)
@@ -253,12 +252,11 @@ class SlotineLi:
     def _law_projection(
         self, theta_hat: FloatArray, update: FloatArray, state: FloatArray
     ) -> FloatArray:
-        """The law's projection of the components pushing out of the box at its bounds."""
+        """The law's projection onto the box's tangent cone, when a component points out."""
         at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
-        if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
-            blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
-            if blocked.any():
-                update = self.law.project(update, blocked, state)
+        touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap test first
+        if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
+            update = self.law.project(update, at_lower, at_upper, state)
         return update
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:

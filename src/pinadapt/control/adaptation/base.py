@@ -99,15 +99,21 @@ class AdaptationLaw(ABC):
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
         """The law's term :math:`V_\\theta` of the Lyapunov function."""
 
-    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
-        """The update with its ``blocked`` components (pushing out of the box) removed.
+    def project(
+        self, update: FloatArray, at_lower: Any, at_upper: Any, state: FloatArray
+    ) -> FloatArray:
+        """The update restricted to the box's tangent cone at the bounds ``θ̂`` touches.
 
-        The default zeroes them, the projection of the lesson's §8.1, which keeps
-        :math:`\\dot V \\le 0` for a diagonal gain. Laws with a full gain matrix :math:`G`
-        override it with the projection in :math:`G^{-1}`'s metric.
+        ``at_lower`` and ``at_upper`` mark the components at their lower and upper bounds
+        (bool arrays); the controller calls this only when some of them point out of the box.
+        The default zeroes those, the projection of the lesson's §8.1, which is the tangent
+        cone's projection in :math:`\\Gamma^{-1}`'s metric for a diagonal gain and keeps
+        :math:`\\dot V \\le 0` there. Laws with a full gain matrix :math:`G` override it with
+        :func:`~pinadapt.control.adaptation.projection.tangent_cone_projection` in
+        :math:`G^{-1}`'s metric.
         """
         update = update.copy()
-        update[blocked] = 0.0
+        update[(at_lower & (update < 0.0)) | (at_upper & (update > 0.0))] = 0.0
         return update
 
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:

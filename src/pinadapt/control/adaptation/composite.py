@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike
 from ..._validation import FloatArray, as_nonnegative_float, as_positive_float, as_spd_matrix
 from ...exceptions import DimensionError, InvalidValueError
 from .base import AdaptationLaw, LawInput
+from .projection import tangent_cone_projection
 
 #: Time step [s] of the central difference that gives :math:`\dot M \dot q`'s regressor.
 _DIFFERENCE_STEP = 1e-6
@@ -178,20 +179,17 @@ class Composite(AdaptationLaw):
         tilde = theta_hat - theta_true
         return 0.5 * float(tilde @ self._split(state)[3] @ tilde)
 
-    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
-        """Remove the blocked components in :math:`R = P^{-1}`'s metric.
+    def project(
+        self, update: FloatArray, at_lower: Any, at_upper: Any, state: FloatArray
+    ) -> FloatArray:
+        """The update projected onto the box's tangent cone in :math:`R = P^{-1}`'s metric.
 
-        :math:`\\Delta - P_{:,A} P_{AA}^{-1} \\Delta_A` zeroes :math:`\\Delta_A` and is the
-        :math:`R`-orthogonal projection onto :math:`\\{\\Delta_A = 0\\}`, so that the box keeps
-        :math:`\\dot V \\le 0` with a full gain matrix (P. A. Ioannou and J. Sun, *Robust
-        Adaptive Control*, 1996, §4.4), where zeroing components would not.
+        :func:`~pinadapt.control.adaptation.projection.tangent_cone_projection` with
+        :math:`P(t)`: :math:`\\dot V \\le 0` is kept with a full gain matrix (zeroing the
+        outward components would not keep it), and a component at a bound moves off it when
+        the projected update points inward.
         """
-        P = self.gain(update, state)
-        active = np.flatnonzero(blocked)
-        correction = P[:, active] @ np.linalg.solve(P[np.ix_(active, active)], update[active])
-        out = update - correction
-        out[active] = 0.0  # exactly
-        return np.asarray(out, dtype=float)
+        return tangent_cone_projection(update, self.gain(update, state), at_lower, at_upper)
 
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """:math:`R` made exactly symmetric again after a step."""

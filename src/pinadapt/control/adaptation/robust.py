@@ -56,9 +56,11 @@ class _Modified(AdaptationLaw):
         """The inner law's."""
         return self.law.lyapunov(theta_hat, theta_true, state)
 
-    def project(self, update: FloatArray, blocked: Any, state: FloatArray) -> FloatArray:
+    def project(
+        self, update: FloatArray, at_lower: Any, at_upper: Any, state: FloatArray
+    ) -> FloatArray:
         """The inner law's (a full-gain law projects in its own metric)."""
-        return self.law.project(update, blocked, state)
+        return self.law.project(update, at_lower, at_upper, state)
 
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The inner law's."""
