@@ -8,16 +8,24 @@ import pytest
 
 from pinadapt import Robot
 from pinadapt.control.adaptation import Composite, LawInput
-from pinadapt.control.adaptation.composite import _momentum_regressor, _rest_regressor
+from pinadapt.control.adaptation.composite import (
+    _momentum_regressor,
+    _rest_regressor,
+    momentum_form,
+)
 from pinadapt.control.adaptation.projection import tangent_cone_projection
 from pinadapt.control.parameterization import StandardParameterization
 from pinadapt.exceptions import DimensionError, InvalidValueError
+from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.result import SimulationResult
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
 def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureRequest) -> None:
-    """Y_p π = M(q) q̇ and Y_r π = g − Cᵀ(q, q̇) q̇ on fresh Pinocchio data (continuous too)."""
+    """Y_p π = M(q) q̇ and Y_r π = g − Cᵀ(q, q̇) q̇ on fresh Pinocchio data (continuous too).
+
+    Both the central-difference fallback (to 1e-6) and the exact momentum form (round-off).
+    """
     robot: Robot = request.getfixturevalue("panda" if name == "panda" else name)
     param = StandardParameterization(robot)
     pi = robot.standard_parameters().values
@@ -37,6 +45,11 @@ def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureR
         np.testing.assert_allclose(Y_r[:, :-1] @ pi, g - C.T @ qdot, atol=1e-6 * scale)
         assert np.all(Y_p[:, -1] == 0.0)
         assert np.all(Y_r[:, -1] == 0.0)
+        exact_p, exact_r = momentum_form(param, q, qdot)  # the parameterisation's exact form
+        np.testing.assert_allclose(exact_p[:, :-1] @ pi, M @ qdot, atol=1e-12 * scale)
+        np.testing.assert_allclose(exact_r[:, :-1] @ pi, g - C.T @ qdot, atol=1e-12 * scale)
+        assert np.all(exact_p[:, -1] == 0.0)
+        assert np.all(exact_r[:, -1] == 0.0)
 
 
 def _run_from_the_truth(truth: Robot, param: object, theta: np.ndarray) -> SimulationResult:
@@ -72,18 +85,28 @@ def test_prediction_error_vanishes_with_the_true_parameters(planar_2r: Robot) ->
 
 
 def test_state_layout_and_initial_filter(planar_2r: Robot) -> None:
-    """The state has the filters of [Y | b], τ_f and P; W[Y_p](0) = Y_p(q0, q̇0), P(0) = Γ."""
+    """The state: filters of [Y | b], τ_f, R and the monitor; W[Y_p](0) = Y_p, P(0) = Γ.
+
+    The monitor starts with no restart under way and detection held 10 filter time constants.
+    """
     param = StandardParameterization(planar_2r)
-    law = Composite(2.0, least_squares=True)
+    law = Composite(2.0, least_squares=True, filter_rate=20.0)
     law.bind(param)
     n, p = 2, len(param.names)
-    assert law.state_size() == 2 * n * (p + 1) + n + p * p
+    assert law.state_size() == 2 * n * (p + 1) + n + p * p + 5
     q0, qdot0 = np.array([0.3, -0.2]), np.array([0.5, 1.0])
     z0 = law.initial_state(np.zeros(p), q0, qdot0, param)
-    np.testing.assert_array_equal(
-        z0[: n * (p + 1)].reshape(n, p + 1), _momentum_regressor(param, q0, qdot0)
+    np.testing.assert_allclose(
+        z0[: n * (p + 1)].reshape(n, p + 1), momentum_form(param, q0, qdot0)[0], atol=1e-15
     )
+    assert np.all(z0[n * (p + 1) : 2 * n * (p + 1) + n] == 0.0)
     np.testing.assert_array_equal(law.gain(np.zeros(p), z0), 2.0 * np.eye(p))
+    fast, _, restart, hold, forgetting = z0[-5:]
+    assert (fast, restart, hold) == (0.0, 0.0, 0.5)
+    assert forgetting == pytest.approx(2.0 * (1.0 - 1.0 / 1000.0))  # k₀ = 1000 ‖Γ‖
+    constant = Composite(2.0, least_squares=False)
+    constant.bind(param)
+    assert constant.state_size() == 2 * n * (p + 1) + n + 5
 
 
 def test_information_grows_along_excitation(planar_2r: Robot) -> None:
@@ -98,17 +121,25 @@ def test_information_grows_along_excitation(planar_2r: Robot) -> None:
     Y = param(q, qdot, qdot, np.zeros(2))
     inputs = LawInput(0.0, q, qdot, np.ones(2), Y, np.zeros(2), param)
     _, rate = law.rates(inputs, np.zeros(p), z)
-    R_rate = rate[-p * p :].reshape(p, p)
+    R_rate = law._split(rate)[3]
     assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).min() >= -1e-12
     assert np.linalg.eigvalsh(0.5 * (R_rate + R_rate.T)).max() > 0.0
 
 
 @pytest.mark.parametrize(
     ("option", "value"),
-    [("kappa", 0.0), ("filter_rate", -1.0), ("forgetting", -0.1), ("max_gain", 0.0)],
+    [
+        ("kappa", 0.0),
+        ("filter_rate", -1.0),
+        ("forgetting", -0.1),
+        ("max_gain", 0.0),
+        ("reset_gain", -1.0),
+        ("change_threshold", -2.0),
+        ("change_threshold", 1.0),
+    ],
 )
 def test_bad_options_are_refused(option: str, value: float) -> None:
-    """Non-positive κ, λ_f or k₀ and negative forgetting are refused where the law is built."""
+    """Non-positive κ, λ_f or k₀, negative forgetting or ρ₀, a threshold in (0, 1] are refused."""
     with pytest.raises(InvalidValueError, match=rf"^'{option}' must be "):
         Composite(1.0, **{option: value})
     with pytest.raises(InvalidValueError, match=r"^'least_squares' must be true or false, got 1$"):
@@ -129,7 +160,7 @@ def test_box_projection_is_the_tangent_cone_projection_in_the_information_metric
     z = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
     A = rng.normal(size=(p, p))
     R = A @ A.T + p * np.eye(p)
-    z[-p * p :] = R.ravel()
+    law._split(z)[3][...] = R
     projected = law.project(update, at_lower, at_upper, z)
     expected = tangent_cone_projection(update, np.linalg.inv(R), at_lower, at_upper)
     np.testing.assert_allclose(projected, expected, rtol=1e-10, atol=1e-12)
@@ -165,27 +196,34 @@ def _still_filters(law: Composite, param: StandardParameterization, R: np.ndarra
     p = len(param.names)
     q, qdot = np.array([0.4, 0.9]), np.array([1.0, -0.5])
     z = law.initial_state(np.zeros(p), q, qdot, param)
-    z[-p * p :] = R.ravel()
+    law._split(z)[3][...] = R
     Y = param(q, qdot, qdot, np.zeros(2))
     return z, LawInput(0.0, q, qdot, np.zeros(2), Y, np.zeros(2), param)
 
 
 @pytest.mark.parametrize(("max_gain", "factor"), [(10.0, 1.0 - 2.0 / 10.0), (1.5, 0.0)])
 def test_bounded_gain_forgetting_rate(planar_2r: Robot, max_gain: float, factor: float) -> None:
-    """Ṙ = −λ₀ (1 − ‖P‖/k₀)⁺ R with ‖P‖ = 1/λ_min(R) (Slotine and Li 1991, §8.7)."""
+    """Ṙ = −λ₀ (1 − ‖P‖/k₀)⁺ R with ‖P‖ = 1/λ_min(R) (Slotine and Li 1991, §8.7).
+
+    λ(t) is evaluated after each step (constrain) and held over the next: at the start from
+    R(0) = Γ⁻¹, then from the R a step left.
+    """
     param = StandardParameterization(planar_2r)
     p = len(param.names)
     law = Composite(1.0, kappa=3.0, forgetting=2.0, max_gain=max_gain)
     law.bind(param)
+    start = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    assert law._split(start)[4][4] == pytest.approx(2.0 * (1.0 - 1.0 / max_gain))
     rng = np.random.default_rng(2)
     Q = np.linalg.qr(rng.normal(size=(p, p)))[0]
     eigenvalues = np.linspace(0.5, 4.0, p)  # λ_min(R) = 0.5: ‖P‖ = 2
     R = Q @ np.diag(eigenvalues) @ Q.T
     z, inputs = _still_filters(law, param, R)
+    z = law.constrain(np.zeros(p), z)  # the step that left R
     update, rate = law.rates(inputs, np.zeros(p), z)
     np.testing.assert_allclose(update, 0.0, atol=1e-12)  # s = 0 and Y_f = 0
     expected = -2.0 * factor * R
-    np.testing.assert_allclose(rate[-p * p :].reshape(p, p), expected, atol=1e-9)
+    np.testing.assert_allclose(law._split(rate)[3], expected, atol=1e-9)
 
 
 def test_lyapunov_is_half_the_information_norm(planar_2r: Robot) -> None:
@@ -234,8 +272,11 @@ def test_gain_bound_default_and_refusals(planar_2r: Robot) -> None:
         law.gain(np.zeros(p), np.zeros(3))
 
 
-def test_defaults_and_non_finite_gamma() -> None:
-    """κ = 100, λ_f = 15 1/s, λ₀ = 2 1/s, least squares by default; a non-finite Γ is refused."""
+def test_defaults_and_non_finite_gamma(planar_2r: Robot) -> None:
+    """κ = 100, λ_f = 15 1/s, λ₀ = 2 1/s, least squares, restarts at a ratio of 20, ρ₀ = 0.01‖Γ‖.
+
+    A non-finite Γ is refused.
+    """
     law = Composite(1.0)
     assert (law.kappa, law.filter_rate, law.forgetting, law.least_squares) == (
         100.0,
@@ -243,6 +284,10 @@ def test_defaults_and_non_finite_gamma() -> None:
         2.0,
         True,
     )
+    assert (law.change_threshold, law.reset_gain) == (20.0, None)
+    law = Composite(np.arange(1.0, 21.0))
+    law.bind(StandardParameterization(planar_2r))
+    assert law.reset_gain == pytest.approx(0.2)
     with pytest.raises(InvalidValueError, match=r"^'Gamma' must be finite$"):
         Composite([1.0, np.inf])
 
@@ -264,3 +309,153 @@ def test_filtered_regressors_of_a_parameterisation_without_a_robot(planar_2r: Ro
             rtol=1e-7,
             atol=1e-9,
         )
+
+
+def _sine_motion(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A smooth 2R motion: q, q̇, q̈ at ``t``."""
+    w = np.array([1.3, 2.1])
+    return 0.4 + 0.5 * np.sin(w * t), 0.5 * w * np.cos(w * t), -0.5 * w**2 * np.sin(w * t)
+
+
+@pytest.mark.parametrize("restart", [0.0, 1.0])
+def test_restart_decays_the_identity_error_exactly(planar_2r: Robot, restart: float) -> None:
+    """The identity's error d = τ_f − Y_f θ obeys ḋ = −(λ_f + μ) d, μ = 50 λ_f r.
+
+    So d(t) = d(0) e^{−λ_f t − ∫μ}.
+
+    The filters start from arbitrary values (another arm's torques), the plant's torque is
+    pin.rnea of the truth along a smooth motion; with the restart under way (r(0) = 1,
+    ṙ = −5 λ_f r) the old data weigh e^{−10} once it has decayed.
+    """
+    param = StandardParameterization(planar_2r)
+    pi = planar_2r.standard_parameters().values
+    model, data = planar_2r.model, planar_2r.model.createData()
+    law = Composite(1.0, filter_rate=10.0, change_threshold=0.0)
+    law.bind(param)
+    p, rng = len(pi), np.random.default_rng(11)
+    q, qdot, _ = _sine_motion(0.0)
+    z = law.initial_state(pi, q, qdot, param) + 0.3 * rng.normal(size=law.state_size())
+    law._split(z)[3][...] = np.eye(p)  # R stays positive definite
+    law._split(z)[4][...] = (0.0, 0.0, restart, 0.0, 0.0)
+
+    def identity_error(t: float, state: np.ndarray) -> np.ndarray:
+        filt_p, filt_r, tau_f, _, _ = law._split(state)
+        Y_p, _ = momentum_form(param, *_sine_motion(t)[:2])
+        Y_f = 10.0 * (Y_p - filt_p) + filt_r
+        return np.asarray(tau_f - Y_f[:, :-1] @ pi - Y_f[:, -1])
+
+    def rate(t: float, state: np.ndarray) -> np.ndarray:
+        q, qdot, qddot = _sine_motion(t)
+        tau = np.array(pin.rnea(model, data, q, qdot, qddot))
+        inputs = LawInput(t, q, qdot, np.zeros(2), np.zeros((2, p)), tau, param)
+        return law.rates(inputs, pi, state)[1]
+
+    d0, h = identity_error(0.0, z), 4e-4
+    for k in range(500):  # RK4 to t = 0.2 s
+        t = k * h
+        k1 = rate(t, z)
+        k2 = rate(t + h / 2, z + h / 2 * k1)
+        k3 = rate(t + h / 2, z + h / 2 * k2)
+        z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + rate(t + h, z + h * k3))
+    decay = 10.0 * 0.2 + restart * 10.0 * (1.0 - np.exp(-50.0 * 0.2))
+    np.testing.assert_allclose(identity_error(0.2, z), d0 * np.exp(-decay), rtol=1e-4)
+    assert np.abs(d0).max() > 1.0
+
+
+def test_a_restart_never_raises_v(planar_2r: Robot) -> None:
+    """The covariance reset adds Γ + ρ₀I to P, so R only shrinks: V_θ never rises at a reset."""
+    param = StandardParameterization(planar_2r)
+    p, rng = len(param.names), np.random.default_rng(12)
+    law = Composite(np.linspace(0.5, 2.0, p), reset_gain=0.1)
+    law.bind(param)
+    z = law.initial_state(np.zeros(p), np.zeros(2), np.zeros(2), param)
+    A = rng.normal(size=(p, p))
+    R = A @ A.T + 0.01 * np.eye(p)
+    law._split(z)[3][...] = R
+    monitor = law._split(z)[4]
+    monitor[...] = (1e3, 0.0, 0.0, 0.0, 0.0)  # fast mean ≫ e^0 x 20: a change
+    after = law.constrain(np.zeros(p), z.copy())
+    expected = np.linalg.inv(np.linalg.inv(R) + np.diag(np.linspace(0.5, 2.0, p)) + 0.1 * np.eye(p))
+    np.testing.assert_allclose(law._split(after)[3], expected, rtol=1e-8)
+    assert tuple(law._split(after)[4][1:4]) == (np.log(1e3 + law._floor(np.zeros(2))), 1.0, 10 / 15)
+    for tilde in rng.normal(size=(20, p)):
+        assert law.lyapunov(tilde, np.zeros(p), after) <= law.lyapunov(tilde, np.zeros(p), z)
+    held = z.copy()
+    law._split(held)[4][3] = 0.1  # detection held: the slow mean follows, no restart
+    kept = law.constrain(np.zeros(p), held)
+    np.testing.assert_array_equal(law._split(kept)[3], R)
+    assert law._split(kept)[4][2] == 0.0
+
+
+def _run_watching_restarts(experiment: Experiment) -> tuple[SimulationResult, list[float]]:
+    """Run ``experiment`` (its law a Composite) and give when its law restarted [s]."""
+    law = experiment.controller.law
+    assert isinstance(law, Composite)
+    constrain, times, steps = law.constrain, [], [0]
+
+    def watched(theta: np.ndarray, state: np.ndarray) -> np.ndarray:
+        steps[0] += 1  # called after each step
+        before = law._split(state)[4][2]
+        out = constrain(theta, state)
+        if law._split(out)[4][2] == 1.0 and before != 1.0:
+            times.append(steps[0] * experiment.dt)
+        return out
+
+    law.constrain = watched  # type: ignore[method-assign]
+    return experiment.run(), times
+
+
+def _parameter_error(result: SimulationResult) -> float:
+    summary = result.summary
+    assert summary.theta_true_final is not None
+    return float(np.linalg.norm(summary.theta_hat_final - summary.theta_true_final))
+
+
+def test_physical_replay_beats_gradient_after_the_payload() -> None:
+    """The physical replay: ‖θ̂ − θ‖(8 s) ≤ ⅓ gradient's, ≤ ½ Γ=I gradient's; RMS ≤ ⅕.
+
+    The law restarts once, within 20 ms of the payload at 3 s, never before (no false alarm
+    on the start-up transient); after-payload RMS of the largest joint.
+    """
+    from pinadapt.lesson.experiment import physical_lesson_experiment
+
+    composite, restarts = _run_watching_restarts(physical_lesson_experiment(law="composite"))
+    gradient = physical_lesson_experiment().run(lyapunov=False)
+    identity = physical_lesson_experiment(law_options={"Gamma": 1.0}).run(lyapunov=False)
+    assert len(restarts) == 1
+    assert 3.0 < restarts[0] <= 3.02
+    error = _parameter_error(composite)
+    assert error <= _parameter_error(gradient) / 3.0
+    assert error <= _parameter_error(identity) / 2.0
+    rms = composite.summary.rms_after
+    assert rms is not None
+    assert gradient.summary.rms_after is not None
+    assert float(np.max(rms)) <= float(np.max(gradient.summary.rms_after)) / 5.0
+    assert error <= 0.1  # today 0.027
+    assert float(np.max(rms)) <= 0.01  # today 0.0068
+
+
+@pytest.mark.slow  # two 4 s Panda runs, the composite one in Python (~20 s)
+def test_panda_composite_beats_gradient_after_a_payload(panda: Robot) -> None:
+    """Panda, defaults, a 1 kg payload: composite's RMS after it ≤ gradient's, θ error ≤ ⅓.
+
+    The payload arrives at 1.6 s of 4 s; the final relative parameter error is compared; the
+    law restarts once, right after the event.
+    """
+    from pinadapt.simulation.experiment import arm_experiment
+
+    setup = {"payload_mass": 1.0, "t_final": 4.0}
+    composite, restarts = _run_watching_restarts(
+        arm_experiment(panda, law="composite", **setup)  # type: ignore[arg-type]
+    )
+    gradient = arm_experiment(panda, **setup).run(lyapunov=False)  # type: ignore[arg-type]
+    assert len(restarts) == 1
+    assert 1.6 < restarts[0] <= 1.62
+    rms, reference = composite.summary.rms_after, gradient.summary.rms_after
+    assert rms is not None
+    assert reference is not None
+    assert float(np.max(rms)) <= float(np.max(reference))
+    truth = composite.summary.theta_true_final
+    assert truth is not None
+    norm = float(np.linalg.norm(truth))
+    assert _parameter_error(composite) / norm <= _parameter_error(gradient) / norm / 3.0

@@ -10,10 +10,11 @@ through the first-order filter :math:`W = \lambda_f / (\mathrm{s} + \lambda_f)` 
    \tau_f = Y_f\,\theta, \qquad
    Y_f = \lambda_f\,(Y_p - W[Y_p]) + W[Y_r],
 
-with :math:`Y_p \theta = M(q)\dot q` and :math:`Y_r \theta = g - C^T(q, \dot q)\,\dot q`
-(:math:`C^T \dot q = \dot M \dot q - C \dot q`, the first term a directional derivative of
-:math:`Y_p` along :math:`\dot q`, taken by a central difference). Starting the filter of
-:math:`Y_p` at :math:`Y_p(q_0, \dot q_0)` makes the identity exact from :math:`t = 0`. The law is
+with :math:`Y_p \theta = M(q)\dot q` and :math:`Y_r \theta = g - C^T(q, \dot q)\,\dot q`, both
+exact (the parameterisation's ``momentum_regressors``, :mod:`pinadapt.model.momentum`; for one
+without them, :math:`C^T \dot q = \dot M \dot q - C \dot q` with :math:`\dot M \dot q` a central
+difference of :math:`Y_p`). Starting the filter of :math:`Y_p` at :math:`Y_p(q_0, \dot q_0)`
+makes the identity exact from :math:`t = 0`. The law is
 
 .. math::
    \dot{\hat\theta} = -P\,\bigl(Y^T s + \kappa\, Y_f^T (Y_f \hat\theta - \tau_f)\bigr),
@@ -25,17 +26,56 @@ bounded-gain forgetting :math:`\dot P = \lambda(t) P - \kappa P Y_f^T Y_f P`,
 :math:`R = P^{-1}` instead, whose equation :math:`\dot R = -\lambda(t) R + \kappa Y_f^T Y_f`
 is linear, so that RK4 keeps it positive definite for any :math:`\kappa` (the Riccati form in
 :math:`P` is stiff for large :math:`\kappa` and loses definiteness). With
-:math:`V_\theta = \tfrac12 \tilde\theta^T P^{-1} \tilde\theta`,
+:math:`V_\theta = \tfrac12 \tilde\theta^T R\, \tilde\theta` and
+:math:`V = \tfrac12 s^T M s + V_\theta`,
 
 .. math:: \dot V = -s^T K_D s - \tfrac{\kappa}{2} \|Y_f \tilde\theta\|^2
-   - \tfrac{\lambda(t)}{2} \tilde\theta^T P^{-1} \tilde\theta \le 0
+   - \tfrac{\lambda(t)}{2} \tilde\theta^T R\, \tilde\theta \le 0
 
-while the true parameters are constant (with constant :math:`P`, the factor 1/2 on the
-prediction term is 1 and the last term is absent).
+while the true parameters are constant (with constant :math:`P`, :math:`R = \Gamma^{-1}`, the
+factor 1/2 on the prediction term is 1 and the last term is absent). The box keeps this through
+the tangent-cone projection in :math:`R`'s metric (:meth:`Composite.project`).
+
+**A change of the arm** (a payload) breaks the identity twice: the filters hold torques of the
+old arm, and :math:`R` holds information about it, so least squares explains the new torques
+with the directions it knows least and the estimate runs into the box. The law detects the
+change from its own prediction error and restarts both (covariance resetting: G. C. Goodwin and
+K. S. Sin, *Adaptive Filtering, Prediction and Control*, 1984, least squares with covariance
+resetting; P. A. Ioannou and J. Sun, *Robust Adaptive Control*, 1996, §4.3; Slotine and Li
+1991, §8.7):
+
+- the statistic :math:`\nu = c\,\varepsilon^T (I + c\,Y_f P Y_f^T)^{-1} \varepsilon`,
+  :math:`\varepsilon = Y_f \hat\theta + b_f - \tau_f`, :math:`c = \kappa/\lambda_f`, is the
+  part of :math:`2 V_\theta` the prediction error shows (:math:`\nu \le \tilde\theta^T R
+  \tilde\theta` while :math:`\varepsilon = Y_f \tilde\theta`). A change makes its fast mean
+  :math:`\bar\nu_f` (rate :math:`\lambda_f`) jump above ``change_threshold`` times its slow
+  geometric mean :math:`\bar\nu_s` (:math:`\ln \bar\nu_s` follows :math:`\ln(\bar\nu_f +
+  \nu_0)` at rate :math:`\lambda_f/5`; :math:`\nu_0` the statistic of an error of
+  :math:`10^{-6} \|\tau_f\|`), a test on the residual's level against its own recent level
+  (F. Gustafsson, *Adaptive Filtering and Change Detection*, 2000). Detection waits
+  :math:`10/\lambda_f` after the start and after each restart, while :math:`\bar\nu_s`
+  follows :math:`\bar\nu_f`.
+- At a change the gain opens, :math:`P := P + \Gamma + \rho_0 I` (``reset_gain``
+  :math:`\rho_0`), the Kalman filter's answer to a detected jump (process noise added to the
+  covariance, where Goodwin and Sin reset :math:`P` to a multiple of :math:`I`): :math:`R` only
+  shrinks, so :math:`V_\theta` never rises at a restart, false alarms included.
+- The filters restart: every filter gets the extra rate :math:`\mu(t) = 50 \lambda_f r(t)`,
+  :math:`\dot r = -5 \lambda_f r`, :math:`r := 1`, pulling them to their values at
+  :math:`t = 0` (:math:`W[Y_p] \to Y_p`, :math:`W[Y_r], \tau_f \to 0`) without needing
+  :math:`Y_p` at the restart. The identity's error :math:`d = \tau_f - Y_f \theta - b_f` then
+  obeys :math:`\dot d = -(\lambda_f + \mu) d` exactly, so the old arm's torques weigh
+  :math:`e^{-\int \mu} = e^{-10}` after the restart, and without a change :math:`d` stays 0.
+  (Its peak rate :math:`51 \lambda_f` = 765 1/s needs steps, or control periods, below
+  :math:`2/(51 \lambda_f)` = 2.6 ms.)
+
+So :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T R\, \tilde\theta` never rises while
+the true parameters stay constant (restarts included); after a change it may, until the
+restart has flushed the old arm's torques from the filters.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, ClassVar
 
 import numpy as np
@@ -46,8 +86,23 @@ from ...exceptions import DimensionError, InvalidValueError
 from .base import AdaptationLaw, LawInput
 from .projection import tangent_cone_projection
 
-#: Time step [s] of the central difference that gives :math:`\dot M \dot q`'s regressor.
+#: Time step [s] of the central difference that gives :math:`\dot M \dot q`'s regressor for a
+#: parameterisation without ``momentum_regressors``.
 _DIFFERENCE_STEP = 1e-6
+#: The restart's peak extra filter rate and its decay rate, in units of :math:`\lambda_f`
+#: (the old data weigh :math:`e^{-50/5}` after it).
+_RESTART_RATE, _RESTART_DECAY = 50.0, 5.0
+#: The default reset gain's floor :math:`\rho_0`, as a share of :math:`\|\Gamma\|`.
+_RESET_SHARE = 1e-2
+#: Slow mean of the change statistic: its rate in units of :math:`\lambda_f`.
+_SLOW_RATE = 0.2
+#: Detection waits this many filter time constants :math:`1/\lambda_f` after a (re)start.
+_HOLD = 10.0
+#: Prediction errors below this share of the filtered torque are never a change.
+_FLOOR = 1e-6
+#: The monitor's entries at the end of the state: fast mean, log of the slow mean, restart,
+#: hold time [s], and the forgetting rate λ(t) [1/s] held over the step.
+_MONITOR = 5
 
 
 class Composite(AdaptationLaw):
@@ -62,6 +117,12 @@ class Composite(AdaptationLaw):
         forgetting: :math:`\\lambda_0` [1/s], >= 0 (only with ``least_squares``).
         max_gain: :math:`k_0`, the bound on :math:`\\|P\\|` (spectral norm); default
             1000 x :math:`\\|P(0)\\|` (only with ``least_squares``).
+        reset_gain: :math:`\\rho_0` >= 0: a detected change opens the gain to
+            :math:`P + \\Gamma + \\rho_0 I`; default :math:`0.01 \\|\\Gamma\\|` (only with
+            ``least_squares``).
+        change_threshold: Ratio of the fast to the slow mean of the normalised prediction
+            error that counts as a change of the arm, > 1; 0 never restarts (the filters nor
+            the gain).
     """
 
     name: ClassVar[str] = "composite"
@@ -72,6 +133,8 @@ class Composite(AdaptationLaw):
         "least_squares",
         "forgetting",
         "max_gain",
+        "reset_gain",
+        "change_threshold",
     )
 
     def __init__(
@@ -83,6 +146,8 @@ class Composite(AdaptationLaw):
         least_squares: bool = True,
         forgetting: float = 2.0,
         max_gain: float | None = None,
+        reset_gain: float | None = None,
+        change_threshold: float = 20.0,
     ) -> None:
         self._given = Gamma
         if not np.all(np.isfinite(np.asarray(Gamma, dtype=float))):
@@ -97,13 +162,21 @@ class Composite(AdaptationLaw):
         self.least_squares = least_squares
         self.forgetting = as_nonnegative_float("forgetting", forgetting)
         self.max_gain = None if max_gain is None else as_positive_float("max_gain", max_gain)
+        self.reset_gain = (
+            None if reset_gain is None else as_nonnegative_float("reset_gain", reset_gain)
+        )
+        self.change_threshold = as_nonnegative_float("change_threshold", change_threshold)
+        if 0.0 < self.change_threshold <= 1.0:
+            raise InvalidValueError(
+                "change_threshold", f"must be > 1 (or 0: never), got {change_threshold}"
+            )
         self._n = self._p = 0
 
     def bind(self, parameterization: Any) -> None:
         """Size the gain and the filter state for ``parameterization``."""
         p, n = len(parameterization.names), parameterization.nv
         self.Gamma = as_spd_matrix("Gamma", self._given, p)
-        self.Gamma_inv = np.linalg.inv(self.Gamma)
+        self.Gamma_inv: FloatArray = np.asarray(np.linalg.inv(self.Gamma), dtype=float)
         norm = float(np.linalg.eigvalsh(self.Gamma)[-1])
         if self.max_gain is None:
             self.max_gain = 1000.0 * norm
@@ -111,15 +184,24 @@ class Composite(AdaptationLaw):
             raise InvalidValueError(
                 "max_gain", f"({self.max_gain:g}) must be at least ‖Gamma‖ = {norm:g}"
             )
+        if self.reset_gain is None:
+            self.reset_gain = _RESET_SHARE * norm
+        self._reset = self.Gamma + self.reset_gain * np.eye(p)
         self._n, self._p = n, p
 
     def state_size(self) -> int:
-        """Filters :math:`W[Y_p]`, :math:`W[Y_r]`, :math:`\\tau_f`, and :math:`P` if adapted."""
-        n, p = self._n, self._p
-        return 2 * n * (p + 1) + n + (p * p if self.least_squares else 0)
+        """Filters :math:`W[Y_p]`, :math:`W[Y_r]`, :math:`\\tau_f`, :math:`R` if adapted, monitor.
 
-    def _split(self, state: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Views of the state: W[Y_p | b_p], W[Y_r | b_r], τ_f and R = P⁻¹ (Γ⁻¹ if constant)."""
+        The monitor holds the change statistic's fast mean, the logarithm of its slow mean, the
+        restart :math:`r`, the time [s] detection is still held, and :math:`\\lambda(t)`.
+        """
+        n, p = self._n, self._p
+        return 2 * n * (p + 1) + n + (p * p if self.least_squares else 0) + _MONITOR
+
+    def _split(
+        self, state: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Views of the state: W[Y_p | b_p], W[Y_r | b_r], τ_f, R = P⁻¹ (Γ⁻¹), the monitor."""
         # Filters act on [Y | b]: the regressor and the known torque of an affine
         # parameterisation (b = 0 for a linear one), so that Y_f θ + b_f = τ_f.
         n, p = self._n, self._p
@@ -129,44 +211,88 @@ class Composite(AdaptationLaw):
         filt_p = state[:w].reshape(n, p + 1)
         filt_r = state[w : 2 * w].reshape(n, p + 1)
         tau_f = state[2 * w : 2 * w + n]
-        P = state[2 * w + n :].reshape(p, p) if self.least_squares else self.Gamma_inv
-        return filt_p, filt_r, tau_f, np.asarray(P, dtype=float)
+        end = state.size - _MONITOR
+        R = state[2 * w + n : end].reshape(p, p) if self.least_squares else self.Gamma_inv
+        return filt_p, filt_r, tau_f, np.asarray(R, dtype=float), state[end:]
 
     def initial_state(
         self, theta_hat0: FloatArray, q0: FloatArray, qdot0: FloatArray, parameterization: Any
     ) -> FloatArray:
-        """:math:`W[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`."""
-        Y_p = _momentum_regressor(parameterization, q0, qdot0)
+        """:math:`W[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`.
+
+        The monitor starts at rest: means 0, no restart under way, detection held for
+        :math:`10/\\lambda_f`.
+        """
+        Y_p, _ = momentum_form(parameterization, q0, qdot0)
         parts = [Y_p.ravel(), np.zeros(self._n * (self._p + 1)), np.zeros(self._n)]
         if self.least_squares:
             parts.append(np.asarray(self.Gamma_inv, dtype=float).ravel())
+        forgetting = self._forgetting(self.Gamma_inv) if self.least_squares else 0.0
+        parts.append(np.array([0.0, math.log(1e-300), 0.0, self._hold(), forgetting]))
         return np.concatenate(parts)
+
+    def _hold(self) -> float:
+        """Time [s] detection waits after a (re)start: :data:`_HOLD` filter time constants."""
+        return _HOLD / self.filter_rate
 
     def rates(
         self, inputs: LawInput, theta_hat: FloatArray, state: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
-        """Filter rates, :math:`\\dot{\\hat\\theta}` and, with least squares, :math:`\\dot P`."""
-        filt_p, filt_r, tau_f, R = self._split(state)
-        param, q, qdot = inputs.parameterization, inputs.q, inputs.qdot
-        Y_p = _momentum_regressor(param, q, qdot)
-        Y_rest = _rest_regressor(param, q, qdot)
+        """Filter rates, :math:`\\dot{\\hat\\theta}`, :math:`\\dot R` and the monitor's rates."""
+        filt_p, filt_r, tau_f, R, monitor = self._split(state)
+        Y_p, Y_rest = momentum_form(inputs.parameterization, inputs.q, inputs.qdot)
         lam = self.filter_rate
         Y_f_aug = lam * (Y_p - filt_p) + filt_r
         Y_f = Y_f_aug[:, :-1]
         prediction = Y_f @ theta_hat + Y_f_aug[:, -1] - tau_f
         gradient = inputs.Y.T @ inputs.s + self.kappa * (Y_f.T @ prediction)
-        update = -np.linalg.solve(R, gradient) if self.least_squares else -self.Gamma @ gradient
-        parts = [
-            (lam * (Y_p - filt_p)).ravel(),
-            (lam * (Y_rest - filt_r)).ravel(),
-            lam * (inputs.tau - tau_f),
-        ]
         if self.least_squares:
-            smallest = float(np.linalg.eigvalsh(R)[0])  # ‖P‖ = 1 / λ_min(R)
-            norm = 1.0 / smallest if smallest > 0.0 else np.inf
-            rate = self.forgetting * max(0.0, 1.0 - norm / float(self.max_gain or norm))
-            parts.append((self.kappa * (Y_f.T @ Y_f) - rate * R).ravel())
+            solved = np.linalg.solve(R, np.column_stack((gradient, Y_f.T)))
+            update, gain_Y = -solved[:, 0], solved[:, 1:]
+        else:
+            update, gain_Y = -self.Gamma @ gradient, self.Gamma @ Y_f.T
+        restart = _RESTART_RATE * lam * monitor[2]  # μ(t)
+        parts = [
+            ((lam + restart) * (Y_p - filt_p)).ravel(),
+            (lam * Y_rest - (lam + restart) * filt_r).ravel(),
+            lam * inputs.tau - (lam + restart) * tau_f,
+        ]
+        if self.least_squares:  # Ṙ = κ Y_fᵀ Y_f − λ(t) R
+            parts.append((self.kappa * (Y_f.T @ Y_f) - monitor[4] * R).ravel())
+        statistic = self._statistic(prediction, Y_f @ gain_Y)
+        parts.append(self._monitor_rate(monitor, statistic, self._floor(tau_f)))
         return update, np.concatenate(parts)
+
+    def _forgetting(self, R: FloatArray) -> float:
+        """Bounded-gain forgetting :math:`\\lambda = \\lambda_0 (1 - \\|P\\|/k_0)^+` at ``R``."""
+        smallest = float(np.linalg.eigvalsh(R)[0])  # ‖P‖ = 1 / λ_min(R)
+        norm = 1.0 / smallest if smallest > 0.0 else np.inf
+        return self.forgetting * max(0.0, 1.0 - norm / float(self.max_gain or norm))
+
+    def _statistic(self, prediction: FloatArray, covariance: FloatArray) -> float:
+        """The change statistic :math:`\\nu` (module docstring) of the prediction error."""
+        c = self.kappa / self.filter_rate
+        weight = c * covariance
+        weight.flat[:: prediction.size + 1] += 1.0  # I + c Y_f P Y_fᵀ
+        return c * float(prediction @ np.linalg.solve(weight, prediction))
+
+    def _monitor_rate(self, monitor: FloatArray, statistic: float, floor: float) -> FloatArray:
+        """Rates of the fast mean, the slow mean's logarithm, the restart and the hold time."""
+        lam = self.filter_rate
+        fast, log_slow, restart = monitor[0], monitor[1], monitor[2]
+        return np.array(
+            [
+                lam * (statistic - fast),
+                _SLOW_RATE * lam * (math.log(max(fast, 0.0) + floor) - log_slow),
+                -_RESTART_DECAY * lam * restart,
+                -1.0 if monitor[3] > 0.0 else 0.0,
+                0.0,
+            ]
+        )
+
+    def _floor(self, tau_f: FloatArray) -> float:
+        """The statistic of a prediction error of :data:`_FLOOR` x the filtered torque (> 0)."""
+        return self.kappa / self.filter_rate * _FLOOR**2 * float(tau_f @ tau_f) + 1e-300
 
     def gain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """:math:`P(t) = R^{-1}` (or :math:`\\Gamma`)."""
@@ -175,7 +301,7 @@ class Composite(AdaptationLaw):
         return np.asarray(np.linalg.inv(self._split(state)[3]))
 
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
-        """:math:`\\tfrac12 \\tilde\\theta^T P^{-1} \\tilde\\theta`."""
+        """:math:`\\tfrac12 \\tilde\\theta^T R\\, \\tilde\\theta`, :math:`R = P^{-1}` (or Γ⁻¹)."""
         tilde = theta_hat - theta_true
         return 0.5 * float(tilde @ self._split(state)[3] @ tilde)
 
@@ -192,11 +318,53 @@ class Composite(AdaptationLaw):
         return tangent_cone_projection(update, self.gain(update, state), at_lower, at_upper)
 
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
-        """:math:`R` made exactly symmetric again after a step."""
+        """:math:`R` made exactly symmetric again, :math:`\\lambda(t)` updated; a change restarts.
+
+        While detection is held (after the start and each restart) the slow mean follows the
+        fast one; after, a fast mean above ``change_threshold`` times the slow (geometric)
+        mean, and above the floor, is a change. The forgetting rate is evaluated here, after
+        each step, and held over the next (any :math:`\\lambda(t) \\ge 0` keeps
+        :math:`\\dot V \\le 0`; evaluating it once per step spares three eigenvalue solves).
+        """
+        _, _, tau_f, R, monitor = self._split(state)
         if self.least_squares:
-            R = self._split(state)[3]
             R[...] = 0.5 * (R + R.T)
+        floor = self._floor(tau_f)
+        level = math.log(max(monitor[0], 0.0) + floor)
+        monitor[3] = max(monitor[3], 0.0)
+        if monitor[3] > 0.0:
+            monitor[1] = level
+        elif self.change_threshold and level > math.log(self.change_threshold) + monitor[1]:
+            self._restart(R, monitor, level)
+        if self.least_squares:
+            monitor[4] = self._forgetting(R)
         return state
+
+    def _restart(self, R: FloatArray, monitor: FloatArray, level: float) -> None:
+        """:math:`P := P + \\Gamma + \\rho_0 I` and the filters' restart (in place)."""
+        if self.least_squares:
+            gain = np.linalg.inv(R) + self._reset
+            R[...] = np.linalg.inv(0.5 * (gain + gain.T))
+        monitor[1] = level
+        monitor[2] = 1.0
+        monitor[3] = self._hold()
+
+
+def momentum_form(param: Any, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:math:`[Y_p \\mid b_p]` and :math:`[Y_r \\mid b_r]` (known torques as a last column).
+
+    :math:`Y_p \\theta + b_p = M(q) \\dot q` and :math:`Y_r \\theta + b_r = g - C^T \\dot q`:
+    the parameterisation's exact ``momentum_regressors`` when it has them, else
+    :func:`_momentum_regressor` and :func:`_rest_regressor`.
+    """
+    exact = getattr(param, "momentum_regressors", None)
+    if exact is None:
+        return _momentum_regressor(param, q, qdot), _rest_regressor(param, q, qdot)
+    terms = exact(q, qdot)
+    n = terms.momentum.shape[0]
+    b_p = np.zeros(n) if terms.momentum_known is None else terms.momentum_known
+    b_r = np.zeros(n) if terms.rest_known is None else terms.rest_known
+    return np.column_stack((terms.momentum, b_p)), np.column_stack((terms.rest, b_r))
 
 
 def _augmented(param: Any, q: FloatArray, qdot: FloatArray, v: FloatArray, a: FloatArray) -> Any:
@@ -220,7 +388,8 @@ def _rest_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
 
     :math:`C^T \\dot q = \\dot M \\dot q - C \\dot q`; :math:`\\dot M \\dot q` is the derivative
     of :math:`M(q) u` along :math:`\\dot q` at fixed :math:`u = \\dot q` (central difference,
-    configurations moved on their manifold).
+    configurations moved on their manifold). The fallback for parameterisations without
+    ``momentum_regressors``.
     """
     zero = np.zeros(qdot.shape)
     Y_g = _augmented(param, q, zero, zero, zero)

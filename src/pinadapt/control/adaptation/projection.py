@@ -77,6 +77,9 @@ def _bounded_quadratic(
     definite, so each solve is exact and the method ends after finitely many passes.
     """
     m = linear.size
+    if m == 1:  # one component at a bound: the closed form
+        mu = -linear / hessian[0]
+        return mu if free[0] else np.maximum(mu, 0.0)
     mu = np.zeros(m)
     passive = free.copy()
     if passive.any():
