@@ -56,9 +56,14 @@ resetting; P. A. Ioannou and J. Sun, *Robust Adaptive Control*, 1996, §4.3; Slo
   :math:`10/\lambda_f` after the start and after each restart, while :math:`\bar\nu_s`
   follows :math:`\bar\nu_f`.
 - At a change the gain opens, :math:`P := P + \Gamma + \rho_0 I` (``reset_gain``
-  :math:`\rho_0`), the Kalman filter's answer to a detected jump (process noise added to the
-  covariance, where Goodwin and Sin reset :math:`P` to a multiple of :math:`I`): :math:`R` only
-  shrinks, so :math:`V_\theta` never rises at a restart, false alarms included.
+  :math:`\rho_0`, default 0): the initial gain is added back, the Kalman filter's answer to a
+  detected jump (process noise added to the covariance, where Goodwin and Sin reset :math:`P`
+  to a multiple of :math:`I`). Adding keeps what the arm's motion left open (replacing
+  :math:`P` by :math:`\Gamma` closes the weakly excited directions again: 0.93 against 0.05
+  on the physical replay), and :math:`R` only shrinks, so :math:`V_\theta` never rises at a
+  restart, false alarms included. (An isotropic :math:`\rho_0 I` in mixed units can make the
+  strongly excited directions too fast for a control period: on UR5 at 1 kHz,
+  :math:`\rho_0 = 0.01\|\Gamma\|` made the tracking after a payload 5 x worse.)
 - The filters restart: every filter gets the extra rate :math:`\mu(t) = 50 \lambda_f r(t)`,
   :math:`\dot r = -5 \lambda_f r`, :math:`r := 1`, pulling them to their values at
   :math:`t = 0` (:math:`W[Y_p] \to Y_p`, :math:`W[Y_r], \tau_f \to 0`) without needing
@@ -92,8 +97,6 @@ _DIFFERENCE_STEP = 1e-6
 #: The restart's peak extra filter rate and its decay rate, in units of :math:`\lambda_f`
 #: (the old data weigh :math:`e^{-50/5}` after it).
 _RESTART_RATE, _RESTART_DECAY = 50.0, 5.0
-#: The default reset gain's floor :math:`\rho_0`, as a share of :math:`\|\Gamma\|`.
-_RESET_SHARE = 1e-2
 #: Slow mean of the change statistic: its rate in units of :math:`\lambda_f`.
 _SLOW_RATE = 0.2
 #: Detection waits this many filter time constants :math:`1/\lambda_f` after a (re)start.
@@ -118,7 +121,7 @@ class Composite(AdaptationLaw):
         max_gain: :math:`k_0`, the bound on :math:`\\|P\\|` (spectral norm); default
             1000 x :math:`\\|P(0)\\|` (only with ``least_squares``).
         reset_gain: :math:`\\rho_0` >= 0: a detected change opens the gain to
-            :math:`P + \\Gamma + \\rho_0 I`; default :math:`0.01 \\|\\Gamma\\|` (only with
+            :math:`P + \\Gamma + \\rho_0 I` (default 0: :math:`P + \\Gamma`; only with
             ``least_squares``).
         change_threshold: Ratio of the fast to the slow mean of the normalised prediction
             error that counts as a change of the arm, > 1; 0 never restarts (the filters nor
@@ -146,7 +149,7 @@ class Composite(AdaptationLaw):
         least_squares: bool = True,
         forgetting: float = 2.0,
         max_gain: float | None = None,
-        reset_gain: float | None = None,
+        reset_gain: float = 0.0,
         change_threshold: float = 20.0,
     ) -> None:
         self._given = Gamma
@@ -162,9 +165,7 @@ class Composite(AdaptationLaw):
         self.least_squares = least_squares
         self.forgetting = as_nonnegative_float("forgetting", forgetting)
         self.max_gain = None if max_gain is None else as_positive_float("max_gain", max_gain)
-        self.reset_gain = (
-            None if reset_gain is None else as_nonnegative_float("reset_gain", reset_gain)
-        )
+        self.reset_gain = as_nonnegative_float("reset_gain", reset_gain)
         self.change_threshold = as_nonnegative_float("change_threshold", change_threshold)
         if 0.0 < self.change_threshold <= 1.0:
             raise InvalidValueError(
@@ -184,8 +185,6 @@ class Composite(AdaptationLaw):
             raise InvalidValueError(
                 "max_gain", f"({self.max_gain:g}) must be at least ‖Gamma‖ = {norm:g}"
             )
-        if self.reset_gain is None:
-            self.reset_gain = _RESET_SHARE * norm
         self._reset = self.Gamma + self.reset_gain * np.eye(p)
         self._n, self._p = n, p
 
