@@ -10,9 +10,11 @@ With :math:`e = q \ominus q_d` and :math:`\dot e = \dot q - \dot q_d`,
    \dot{\hat\theta} = \mathrm{Proj}\left(f(Y, s, \hat\theta, z, \dots)\right),
 
 with :math:`f` the adaptation law (:mod:`pinadapt.control.adaptation`; by default the gradient
-law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection zeroes each update component
-that points out of the box :math:`[\theta_{min}, \theta_{max}]` at its bound (the lesson's
-operator); the simulation also clips :math:`\hat\theta` to the box after each step. With the
+law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection is the law's, onto the
+tangent cone of the box :math:`[\theta_{min}, \theta_{max}]` at the bounds :math:`\hat\theta`
+touches: by default it zeroes each update component that points out (the lesson's operator);
+a law with a full gain projects in its metric (:meth:`AdaptationLaw.project`). The simulation
+also clips :math:`\hat\theta` to the box after each step. With the
 gradient law and constant true parameters in the box,
 :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T \Gamma^{-1} \tilde\theta` then satisfies
 :math:`\dot V \le -s^T K_D s`; every law gives its own parameter term of :math:`V`.
