@@ -10,9 +10,11 @@ With :math:`e = q \ominus q_d` and :math:`\dot e = \dot q - \dot q_d`,
    \dot{\hat\theta} = \mathrm{Proj}\left(f(Y, s, \hat\theta, z, \dots)\right),
 
 with :math:`f` the adaptation law (:mod:`pinadapt.control.adaptation`; by default the gradient
-law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection zeroes each update component
-that points out of the box :math:`[\theta_{min}, \theta_{max}]` at its bound (the lesson's
-operator); the simulation also clips :math:`\hat\theta` to the box after each step. With the
+law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection is the law's, onto the
+tangent cone of the box :math:`[\theta_{min}, \theta_{max}]` at the bounds :math:`\hat\theta`
+touches: by default it zeroes each update component that points out (the lesson's operator);
+a law with a full gain projects in its metric (:meth:`AdaptationLaw.project`). The simulation
+also clips :math:`\hat\theta` to the box after each step. With the
 gradient law and constant true parameters in the box,
 :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T \Gamma^{-1} \tilde\theta` then satisfies
 :math:`\dot V \le -s^T K_D s`; every law gives its own parameter term of :math:`V`.
@@ -231,10 +233,9 @@ class SlotineLi:
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:  # inline: this is the hot path (same as _law_projection)
             at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
-            if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
-                blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
-                if blocked.any():
-                    update = self.law.project(update, blocked, state)
+            touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap first
+            if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
+                update = self.law.project(update, at_lower, at_upper, state)
         if self._follow is not None:  # a law integrated in its own coordinates
             state_dot = self._follow(theta_hat, state, update, state_dot)
         return ControlOutput(tau, update, e, edot, s, qdot_r, qddot_r, state_dot, inputs)
@@ -253,12 +254,11 @@ class SlotineLi:
     def _law_projection(
         self, theta_hat: FloatArray, update: FloatArray, state: FloatArray
     ) -> FloatArray:
-        """The law's projection of the components pushing out of the box at its bounds."""
+        """The law's projection onto the box's tangent cone, when a component points out."""
         at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
-        if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
-            blocked = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
-            if blocked.any():
-                update = self.law.project(update, blocked, state)
+        touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap test first
+        if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
+            update = self.law.project(update, at_lower, at_upper, state)
         return update
 
     def project(self, theta_hat: FloatArray, update: FloatArray) -> FloatArray:
