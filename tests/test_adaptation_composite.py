@@ -441,11 +441,10 @@ def test_panda_composite_beats_gradient_after_a_payload(panda: Robot) -> None:
     """
     from pinadapt.simulation.experiment import arm_experiment
 
-    setup = {"payload_mass": 1.0, "t_final": 4.0}
     composite, restarts = _run_watching_restarts(
-        arm_experiment(panda, law="composite", **setup)  # type: ignore[arg-type]
+        arm_experiment(panda, law="composite", payload=1.0, t_final=4.0)
     )
-    gradient = arm_experiment(panda, **setup).run(lyapunov=False)  # type: ignore[arg-type]
+    gradient = arm_experiment(panda, payload=1.0, t_final=4.0).run(lyapunov=False)
     assert len(restarts) == 1
     assert 1.6 < restarts[0] <= 1.62
     rms, reference = composite.summary.rms_after, gradient.summary.rms_after
