@@ -18,6 +18,7 @@ from pinadapt.scenario import experiment_options
 from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.loop import SimulationResult
 from pinadapt.simulation.options import PayloadOptions
+from pinadapt.simulation.plant import PinocchioPlant
 
 pytest.importorskip("casadi")
 
@@ -168,6 +169,7 @@ from pinadapt.lesson.experiment import lesson_experiment
 from pinadapt.lesson.plant import LessonPlant
 from pinadapt.scenario import experiment_options
 from pinadapt.simulation.options import PayloadOptions
+from pinadapt.simulation.plant import PinocchioPlant
 ex = lesson_experiment(t_final=0.2)
 result = ex.run(backend="compiled", status=lambda m: None)
 print(result.summary.backend, repr(float(result.tau[-1, 0])))
@@ -408,6 +410,8 @@ def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
     """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
     payload = PayloadOptions(mass=0.5, time=0.15, link="tool")
     ex = arm_experiment(arm3, t_final=0.3, trajectory="sines", payload=payload)
+    damped = PinocchioPlant(arm3, ex.plant.events)  # the file's damping (the model's plant: none)
+    ex = dataclasses.replace(ex, plant=damped)
     assert np.any(ex.plant.damping)
     assert ex.controller._known is not None  # the model's armature, compiled too
     _assert_same_run(*_both(ex))
