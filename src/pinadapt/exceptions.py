@@ -208,6 +208,20 @@ class ConfigError(PinadaptError, ValueError):
         super().__init__(f"{source}: {reason}")
 
 
+class LogError(PinadaptError, ValueError):
+    """A robot's log cannot be used: a missing column, a bad value, time going backwards, ...
+
+    Attributes:
+        source: The file (or a description of the log).
+        reason: What is wrong, naming the column, row or joint.
+    """
+
+    def __init__(self, source: str | Path, reason: str) -> None:
+        self.source = str(source)
+        self.reason = reason
+        super().__init__(f"log '{source}': {reason}")
+
+
 class OutputError(PinadaptError):
     """An output file or folder cannot be written.
 

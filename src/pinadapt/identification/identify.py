@@ -1,0 +1,131 @@
+r"""From an arm's logs to an identified model: :func:`identify`.
+
+The steps: the logs are combined (:func:`~.log.combine`); each segment is resampled and
+filtered without phase lag (:mod:`~.signals`); the filtered equations are formed at samples
+kept at twice the cut-off (:mod:`~.rows`, the momentum formulation by default);
+Gautier's weighted least squares fits them (:mod:`~.least_squares`); what the data excited
+is assessed (:mod:`~.diagnostics`); and, with ``physical=True``, the physically consistent
+estimate is the semidefinite program of :mod:`~.physical`, started from the same weights.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..control.friction import DEFAULT_SMOOTHING
+from ..exceptions import MissingDependencyError
+from ..model.pseudo_inertia import is_physically_consistent
+from ..model.robot import Robot
+from .diagnostics import assess, parameter_sizes
+from .least_squares import weighted_least_squares
+from .log import Log, combine, read_log
+from .model import IdentificationModel
+from .physical import DEFAULT_REGULARIZATION, cvxpy_module, is_physical, physical_fit
+from .result import Identification
+from .rows import build_rows, check_formulation
+from .signals import check_cutoff, segments
+
+
+def identify(
+    robot: Robot,
+    logs: Log | str | Path | Sequence[Log | str | Path],
+    *,
+    friction: str = "none",
+    offset: bool = False,
+    armature: bool = False,
+    physical: bool = False,
+    cutoff: float | None = None,
+    formulation: str = "momentum",
+    smoothing: ArrayLike = DEFAULT_SMOOTHING,
+    regularization: float = DEFAULT_REGULARIZATION,
+) -> Identification:
+    """Identify ``robot``'s base parameters (and the chosen terms) from its logs.
+
+    Args:
+        robot: The arm (kinematics; its inertias are the prior).
+        logs: One or more logs (:class:`~.log.Log`, or files read with :func:`read_log`).
+        friction: ``"none"``, ``"viscous"``, ``"coulomb"`` or ``"both"`` (per joint).
+        offset: Fit a torque offset per joint (torque-sensor bias).
+        armature: Fit an armature (rotor inertia) per joint.
+        physical: Return the physically consistent estimate (needs cvxpy:
+            ``pip install 'pinadapt[identify]'``); the least-squares one is kept as
+            ``unconstrained``.
+        cutoff: Cut-off of the zero-phase low-pass filter [Hz]; default
+            :data:`~.signals.DEFAULT_CUTOFF` (at most a fifth of the sampling rate).
+        formulation: ``"momentum"`` (no acceleration; default) or ``"acceleration"``.
+        smoothing: :math:`v_s` [rad/s, m/s] of the Coulomb term's :math:`\\tanh`.
+        regularization: :math:`\\gamma` of the physically consistent estimate.
+
+    Raises:
+        LogError: A log cannot be used (see :func:`read_log`), or is too short for the filter.
+        UnknownNameError: An unknown friction model or formulation.
+        MissingDependencyError: ``physical=True`` without cvxpy.
+    """
+    check_formulation(formulation)
+    if physical:
+        cvxpy_module()  # fail before the work
+    model = IdentificationModel(
+        robot, friction=friction, offset=offset, armature=armature, smoothing=smoothing
+    )
+    items = [logs] if isinstance(logs, (Log, str, Path)) else list(logs)
+    log = combine([item if isinstance(item, Log) else read_log(item, robot) for item in items])
+    frequency = check_cutoff(cutoff, log)
+    pieces = segments(log, frequency)
+    rows = build_rows(model, pieces, formulation, frequency)
+    prior = model.true_parameters(robot)
+    sizes = parameter_sizes(model, rows.A, rows.y, rows.weights, prior)
+    fit = weighted_least_squares(rows.A, rows.y, prior=prior, scales=sizes)
+    assessment = assess(model, rows.A, rows.y, rows.weights, fit.theta)
+    data = {
+        **log.summary(),
+        "segments_used": len(pieces),
+        "equations": int(rows.y.size),
+        "cutoff_hz": frequency,
+    }
+    unconstrained = Identification(
+        model=model,
+        theta=fit.theta,
+        covariance=fit.covariance,
+        noise=fit.noise,
+        assessment=assessment,
+        cutoff=frequency,
+        formulation=formulation,
+        physical=_checked(model, fit.theta),
+        condition_number=fit.condition_number,
+        data=data,
+    )
+    if not physical:
+        return unconstrained
+    solution = physical_fit(model, rows.A, rows.y, fit.noise, regularization=regularization)
+    bodies = solution.standard.reshape(-1, 10)
+    return Identification(
+        model=model,
+        theta=solution.theta,
+        covariance=fit.covariance,
+        noise=fit.noise,
+        assessment=assess(model, rows.A, rows.y, rows.weights, solution.theta),
+        cutoff=frequency,
+        formulation=formulation,
+        physical=bool(is_physically_consistent(bodies)) and _terms_ok(model, solution.theta),
+        standard=solution.standard,
+        unconstrained=unconstrained,
+        condition_number=fit.condition_number,
+        data=data,
+        solver=solution.solver,
+    )
+
+
+def _checked(model: IdentificationModel, theta: np.ndarray) -> bool | None:
+    try:
+        return is_physical(model, theta)
+    except MissingDependencyError:
+        return None if _terms_ok(model, theta) else False
+
+
+def _terms_ok(model: IdentificationModel, theta: np.ndarray) -> bool:
+    b = model.n_base
+    return all(theta[b + k] >= 0.0 for k, (kind, _) in enumerate(model.terms) if kind != "offset")
