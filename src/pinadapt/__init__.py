@@ -40,6 +40,8 @@ _EXPORTS: dict[str, str] = {
     "FrictionPlant": "simulation.friction",
     "Gains": "control.gains",
     "Gradient": "control.adaptation",
+    "Identification": "identification",
+    "IdentifiedPrior": "identification",
     "InertiaError": "exceptions",
     "InertiaWarning": "model.urdf",
     "InvalidValueError": "exceptions",
@@ -50,6 +52,8 @@ _EXPORTS: dict[str, str] = {
     "LessonParameterization": "lesson.parameterization",
     "LessonPlant": "lesson.plant",
     "LessonTrajectory": "lesson.trajectory",
+    "Log": "identification",
+    "LogError": "exceptions",
     "LoopOptions": "simulation.hardware",
     "MissingDependencyError": "exceptions",
     "NoAdaptation": "control.adaptation",
@@ -87,12 +91,15 @@ _EXPORTS: dict[str, str] = {
     "UnknownRobotError": "exceptions",
     "UnsupportedJointError": "exceptions",
     "UserBasisParameterization": "control.parameterization",
+    "Validation": "identification",
     "VelocityFilter": "control.velocity",
     "ViewerError": "exceptions",
     "WindowStatistics": "simulation.statistics",
     "arm_experiment": "simulation.experiment",
     "consistent_fraction": "model.pseudo_inertia",
     "excite": "excitation.design",
+    "identification": "",
+    "identify": "identification",
     "is_physically_consistent": "model.pseudo_inertia",
     "lesson": "",
     "lesson_experiment": "lesson.experiment",
@@ -101,6 +108,8 @@ _EXPORTS: dict[str, str] = {
     "physical_lesson_experiment": "lesson.experiment",
     "point_mass": "model.payload",
     "pseudo_inertia": "model.pseudo_inertia",
+    "read_identified": "identification",
+    "read_log": "identification",
     "result_excitation": "excitation.diagnostics",
     "run_scenario": "scenario",
     "simulate": "simulation.loop",
@@ -138,6 +147,8 @@ __all__ = [
     "FrictionPlant",
     "Gains",
     "Gradient",
+    "Identification",
+    "IdentifiedPrior",
     "InertiaError",
     "InertiaWarning",
     "InvalidValueError",
@@ -147,6 +158,8 @@ __all__ = [
     "LessonParameterization",
     "LessonPlant",
     "LessonTrajectory",
+    "Log",
+    "LogError",
     "LoopOptions",
     "MissingDependencyError",
     "NoAdaptation",
@@ -184,6 +197,7 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedJointError",
     "UserBasisParameterization",
+    "Validation",
     "VelocityFilter",
     "ViewerError",
     "WindowStatistics",
@@ -191,6 +205,8 @@ __all__ = [
     "arm_experiment",
     "consistent_fraction",
     "excite",
+    "identification",
+    "identify",
     "is_physically_consistent",
     "lesson",
     "lesson_experiment",
@@ -199,6 +215,8 @@ __all__ = [
     "physical_lesson_experiment",
     "point_mass",
     "pseudo_inertia",
+    "read_identified",
+    "read_log",
     "result_excitation",
     "run_scenario",
     "simulate",
@@ -227,7 +245,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # the same names, for type checkers and IDEs
-    from . import lesson
+    from . import identification, lesson
     from .control.adaptation import (
         LAWS,
         AdaptationLaw,
@@ -265,6 +283,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
         FloatingBaseError,
         InertiaError,
         InvalidValueError,
+        LogError,
         MissingDependencyError,
         NotExcitingError,
         NotIdentifiableError,
@@ -280,6 +299,15 @@ if TYPE_CHECKING:  # the same names, for type checkers and IDEs
     )
     from .excitation.design import ExcitationWarning, excite
     from .excitation.diagnostics import Excitation, result_excitation, trajectory_excitation
+    from .identification import (
+        Identification,
+        IdentifiedPrior,
+        Log,
+        Validation,
+        identify,
+        read_identified,
+        read_log,
+    )
     from .lesson.experiment import lesson_experiment, physical_lesson_experiment
     from .lesson.parameterization import LessonParameterization
     from .lesson.plant import LessonPlant

@@ -24,11 +24,11 @@ def _slug(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
 
 
-def output_folder(out: Path | None, name: str) -> Path:
+def output_folder(out: Path | None, name: str, files: tuple[str, ...] = RUN_FILES) -> Path:
     """The folder a run writes to, checked for writing, holding no other run's files.
 
     With ``out`` (``--out DIR``) it is that folder, and the files of an earlier run in it
-    (:data:`RUN_FILES`) are removed first. Without, each run gets a new folder
+    (``files``, default :data:`RUN_FILES`) are removed first. Without, each run gets a new folder
     ``pinadapt-runs/<name>/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``, ... when taken), and
     ``pinadapt-runs/<name>/latest`` points at it.
 
@@ -40,7 +40,7 @@ def output_folder(out: Path | None, name: str) -> Path:
 
     if out is not None:
         folder = prepare_directory(out)
-        for file in RUN_FILES:
+        for file in files:
             try:
                 (folder / file).unlink(missing_ok=True)
             except OSError as error:

@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay, run, compare, excite, sweep, info, view.
+"""The ``pinadapt`` command: replay, run, compare, excite, identify, sweep, info, view.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -20,6 +20,8 @@ from .compare import _compare
 from .compare import add_parser as add_compare_parser
 from .excite import _excite
 from .excite import add_parser as _add_excite_parser
+from .identify import _identify
+from .identify import add_parser as _add_identify_parser
 from .info import _info
 from .laws import add_law_arguments
 from .loop import add_loop_arguments
@@ -127,12 +129,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot_options(info)
 
     excite = _add_excite_parser(commands)
+    identify = _add_identify_parser(commands)
+    _add_robot_options(identify)
 
     view = commands.add_parser("view", help="replay a finished run in meshcat")
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
     sweep = add_sweep_parser(commands)
-    for sub_parser in (replay, run, compare, info, view, excite, sweep):
+    for sub_parser in (replay, run, compare, info, view, excite, identify, sweep):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -216,6 +220,7 @@ def _main(argv: Sequence[str] | None) -> int:
             "info": _info,
             "view": _view,
             "excite": _excite,
+            "identify": _identify,
             "sweep": _sweep,
         }[args.command]
         with warnings.catch_warnings():

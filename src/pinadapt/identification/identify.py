@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..control.friction import DEFAULT_SMOOTHING
-from ..exceptions import MissingDependencyError
+from ..exceptions import InvalidValueError, MissingDependencyError
 from ..model.pseudo_inertia import is_physically_consistent
 from ..model.robot import Robot
 from .diagnostics import assess, parameter_sizes
@@ -28,6 +28,7 @@ from .physical import DEFAULT_REGULARIZATION, cvxpy_module, is_physical, physica
 from .result import Identification
 from .rows import build_rows, check_formulation
 from .signals import check_cutoff, segments
+from .smoothing import fit_smoothing
 
 
 def identify(
@@ -40,7 +41,7 @@ def identify(
     physical: bool = False,
     cutoff: float | None = None,
     formulation: str = "momentum",
-    smoothing: ArrayLike = DEFAULT_SMOOTHING,
+    smoothing: ArrayLike | str = "auto",
     regularization: float = DEFAULT_REGULARIZATION,
 ) -> Identification:
     """Identify ``robot``'s base parameters (and the chosen terms) from its logs.
@@ -57,7 +58,9 @@ def identify(
         cutoff: Cut-off of the zero-phase low-pass filter [Hz]; default
             :data:`~.signals.DEFAULT_CUTOFF` (at most a fifth of the sampling rate).
         formulation: ``"momentum"`` (no acceleration; default) or ``"acceleration"``.
-        smoothing: :math:`v_s` [rad/s, m/s] of the Coulomb term's :math:`\\tanh`.
+        smoothing: :math:`v_s` [rad/s, m/s] of the Coulomb term's :math:`\\tanh`: one value,
+            one per joint, or ``"auto"`` (default): fitted per joint
+            (:mod:`~.smoothing`).
         regularization: :math:`\\gamma` of the physically consistent estimate.
 
     Raises:
@@ -68,8 +71,17 @@ def identify(
     check_formulation(formulation)
     if physical:
         cvxpy_module()  # fail before the work
+    search = isinstance(smoothing, str)
+    if search and smoothing != "auto":
+        raise InvalidValueError(
+            "smoothing", f"must be 'auto' or velocities [rad/s], got {smoothing!r}"
+        )
     model = IdentificationModel(
-        robot, friction=friction, offset=offset, armature=armature, smoothing=smoothing
+        robot,
+        friction=friction,
+        offset=offset,
+        armature=armature,
+        smoothing=DEFAULT_SMOOTHING if search else smoothing,  # type: ignore[arg-type]
     )
     items = [logs] if isinstance(logs, (Log, str, Path)) else list(logs)
     log = combine([item if isinstance(item, Log) else read_log(item, robot) for item in items])
@@ -78,6 +90,18 @@ def identify(
     rows = build_rows(model, pieces, formulation, frequency)
     prior = model.true_parameters(robot)
     sizes = parameter_sizes(model, rows.A, rows.y, rows.weights, prior)
+    if search and any(kind == "coulomb" for kind, _ in model.terms):
+        fitted = fit_smoothing(
+            model, pieces, rows, formulation, frequency, prior=prior, sizes=sizes
+        )
+        model = IdentificationModel(
+            robot,
+            friction=friction,
+            offset=offset,
+            armature=armature,
+            smoothing=fitted,
+            base=model.base,
+        )
     fit = weighted_least_squares(rows.A, rows.y, prior=prior, scales=sizes)
     assessment = assess(model, rows.A, rows.y, rows.weights, fit.theta)
     data = {

@@ -71,11 +71,21 @@ def build_rows(
     )
 
 
-def term_rows(
-    model: IdentificationModel, segments: Sequence[Segment], formulation: str, cutoff: float
+def coulomb_column(
+    segments: Sequence[Segment], joint: int, smoothing: float, formulation: str, cutoff: float
 ) -> FloatArray:
-    """The extra terms' columns only (``samples x terms``), each on its joint's row."""
-    return np.concatenate([_term_part(model, s, formulation, cutoff) for s in segments])
+    """The Coulomb column :math:`\\tanh(\\dot q_j / v_s)` of ``joint`` at the kept samples.
+
+    Filtered as the rows are (``"momentum"``), for a trial smoothing velocity.
+    """
+    parts = []
+    for segment in segments:
+        signal = np.tanh(segment.qdot[:, joint] / smoothing)
+        if formulation == "acceleration":
+            parts.append(signal[segment.kept])
+        else:
+            parts.append(_filter_columns(signal[:, None], cutoff, segment, False)[:, 0])
+    return np.concatenate(parts)
 
 
 def _segment_rows(
