@@ -297,7 +297,8 @@ def standin(duration: float) -> dict[str, Any]:
         print(f"  {key:24s}", " ".join(f"{100 * v:6.2f}" for v in row[key]))
     ratio = np.array(row["physical_relative"]) / np.array(row["least_squares_relative"])
     print(
-        f"physical / least squares max {ratio.max():.3f}; every body physical {row['physical_every_body']}"
+        f"physical / least squares max {ratio.max():.3f}; every body physical "
+        f"{row['physical_every_body']}"
     )
     return row
 

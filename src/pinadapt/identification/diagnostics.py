@@ -13,10 +13,10 @@ have compensated for it as well as they can, changes the torques by at least 1 %
 RMS. The base parameters' sizes are those of
 :func:`~pinadapt.control.information.parameter_scales` (the URDF's value plus 1 % of the
 largest parameter of the same unit); a friction, offset or armature term has no prior, so its
-size is its estimate's magnitude plus the value that changes its joint's torque by 1 % of its
-RMS. The excited *directions* of the base parameters are the eigenvectors of the Schur
-complement of :math:`\bar W` on them (the information left once the other terms are fitted
-too).
+size is its estimate's magnitude plus the value whose torque is 10 % of its joint's torque
+RMS (so that a term the data sees on its own, even one that is zero, is excited). The
+excited *directions* of the base parameters are the eigenvectors of the Schur complement of
+:math:`\bar W` on them (the information left once the other terms are fitted too).
 
 A parameter is **poorly identified** when it is not excited, or when its standard deviation
 exceeds :data:`POOR_SIGMA` of its size: the data, or its noise, leaves it open.
@@ -38,7 +38,7 @@ POOR_SIGMA = 0.1
 #: Joints whose torque RMS is this small relative to the largest get this floor.
 _TORQUE_FLOOR = 1e-4
 #: Share of a joint's torque RMS that a nominally-zero term's size changes it by.
-_TERM_FLOOR = 0.01
+_TERM_FLOOR = 0.1
 
 
 @dataclass(frozen=True)
@@ -101,8 +101,9 @@ def assess(
     rows = (A * root).reshape(-1, A.shape[2])
     scaled = (A * root / np.sqrt(reference)[None, :, None]).reshape(-1, A.shape[2]) * scales
     normalized = scaled.T @ scaled / duration
-    inverse = np.linalg.pinv(normalized, rcond=1e-14, hermitian=True)
-    sensitivities = 1.0 / np.maximum(np.diag(inverse), 1e-300)
+    eigenvalues, eigenvectors = np.linalg.eigh(normalized)
+    inverse_diag = np.sum(eigenvectors**2 / np.maximum(eigenvalues, 1e-300)[None, :], axis=1)
+    sensitivities = 1.0 / inverse_diag
     b = model.n_base
     schur = _schur(normalized, b)
     values, vectors = np.linalg.eigh(schur)

@@ -261,7 +261,7 @@ def read_identified(path: str | Path, robot: Robot) -> IdentifiedPrior:
     standard = None
     if "standard" in data:
         table = _table(data, "standard", source)
-        standard = np.array([_number(table, n, source) for n in robot.parameter_names])
+        standard = np.array([_number(table, n, source, "standard") for n in robot.parameter_names])
     return IdentifiedPrior(
         names=names,
         base=base,
@@ -285,13 +285,13 @@ def _table(data: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
     return table
 
 
-def _number(table: Mapping[str, Any], name: str, source: str) -> float:
+def _number(table: Mapping[str, Any], name: str, source: str, where: str) -> float:
     if name not in table:
-        raise ConfigError(source, f"has no value for '{name}'{did_you_mean(name, table)}")
+        raise ConfigError(source, f"[{where}] has no value for '{name}'{did_you_mean(name, table)}")
     entry = table[name]
     value = entry.get("value") if isinstance(entry, Mapping) else entry
     if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-        raise ConfigError(source, f"'{name}' must be a finite number, got {value!r}")
+        raise ConfigError(source, f"[{where}] '{name}' must be a finite number, got {value!r}")
     return float(value)
 
 
@@ -303,7 +303,7 @@ def _base_values(table: Mapping[str, Any], names: tuple[str, ...], source: str) 
             f"base parameter '{extra[0]}'{did_you_mean(extra[0], names)} is not one of this "
             "robot's (identified for another arm or base?)",
         )
-    return np.array([_number(table, name, source) for name in names])
+    return np.array([_number(table, name, source, "base") for name in names])
 
 
 def _joint_values(
@@ -315,7 +315,7 @@ def _joint_values(
             raise ConfigError(source, f"[{kind}]: no joint '{name}'{did_you_mean(name, joints)}")
         if isinstance(entry, Mapping) and "absorbed" in entry:
             continue  # its effect is inside the base parameters
-        out[joints.index(name)] = _number(table, name, source)
+        out[joints.index(name)] = _number(table, name, source, kind)
     return out
 
 

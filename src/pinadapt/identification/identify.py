@@ -2,7 +2,7 @@ r"""From an arm's logs to an identified model: :func:`identify`.
 
 The steps: the logs are combined (:func:`~.log.combine`); each segment is resampled and
 filtered without phase lag (:mod:`~.signals`); the filtered equations are formed at samples
-kept at twice the cut-off (:mod:`~.rows`, the momentum formulation by default);
+kept at 1.8 times the cut-off (:mod:`~.rows`, the momentum formulation by default);
 Gautier's weighted least squares fits them (:mod:`~.least_squares`); what the data excited
 is assessed (:mod:`~.diagnostics`); and, with ``physical=True``, the physically consistent
 estimate is the semidefinite program of :mod:`~.physical`, started from the same weights.

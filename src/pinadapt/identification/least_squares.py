@@ -12,7 +12,7 @@ settle. The covariance of the estimate is :math:`(A^T \Sigma^{-1} A)^{-1}`,
 :math:`\Sigma = \mathrm{diag}(\hat\sigma_i^2)`, and each parameter's standard deviation is
 the square root of its diagonal (M. Gautier, "Dynamic identification of robots with power
 model", ICRA 1997; M. Gautier and W. Khalil, "Exciting trajectories for the identification
-of base inertial parameters of robots", IJRR 11(4), 1992). The samples are kept at twice the
+of base inertial parameters of robots", IJRR 11(4), 1992). The samples are kept at 1.8 times the
 filter's cut-off (:mod:`~pinadapt.identification.signals`), where filtered white noise is
 uncorrelated from sample to sample, so that these deviations are honest for sensor noise
 (residuals of a model error are correlated, and their deviation is then understated).
@@ -46,7 +46,8 @@ class LeastSquares:
 
     Attributes:
         theta: The estimate.
-        covariance: Its covariance :math:`(A^T\\Sigma^{-1}A)^{-1}` (pseudo-inverse).
+        covariance: Its covariance :math:`(A^T\\Sigma^{-1}A)^{-1}` (a pseudo-inverse; infinite
+            variance for a parameter with a component along a direction the data misses).
         noise: :math:`\\hat\\sigma_i` per joint, the residuals' deviation [N·m, N].
         iterations: Re-weighting iterations done.
         condition_number: Of the weighted regressor with columns scaled by the sizes.
@@ -97,6 +98,8 @@ def weighted_least_squares(
     keep = s > RCOND * s[0]
     inverse = (Vt[keep].T / s[keep] ** 2) @ Vt[keep]
     covariance = scales[:, None] * inverse * scales[None, :]
+    undetermined = np.sum(Vt[~keep] ** 2, axis=0) > 1e-12  # in a direction the data misses
+    covariance[undetermined, undetermined] = np.inf
     return LeastSquares(
         theta=theta,
         covariance=covariance,

@@ -466,7 +466,8 @@ def _mapped(
     out = []
     for joint, name in zip(robot.joint_names, given, strict=True):
         if name not in where:
-            raise LogError(file, _missing(name, names, f"the {kind} of joint '{joint}'"))
+            what = f"the {_QUANTITIES[kind]} of joint '{joint}'"
+            raise LogError(file, _missing(name, names, what))
         out.append(where[name])
     return out
 
@@ -474,14 +475,18 @@ def _mapped(
 def _default(
     file: Path, names: list[str], where: dict[str, int], robot: Robot, kind: str
 ) -> list[int] | None:
-    _check_count(file, names, robot, kind)
     found: list[int | None] = []
     for i, joint in enumerate(robot.joint_names):
         candidates = [p.format(i=i + 1, joint=joint) for p in _PATTERNS[kind]]
         found.append(next((where[c] for c in candidates if c in where), None))
-    if all(k is not None for k in found):
-        return [int(k) for k in found if k is not None]
     missing = [j for j, k in zip(robot.joint_names, found, strict=True) if k is None]
+    numbers = sorted(
+        int(m.group(1)) for m in (re.fullmatch(rf"{kind}(\d+)", n) for n in names) if m
+    )
+    if not missing:
+        if numbers and numbers[-1] > robot.nv:
+            _wrong_count(file, robot, kind, numbers)
+        return [int(k) for k in found if k is not None]
     if kind == "qdot" and len(missing) == robot.nv:
         return None  # velocities are optional
     if kind == "qdot":
@@ -492,6 +497,8 @@ def _default(
     i = robot.joint_names.index(missing[0])
     candidates = [p.format(i=i + 1, joint=missing[0]) for p in _PATTERNS[kind]]
     hint = next((did_you_mean(c, names) for c in candidates if did_you_mean(c, names)), "")
+    if numbers and not hint:
+        _wrong_count(file, robot, kind, numbers)
     raise LogError(
         file,
         f"has no {_QUANTITIES[kind]} for joint '{missing[0]}': expected a column "
@@ -500,18 +507,14 @@ def _default(
     )
 
 
-def _check_count(file: Path, names: list[str], robot: Robot, kind: str) -> None:
-    """Numbered columns (``q1..qm``) must number the robot's joints exactly."""
-    numbers = sorted(
-        int(m.group(1)) for m in (re.fullmatch(rf"{kind}(\d+)", n) for n in names) if m
+def _wrong_count(file: Path, robot: Robot, kind: str, numbers: list[int]) -> None:
+    """Numbered columns (``q1..qm``) that do not number the robot's joints."""
+    listed = f"{kind}{numbers[0]}..{kind}{numbers[-1]}" if len(numbers) > 1 else f"{kind}1"
+    raise LogError(
+        file,
+        f"has {_QUANTITIES[kind]} of {len(numbers)} joints ({listed}); '{robot.name}' has "
+        f"{robot.nv} joints ({', '.join(robot.joint_names)})",
     )
-    if numbers and numbers != list(range(1, robot.nv + 1)):
-        listed = f"{kind}{numbers[0]}..{kind}{numbers[-1]}" if len(numbers) > 1 else f"{kind}1"
-        raise LogError(
-            file,
-            f"has {_QUANTITIES[kind]} of {len(numbers)} joints ({listed}); '{robot.name}' has "
-            f"{robot.nv} joints ({', '.join(robot.joint_names)})",
-        )
 
 
 # --------------------------------------------------------------------------- checks

@@ -71,20 +71,25 @@ def build_rows(
     )
 
 
-def coulomb_column(
-    segments: Sequence[Segment], joint: int, smoothing: float, formulation: str, cutoff: float
+def coulomb_columns(
+    segments: Sequence[Segment],
+    joint: int,
+    smoothing: FloatArray,
+    formulation: str,
+    cutoff: float,
 ) -> FloatArray:
-    """The Coulomb column :math:`\\tanh(\\dot q_j / v_s)` of ``joint`` at the kept samples.
+    """The Coulomb columns :math:`\\tanh(\\dot q_j / v_s)` of ``joint`` at the kept samples.
 
-    Filtered as the rows are (``"momentum"``), for a trial smoothing velocity.
+    One column per trial smoothing velocity (``samples x len(smoothing)``), filtered as the
+    rows are (``"momentum"``).
     """
     parts = []
     for segment in segments:
-        signal = np.tanh(segment.qdot[:, joint] / smoothing)
+        signals = np.tanh(segment.qdot[:, joint, None] / np.asarray(smoothing)[None, :])
         if formulation == "acceleration":
-            parts.append(signal[segment.kept])
+            parts.append(signals[segment.kept])
         else:
-            parts.append(_filter_columns(signal[:, None], cutoff, segment, False)[:, 0])
+            parts.append(_filter_columns(signals, cutoff, segment, False))
     return np.concatenate(parts)
 
 

@@ -16,7 +16,9 @@ motions), and low enough that position noise, once differentiated, stays small (
 of :math:`\sigma_q` at :math:`f_s` gives an acceleration noise of
 :math:`\sigma_q (2\pi)^2 \sqrt{2 f_c^5 / (5 f_s)}`: 0.004 rad/s² for 10⁻⁴ rad at 1 kHz and
 5 Hz, 0.025 rad/s² at 10 Hz). The first and last :data:`EDGE_PERIODS` periods :math:`1/f_c` of every
-segment, where the filter's start-up transient lives, are not used for fitting or validation.
+segment, where the filter's start-up transient lives, are not used for fitting or validation
+(each end is first extended by its point reflection over :data:`PAD_PERIODS` periods, which
+keeps that transient below 10⁻⁵ of the signal inside).
 
 Velocities are the log's own (filtered), or the derivative of the filtered positions when the
 log has none; accelerations, where needed, are the derivative of the filtered velocities
@@ -26,6 +28,7 @@ acceleration at all (:mod:`pinadapt.identification.model`).
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -46,10 +49,13 @@ FILTER_ORDER = 4
 EDGE_PERIODS = 2.0
 #: A segment must last at least this many periods of the cut-off to be used.
 MIN_PERIODS = 3.0 * EDGE_PERIODS
-#: Samples kept per period of the cut-off after filtering (decimation for the fit): at twice
-#: the cut-off, filtered white noise is uncorrelated from one kept sample to the next, and no
-#: information is lost (the equations hold at every instant; see ``least_squares``).
-KEEP_PER_PERIOD = 2.0
+#: Samples kept per period of the cut-off after filtering (decimation for the fit). White
+#: noise through the forward-backward filter has the power spectrum :math:`|H|^4`, whose
+#: autocorrelation vanishes at lags of :math:`1/(1.8 f_c)` (correlations below 0.005): kept
+#: samples are uncorrelated, and no information about the motion's band is lost.
+KEEP_PER_PERIOD = 1.8
+#: Periods of the cut-off of the signal's odd extension at each end before filtering.
+PAD_PERIODS = 4.0
 
 
 class SegmentWarning(UserWarning):
@@ -113,10 +119,18 @@ def check_cutoff(cutoff: float | None, log: Log) -> float:
 
 def lowpass(x: FloatArray, cutoff: float, step: float) -> FloatArray:
     """``x`` (samples along axis 0) through the zero-phase Butterworth low-pass filter."""
-    from scipy.signal import butter, sosfiltfilt
+    from scipy.signal import sosfiltfilt
 
-    sos = butter(FILTER_ORDER, cutoff, fs=1.0 / step, output="sos")
-    return np.asarray(sosfiltfilt(sos, x, axis=0))
+    sos = _butterworth(cutoff, step)
+    pad = min(x.shape[0] - 1, math.ceil(PAD_PERIODS / (cutoff * step)))
+    return np.asarray(sosfiltfilt(sos, x, axis=0, padtype="odd", padlen=pad))
+
+
+@functools.lru_cache(maxsize=16)
+def _butterworth(cutoff: float, step: float) -> FloatArray:
+    from scipy.signal import butter
+
+    return np.asarray(butter(FILTER_ORDER, cutoff, fs=1.0 / step, output="sos"))
 
 
 def derivative(x: FloatArray, step: float) -> FloatArray:
@@ -172,7 +186,7 @@ def _segment(log: Log, start: int, stop: int, cutoff: float) -> Segment:
     else:
         qdot = derivative(q, step)
     tau_raw = resample(log.tau)
-    edge = math.ceil(EDGE_PERIODS / (cutoff * step))
+    edge = math.ceil(EDGE_PERIODS / (cutoff * step) - 1e-9)
     return Segment(
         t=grid,
         step=step,
@@ -183,7 +197,7 @@ def _segment(log: Log, start: int, stop: int, cutoff: float) -> Segment:
         tau_raw=tau_raw,
         inner=slice(edge, count - edge),
         rows=(start, stop),
-        decimation=max(1, math.floor(1.0 / (KEEP_PER_PERIOD * cutoff * step))),
+        decimation=max(1, math.floor(1.0 / (KEEP_PER_PERIOD * cutoff * step) + 1e-9)),
     )
 
 

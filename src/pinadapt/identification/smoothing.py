@@ -19,7 +19,7 @@ import numpy as np
 from .._validation import FloatArray
 from .least_squares import weighted_least_squares
 from .model import IdentificationModel
-from .rows import Rows, coulomb_column
+from .rows import Rows, coulomb_columns
 from .signals import Segment
 
 #: Trial smoothing velocities [rad/s, m/s]: 28 values, 25 % apart, from 2 mrad/s to 1 rad/s.
@@ -48,16 +48,14 @@ def fit_smoothing(
         return smoothing
     weights = 1.0 / weighted_least_squares(rows.A, rows.y, prior=prior, scales=sizes).noise
     fit = _NormalEquations(rows, weights, prior, sizes)
+    trials = {j: coulomb_columns(segments, j, CANDIDATES, formulation, cutoff) for j in columns}
     for _ in range(SWEEPS):
         for joint, column in columns.items():
-            costs = []
-            for candidate in CANDIDATES:
-                trial = coulomb_column(segments, joint, float(candidate), formulation, cutoff)
-                costs.append(fit.cost(joint, column, trial))
-            smoothing[joint] = float(CANDIDATES[int(np.argmin(costs))])
-            best = coulomb_column(segments, joint, smoothing[joint], formulation, cutoff)
-            fit.cost(joint, column, best)
-            rows.A[:, joint, column] = best
+            costs = [fit.cost(joint, column, trial) for trial in trials[joint].T]
+            best = int(np.argmin(costs))
+            smoothing[joint] = float(CANDIDATES[best])
+            fit.cost(joint, column, trials[joint][:, best])
+            rows.A[:, joint, column] = trials[joint][:, best]
     return smoothing
 
 
