@@ -102,24 +102,30 @@ def design(robot: Any) -> Any:
 
 
 def round_trip_logs(duration: float) -> tuple[Any, Any, Any]:
-    from pinadapt.identification import synthetic_log
+    from pinadapt.identification import Sampling, synthetic_log
 
     robot = panda()
-    trajectory = design(robot)
-    options = {**NOISE, **TERMS}
-    fit = synthetic_log(robot, trajectory, duration, seed=1, **options)
-    held = synthetic_log(robot, trajectory, duration, seed=2, start=duration, **options)
+    trajectory = design(robot)  # the torques include TERMS' armature through model.armature
+    fit = synthetic_log(robot, trajectory, duration, Sampling(seed=1, **NOISE), **TERMS)
+    held = synthetic_log(
+        robot, trajectory, duration, Sampling(seed=2, start=duration, **NOISE), **TERMS
+    )
     return robot, fit, held
 
 
-def truth(identification: Any, robot: Any) -> np.ndarray:
+def with_armature(robot: Any) -> Any:
+    """``robot`` with the round trip's armature in ``model.armature`` (``rnea`` includes it)."""
     import pinocchio as pin
 
     from pinadapt import Robot
 
     model = pin.Model(robot.model)
     model.armature[:] = TERMS["armature"]
-    theta = identification.model.true_parameters(Robot(model, name="truth"))
+    return Robot(model, name=robot.name)
+
+
+def truth(identification: Any, robot: Any) -> np.ndarray:
+    theta = identification.model.true_parameters(with_armature(robot))
     for k, (kind, _) in enumerate(identification.model.terms):
         theta[identification.model.n_base + k] = TERMS.get(kind, 0.0)
     return theta
@@ -310,11 +316,11 @@ import numpy as np
 sys.path.insert(0, {bench!r})
 import identification as bench
 from pinadapt import Robot
-from pinadapt.identification import synthetic_log, identify
+from pinadapt.identification import Sampling, synthetic_log, identify
 robot = Robot.from_example({arm!r})
 trajectory = bench.design(robot)
-log = synthetic_log(robot, trajectory, {duration}, seed=1, viscous=0.5, coulomb=0.3,
-                    armature=0.05, **bench.NOISE)
+log = synthetic_log(robot, trajectory, {duration},
+                    Sampling(seed=1, **bench.NOISE), **bench.TERMS)
 start = time.perf_counter()
 ident = identify(robot, log, friction="both", armature=True, physical={physical})
 elapsed = time.perf_counter() - start

@@ -11,11 +11,12 @@ import pinocchio as pin
 from pinadapt import Robot
 from pinadapt.control.parameterization import BaseParameterization
 from pinadapt.excitation.cache import cached_design
-from pinadapt.identification import Log, synthetic_log
+from pinadapt.identification import Log, Sampling, synthetic_log
 
 #: The round trip of issue 23: friction, armature and noise of the simulated Panda.
 TERMS = {"viscous": 0.5, "coulomb": 0.3, "armature": 0.05}
 NOISE = {"position_noise": 1e-4, "torque_noise": 0.05, "jitter": 0.3}
+_SAMPLING = ("rate", "jitter", "position_noise", "torque_noise", "velocities", "start", "seed")
 
 
 @functools.cache
@@ -24,11 +25,18 @@ def design(robot: Robot) -> object:
     return cached_design(robot, duration=10.0, parameterization=BaseParameterization(robot))
 
 
+def log_of(robot: Robot, duration: float, **options: object) -> Log:
+    """A synthetic log of the designed motion: sampling and terms in one set of keywords."""
+    sampling = Sampling(**{k: v for k, v in options.items() if k in _SAMPLING})  # type: ignore[arg-type]
+    terms = {k: v for k, v in options.items() if k not in _SAMPLING}
+    return synthetic_log(robot, design(robot), duration, sampling, **terms)  # type: ignore[arg-type]
+
+
 def clean_log(
     robot: Robot, duration: float = 4.0, *, rate: float = 500.0, **options: object
 ) -> Log:
-    """A noise-free log of the designed motion (velocities logged)."""
-    return synthetic_log(robot, design(robot), duration, rate=rate, velocities=True, **options)
+    """A log of the designed motion at 500 Hz with velocities (noise-free unless asked)."""
+    return log_of(robot, duration, rate=rate, velocities=True, **options)
 
 
 def with_armature(robot: Robot, value: float) -> Robot:

@@ -9,10 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from _identification import design, write_csv
+from _identification import log_of, write_csv
 from pinadapt import Robot, read_identified
 from pinadapt.cli.main import main
-from pinadapt.identification import synthetic_log
 
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
@@ -28,8 +27,8 @@ def logs(planar_2r: Robot, tmp_path_factory: pytest.TempPathFactory) -> tuple[Pa
     """A fitting and a held-out log of the 2R arm with friction and noise, as CSV files."""
     folder = tmp_path_factory.mktemp("logs")
     options = {"viscous": 0.4, "coulomb": 0.2, "torque_noise": 0.02, "jitter": 0.3}
-    fit = synthetic_log(planar_2r, design(planar_2r), 6.0, seed=1, **options)
-    held = synthetic_log(planar_2r, design(planar_2r), 4.0, start=6.0, seed=2, **options)
+    fit = log_of(planar_2r, 6.0, seed=1, **options)
+    held = log_of(planar_2r, 4.0, start=6.0, seed=2, **options)
     return write_csv(folder / "fit.csv", fit), write_csv(folder / "held.csv", held)
 
 

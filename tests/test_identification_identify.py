@@ -13,15 +13,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from _identification import NOISE, TERMS, design, truth, with_armature, write_csv
+from _identification import NOISE, TERMS, log_of, truth, with_armature, write_csv
 from pinadapt import Identification, InvalidValueError, Robot, identify
-from pinadapt.identification import Log, online, synthetic_log
+from pinadapt.identification import Log, online
 
 
 def _round_trip(robot: Robot, duration: float) -> tuple[Identification, Log, Log, Robot]:
     rotor = with_armature(robot, TERMS["armature"])
-    fit = synthetic_log(rotor, design(robot), duration, seed=1, **NOISE, **TERMS)
-    held = synthetic_log(rotor, design(robot), duration, seed=2, start=duration, **NOISE, **TERMS)
+    fit = log_of(rotor, duration, seed=1, **NOISE, **TERMS)
+    held = log_of(rotor, duration, seed=2, start=duration, **NOISE, **TERMS)
     ident = identify(robot, fit, friction="both", armature=True, physical=True)
     return ident, fit, held, rotor
 
@@ -86,8 +86,8 @@ def test_panda_base_parameters_within_2_percent(
 
 def test_logs_as_files_and_combined(planar_2r: Robot, tmp_path: Path) -> None:
     """The logs may be files, read by identify itself; several are fitted as one."""
-    first = synthetic_log(planar_2r, design(planar_2r), 5.0, seed=1)
-    second = synthetic_log(planar_2r, design(planar_2r), 5.0, start=5.0, seed=2)
+    first = log_of(planar_2r, 5.0, seed=1)
+    second = log_of(planar_2r, 5.0, start=5.0, seed=2)
     paths = [write_csv(tmp_path / "a.csv", first), write_csv(tmp_path / "b.csv", second)]
     ident = identify(planar_2r, paths)
     assert ident.data["segments"] == 2
@@ -96,6 +96,6 @@ def test_logs_as_files_and_combined(planar_2r: Robot, tmp_path: Path) -> None:
 
 def test_bad_options(planar_2r: Robot) -> None:
     """An unknown smoothing keyword is refused."""
-    log = synthetic_log(planar_2r, design(planar_2r), 3.0)
+    log = log_of(planar_2r, 3.0)
     with pytest.raises(InvalidValueError, match="'smoothing' must be 'auto' or velocities"):
         identify(planar_2r, log, friction="both", smoothing="fast")

@@ -8,12 +8,12 @@ import pinocchio as pin
 from _identification import design, with_armature
 from pinadapt import Robot
 from pinadapt.control.friction import friction_torque
-from pinadapt.identification import synthetic_log
+from pinadapt.identification import Sampling, synthetic_log
 
 
 def test_times_jitter_within_bounds(planar_2r: Robot) -> None:
     """Steps stay within ±30 % of 1 ms and the log spans the duration."""
-    log = synthetic_log(planar_2r, design(planar_2r), 2.0, jitter=0.3, seed=4)
+    log = synthetic_log(planar_2r, design(planar_2r), 2.0, Sampling(jitter=0.3, seed=4))
     steps = np.diff(log.t)
     assert steps.min() >= 0.7e-3 - 1e-12
     assert steps.max() <= 1.3e-3 + 1e-12
@@ -27,7 +27,7 @@ def test_torques_are_rnea_with_armature_friction_and_offset(planar_2r: Robot) ->
         planar_2r,
         design(planar_2r),
         1.0,
-        velocities=True,
+        Sampling(velocities=True),
         viscous=0.5,
         coulomb=0.3,
         armature=0.05,
@@ -46,9 +46,12 @@ def test_torques_are_rnea_with_armature_friction_and_offset(planar_2r: Robot) ->
 
 def test_noise_levels(planar_2r: Robot) -> None:
     """Position and torque noise have the asked deviations."""
-    clean = synthetic_log(planar_2r, design(planar_2r), 4.0, seed=9)
+    clean = synthetic_log(planar_2r, design(planar_2r), 4.0, Sampling(seed=9))
     noisy = synthetic_log(
-        planar_2r, design(planar_2r), 4.0, seed=9, position_noise=1e-4, torque_noise=0.05
+        planar_2r,
+        design(planar_2r),
+        4.0,
+        Sampling(seed=9, position_noise=1e-4, torque_noise=0.05),
     )
     np.testing.assert_allclose(np.std(noisy.q - clean.q, axis=0), 1e-4, rtol=0.05)
     np.testing.assert_allclose(np.std(noisy.tau - clean.tau, axis=0), 0.05, rtol=0.05)

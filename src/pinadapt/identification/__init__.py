@@ -14,7 +14,7 @@ from .model import FRICTION, IdentificationModel
 from .online import OnlineEstimate, online
 from .result import Identification, Validation
 from .rows import FORMULATIONS
-from .synthetic import synthetic_log
+from .synthetic import Sampling, synthetic_log
 
 __all__ = [
     "FORMULATIONS",
@@ -25,6 +25,7 @@ __all__ = [
     "IdentifiedPrior",
     "Log",
     "OnlineEstimate",
+    "Sampling",
     "Validation",
     "combine",
     "identify",

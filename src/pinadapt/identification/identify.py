@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -26,7 +27,7 @@ from .log import Log, combine, read_log
 from .model import IdentificationModel
 from .physical import DEFAULT_REGULARIZATION, cvxpy_module, is_physical, physical_fit
 from .result import Identification
-from .rows import build_rows, check_formulation
+from .rows import Rows, build_rows, check_formulation
 from .signals import check_cutoff, segments
 from .smoothing import fit_smoothing
 
@@ -76,13 +77,9 @@ def identify(
         raise InvalidValueError(
             "smoothing", f"must be 'auto' or velocities [rad/s], got {smoothing!r}"
         )
-    model = IdentificationModel(
-        robot,
-        friction=friction,
-        offset=offset,
-        armature=armature,
-        smoothing=DEFAULT_SMOOTHING if search else smoothing,  # type: ignore[arg-type]
-    )
+    terms: dict[str, Any] = {"friction": friction, "offset": offset, "armature": armature}
+    start = DEFAULT_SMOOTHING if search else smoothing
+    model = IdentificationModel(robot, smoothing=start, **terms)
     items = [logs] if isinstance(logs, (Log, str, Path)) else list(logs)
     log = combine([item if isinstance(item, Log) else read_log(item, robot) for item in items])
     frequency = check_cutoff(cutoff, log)
@@ -94,52 +91,50 @@ def identify(
         fitted = fit_smoothing(
             model, pieces, rows, formulation, frequency, prior=prior, sizes=sizes
         )
-        model = IdentificationModel(
-            robot,
-            friction=friction,
-            offset=offset,
-            armature=armature,
-            smoothing=fitted,
-            base=model.base,
-        )
+        model = IdentificationModel(robot, smoothing=fitted, base=model.base, **terms)
     fit = weighted_least_squares(rows.A, rows.y, prior=prior, scales=sizes)
-    assessment = assess(model, rows.A, rows.y, rows.weights, fit.theta)
-    data = {
-        **log.summary(),
-        "segments_used": len(pieces),
-        "equations": int(rows.y.size),
-        "cutoff_hz": frequency,
+    common: dict[str, Any] = {
+        "model": model,
+        "covariance": fit.covariance,
+        "noise": fit.noise,
+        "cutoff": frequency,
+        "formulation": formulation,
+        "condition_number": fit.condition_number,
+        "data": {
+            **log.summary(),
+            "segments_used": len(pieces),
+            "equations": int(rows.y.size),
+            "cutoff_hz": frequency,
+        },
     }
     unconstrained = Identification(
-        model=model,
         theta=fit.theta,
-        covariance=fit.covariance,
-        noise=fit.noise,
-        assessment=assessment,
-        cutoff=frequency,
-        formulation=formulation,
+        assessment=assess(model, rows.A, rows.y, rows.weights, fit.theta),
         physical=_checked(model, fit.theta),
-        condition_number=fit.condition_number,
-        data=data,
+        **common,
     )
     if not physical:
         return unconstrained
-    solution = physical_fit(model, rows.A, rows.y, fit.noise, regularization=regularization)
+    return _physical(unconstrained, rows, regularization, common)
+
+
+def _physical(
+    unconstrained: Identification, rows: Rows, regularization: float, common: dict[str, Any]
+) -> Identification:
+    """The physically consistent estimate from the rows and weights of the least-squares one."""
+    model = unconstrained.model
+    solution = physical_fit(
+        model, rows.A, rows.y, unconstrained.noise, regularization=regularization
+    )
     bodies = solution.standard.reshape(-1, 10)
     return Identification(
-        model=model,
         theta=solution.theta,
-        covariance=fit.covariance,
-        noise=fit.noise,
         assessment=assess(model, rows.A, rows.y, rows.weights, solution.theta),
-        cutoff=frequency,
-        formulation=formulation,
         physical=bool(is_physically_consistent(bodies)) and _terms_ok(model, solution.theta),
         standard=solution.standard,
         unconstrained=unconstrained,
-        condition_number=fit.condition_number,
-        data=data,
         solver=solution.solver,
+        **common,
     )
 
 
