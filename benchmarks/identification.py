@@ -311,7 +311,7 @@ def standin(duration: float) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------- speed
 WORKER = r"""
-import json, resource, sys, time
+import json, sys, time
 import numpy as np
 sys.path.insert(0, {bench!r})
 import identification as bench
@@ -324,7 +324,9 @@ log = synthetic_log(robot, trajectory, {duration},
 start = time.perf_counter()
 ident = identify(robot, log, friction="both", armature=True, physical={physical})
 elapsed = time.perf_counter() - start
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+# VmHWM: this process's own peak (ru_maxrss would carry the parent's across fork + exec).
+status = open("/proc/self/status").read().split("VmHWM:")[1].split()
+peak = float(status[0]) / 1024
 print(json.dumps({{"seconds": elapsed, "peak_mb": peak, "samples": log.samples,
                    "parameters": len(ident.names)}}))
 """
@@ -418,7 +420,7 @@ def main() -> None:
     if "accuracy" in sections:
         results["accuracy"] = accuracy([10.0] if args.quick else [20.0, 60.0])
     if "standin" in sections:
-        results["standin"] = standin(10.0 if args.quick else 20.0)
+        results["standin"] = standin(20.0 if args.quick else 40.0)
     if "speed" in sections:
         results["speed"] = speed(args.quick)
     if args.real is not None:

@@ -41,3 +41,12 @@ def test_discrete_gain_example_quick(tmp_path, capsys):
     _load("discrete_gain").main(["--out", str(tmp_path), "--t-final", "1", "--quick"])
     assert (tmp_path / "discrete_gain.png").stat().st_size > 1000
     assert "inf" in capsys.readouterr().out
+
+
+@pytest.mark.slow  # identifies the Panda (friction, offset, armature, physical): about 30 s
+def test_identify_panda_example(tmp_path, capsys):
+    """The identification example writes its log, identified.toml, the URDF and the plots."""
+    _load("identify_panda").main(["--out", str(tmp_path), "--duration", "12"])
+    for name in ("panda_log.csv", "identified.toml", "identified.urdf", "torques.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+    assert "held out" in capsys.readouterr().out

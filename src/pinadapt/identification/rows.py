@@ -137,16 +137,14 @@ def _filter_columns(
     shape = values.shape
     flat = values.reshape(shape[0], -1)
     kept = segment.kept
-    out = np.empty((len(range(*kept.indices(shape[0]))), flat.shape[1]))
-    for start in range(0, flat.shape[1], _COLUMNS):
-        cut = slice(start, start + _COLUMNS)
-        if not np.any(flat[:, cut]):
-            out[:, cut] = 0.0
-            continue
-        filtered = lowpass(flat[:, cut], cutoff, segment.step)
+    out = np.zeros((len(range(*kept.indices(shape[0]))), flat.shape[1]))
+    active = np.flatnonzero(np.any(flat != 0.0, axis=0))  # a regressor is sparse: skip zeros
+    for start in range(0, active.size, _COLUMNS):
+        columns = active[start : start + _COLUMNS]
+        filtered = lowpass(flat[:, columns], cutoff, segment.step)
         if differentiate:
             filtered = derivative(filtered, segment.step)
-        out[:, cut] = filtered[kept]
+        out[:, columns] = filtered[kept]
     return out.reshape(out.shape[0], *shape[1:])
 
 
