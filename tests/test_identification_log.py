@@ -49,6 +49,18 @@ def test_reads_a_pinadapt_run(planar_2r: Robot, tmp_path: Path) -> None:
     assert log.joint_names == planar_2r.joint_names
 
 
+@pytest.mark.slow  # `pinadapt run` draws its plots: about 15 s
+def test_reads_the_output_of_the_run_command(planar_2r: Robot, tmp_path: Path) -> None:
+    """`pinadapt run planar_2r --t-final 2 --out DIR` writes a results.csv that read_log reads."""
+    from pinadapt.cli.main import main
+
+    assert main(["run", "planar_2r", "--t-final", "2", "--out", str(tmp_path), "--quiet"]) == 0
+    log = read_log(tmp_path / "results.csv", planar_2r)
+    assert log.qdot is not None
+    assert log.t[-1] == pytest.approx(2.0)
+    assert log.segments == ((0, log.samples),)
+
+
 @pytest.mark.parametrize("kind", ["csv", "tsv", "txt", "gz", "npz", "npz2d"])
 def test_formats_give_the_same_log(kind: str, log2r: Log, planar_2r: Robot, tmp_path: Path) -> None:
     """CSV, TSV, whitespace text, gzip and both .npz layouts read to the same samples."""

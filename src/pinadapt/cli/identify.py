@@ -136,10 +136,11 @@ def _print_result(
         print(f"Torque error after the {identification.cutoff:g} Hz filter, {what}:")
         print(validation.report())
     if estimate is not None:
-        error = identification.excited_error(estimate.final)
+        batch = identification.unconstrained or identification  # the law is unconstrained too
+        error = batch.excited_error(estimate.final)
         print(
             "Online composite estimate: largest error along an excited direction relative to "
-            f"the batch estimate {100 * error:.2f} %"
+            f"the batch least-squares estimate {100 * error:.2f} %"
         )
 
 
@@ -199,6 +200,7 @@ def _plots(
     plot.plot_parameters(out / "parameters.png", identification)
     written = ["torques.png", "residuals.png", "parameters.png"]
     if estimate is not None:
-        plot.plot_online(out / "online.png", identification, estimate)
+        batch = identification.unconstrained or identification
+        plot.plot_online(out / "online.png", batch, estimate)
         written.append("online.png")
     return written

@@ -220,9 +220,9 @@ class Log:
         """The first ``fraction`` of the log's time span and the rest (e.g. fit, hold out)."""
         if not 0.0 < fraction < 1.0:
             raise LogError(self.source, f"split fraction must be in (0, 1), got {fraction}")
-        t0, t1 = float(self.t[0]), float(self.t[-1])
+        t0, t1 = float(np.min(self.t)), float(np.max(self.t))
         cut = t0 + fraction * (t1 - t0)
-        later = float(self.t[np.searchsorted(self.t, cut, side="right")])
+        later = float(np.min(self.t[self.t > cut]))
         return self.window(t0, cut), self.window(later, t1)
 
     def summary(self) -> dict[str, Any]:
