@@ -7,9 +7,10 @@ adaptation law's estimator along a log; :func:`write_identified` and :func:`read
 store the model and read it back as a controller's prior.
 """
 
+from .columns import ColumnMap
 from .files import IdentifiedPrior, read_identified, write_identified, write_urdf
 from .identify import identify
-from .log import ColumnMap, Log, combine, read_log
+from .log import Log, combine, read_log
 from .model import FRICTION, IdentificationModel
 from .online import OnlineEstimate, online
 from .result import Identification, Validation
