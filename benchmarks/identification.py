@@ -416,7 +416,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks/results/identification.json")
     args = parser.parse_args()
     sections = set(args.sections.split(","))
-    results: dict[str, Any] = {"load_average_start": load_average()}
+    # Sections not run keep their earlier results in the file.
+    earlier = json.loads(args.out.read_text(encoding="utf-8")) if args.out.is_file() else {}
+    results: dict[str, Any] = {**earlier, "load_average_start": load_average()}
     if "accuracy" in sections:
         results["accuracy"] = accuracy([10.0] if args.quick else [20.0, 60.0])
     if "standin" in sections:

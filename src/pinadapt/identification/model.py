@@ -251,21 +251,25 @@ def _split_absorbed(
         full = regressor(robot.configuration(angles), v, v, a)
         rows.append(full[:, list(model.base.independent)])
         states.append((v, a))
-    columns = [np.vstack(rows)]
+    basis = np.vstack(rows)
+    # An orthonormal basis of the kept columns, grown one column at a time (Gram-Schmidt,
+    # twice for accuracy): each candidate costs two matrix-vector products, not a solve.
+    Q = np.linalg.qr(basis)[0]
     kept: list[tuple[str, int]] = []
     absorbed: dict[str, FloatArray] = {}
     for kind, j in candidates:
         column = np.concatenate([_term_column(model, kind, j, v, a) for v, a in states])
-        basis = np.column_stack(columns)
-        coefficients, *_ = np.linalg.lstsq(basis, column, rcond=None)
-        residual = np.linalg.norm(basis @ coefficients - column) / np.linalg.norm(column)
-        if residual < _ABSORBED:
+        residual = column - Q @ (Q.T @ column)
+        residual -= Q @ (Q.T @ residual)
+        if np.linalg.norm(residual) < _ABSORBED * np.linalg.norm(column):
+            coefficients = np.linalg.lstsq(basis, column, rcond=None)[0]
             full = np.zeros(model.base.rank + len(candidates))
             full[: coefficients.size] = np.where(np.abs(coefficients) > 1e-10, coefficients, 0.0)
             absorbed[f"{robot.joint_names[j]}.{kind}"] = full
         else:
             kept.append((kind, j))
-            columns.append(column[:, None])
+            basis = np.column_stack((basis, column))
+            Q = np.column_stack((Q, residual / np.linalg.norm(residual)))
     width = model.base.rank + len(kept)
     return tuple(kept), {name: c[:width] for name, c in absorbed.items()}
 

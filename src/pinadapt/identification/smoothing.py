@@ -83,5 +83,8 @@ class _NormalEquations:
         self.B[:, column] = new
         self.G[:, column] = self.G[column, :] = self.B.T @ new
         self.g[column] = float(new @ self.r0)
-        delta = np.linalg.lstsq(self.G, self.g, rcond=1e-13)[0]
+        try:  # a small symmetric solve (a least-squares one costs far more on a busy machine)
+            delta = np.linalg.solve(self.G, self.g)
+        except np.linalg.LinAlgError:  # a direction the data misses entirely
+            delta = np.linalg.lstsq(self.G, self.g, rcond=1e-13)[0]
         return self.base - float(self.g @ delta)
