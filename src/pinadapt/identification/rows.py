@@ -30,7 +30,7 @@ FORMULATIONS = ("momentum", "acceleration")
 #: Samples whose regressors are evaluated at once when only products are needed.
 _CHUNK = 4096
 #: Columns filtered at once (bounds the filter's working memory).
-_COLUMNS = 256
+_COLUMNS = 64
 
 
 @dataclass(frozen=True)
