@@ -324,11 +324,14 @@ log = synthetic_log(robot, trajectory, {duration},
 start = time.perf_counter()
 ident = identify(robot, log, friction="both", armature=True, physical={physical})
 elapsed = time.perf_counter() - start
+start = time.perf_counter()  # again, the imports done: the work itself
+identify(robot, log, friction="both", armature=True, physical={physical})
+warm = time.perf_counter() - start
 # VmHWM: this process's own peak (ru_maxrss would carry the parent's across fork + exec).
 status = open("/proc/self/status").read().split("VmHWM:")[1].split()
 peak = float(status[0]) / 1024
-print(json.dumps({{"seconds": elapsed, "peak_mb": peak, "samples": log.samples,
-                   "parameters": len(ident.names)}}))
+print(json.dumps({{"seconds": elapsed, "warm_seconds": warm, "peak_mb": peak,
+                   "samples": log.samples, "parameters": len(ident.names)}}))
 """
 
 
@@ -351,7 +354,10 @@ def worker(arm: str, duration: float, physical: bool, threads: str | None = "1")
 
 
 def speed(quick: bool) -> dict[str, Any]:
-    print("\n## Speed (fresh process each; wall time of identify(), peak resident memory)")
+    print(
+        "\n## Speed (fresh process each; wall time of the first identify() with its imports, "
+        "of a second one, and the peak resident memory)"
+    )
     rows = [worker("panda", 20.0, False), worker("panda", 20.0, True)]
     if not quick:
         rows.append(worker("panda", 20.0, False, threads=None))
@@ -360,7 +366,8 @@ def speed(quick: bool) -> dict[str, Any]:
     for row in [*rows, *lengths, *joints]:
         print(
             f"  {row['arm']:10s} {row['duration_s']:5.0f} s  physical={row['physical']!s:5s} "
-            f"BLAS threads={row['threads'] or 'default':7s} {row['seconds']:7.2f} s  "
+            f"BLAS threads={row['threads'] or 'default':7s} {row['seconds']:7.2f} s "
+            f"(again: {row['warm_seconds']:5.2f} s)  "
             f"{row['peak_mb']:7.0f} MB  ({row['parameters']} parameters)"
         )
     return {"panda_20s": rows, "length": lengths, "joints": joints}
