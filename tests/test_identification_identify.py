@@ -71,8 +71,8 @@ def test_round_trip_on_the_panda(panda_round_trip: tuple[Identification, Log, Lo
 @pytest.mark.xfail(
     strict=True,
     reason="noise-limited: on 20 s the Panda's weakest excited directions (normalised "
-    "eigenvalue 1e-4 to 1e-3) have a deviation of 2-3 %; the largest error is 3.7 % (1.9 "
-    "deviations); 2 % needs several minutes of data (benchmarks/identification.py)",
+    "eigenvalue 1e-4 to 1e-3) have a deviation of 2-3 %; the largest error is 3.7 % (1.8 "
+    "deviations), 2.2 % on 60 s (benchmarks/identification.py)",
 )
 def test_panda_base_parameters_within_2_percent(
     panda_round_trip: tuple[Identification, Log, Log, Robot],
