@@ -148,7 +148,7 @@ def _one_of(*valid: str) -> Callable[[Any], str | None]:
 # Which commands take a setting as a flag: a scenario's (run, compare), its adaptation and
 # loop (also replay --physical), and loading the robot (also info).
 _RUN, _ALL, _LAW = ("run",), ("run", "compare"), ("run", "compare", "replay")
-_ROBOT = ("run", "compare", "info")
+_ROBOT = ("run", "compare", "info", "identify")
 _SWITCH = Flag(type=None)
 
 _ROWS: tuple[Setting, ...] = (
