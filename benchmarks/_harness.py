@@ -243,5 +243,6 @@ def main(argv: list[str] | None = None) -> int:
             failed = True
     path = write(stamp, cases)
     print(report(module, cases))
-    print(f"\nwrote {path.relative_to(ROOT)} ({stamp['wall_s']:g} s)", file=sys.stderr)
+    shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
+    print(f"\nwrote {shown} ({stamp['wall_s']:g} s)", file=sys.stderr)
     return 1 if failed else 0

@@ -1,42 +1,41 @@
 #!/usr/bin/env python
-"""Physically consistent adaptation on the Panda: issue 10's payload figures (not timed).
+"""Physically consistent adaptation on the Panda carrying a payload (not timed: estimates).
 
 A 1 kg payload at ``panda_link8`` with its centre of mass at (0.02, 0.01, 0.05) m, carried from
-t = 0, the default exciting sum of sines, dt = 1 ms, 20 s. Runs:
+t = 0, the sum-of-sines trajectory (``trajectory="sines"``), the URDF's values as prior for
+``--adapt standard`` (``prior="true"``), gains from ``suggest_gains`` with λ = 5, κ = 20,
+ρ = 1 (pinned here), dt = 1 ms, 20 s (``--quick``: 8 s), every 10th step logged. ``bregman``
+starts from the payload prior of ``PayloadParameterization.default_prior()`` (a 0.1 kg uniform
+sphere of radius 0.1 m at the frame origin) with its defaults (γ = 1000, Γ the suggested gain)
+and no box; ``gradient`` from the same prior with ``arm_experiment``'s box. Cases:
 
 - ``bregman-payload``: ``--law bregman --adapt payload`` with a point-mass payload (what the
-  command line attaches; its true pseudo-inertia is singular, so V is infinite and unlogged);
+  command line attaches; its true pseudo-inertia is singular, so V is infinite);
 - ``bregman-payload-sphere``: the same with a 1 kg sphere of radius 3.16 cm (inertia
   4e-4 kg·m² about its centre), so that the log-det divergence, hence V, is finite;
 - ``gradient-payload``: the Euclidean gradient law on the same 10 parameters;
-- ``gradient-standard``: the gradient law on all 70 standard parameters (its consistency);
-- ``bregman-standard`` (only when asked for): bregman on all 70 standard parameters.
+- ``gradient-standard``: the gradient law on all 70 standard parameters;
+- ``bregman-standard`` (only when named: slow): bregman on all 70 standard parameters.
 
-Usage::
+Per run: the payload's mass and COM errors at 8 s and at the end, the share of logged steps at
+which every adapted body's pseudo-inertia is positive definite (``physical``), the largest
+rise of V between logged steps, and the wall time.
 
-    python benchmarks/bregman.py                       # all runs, 20 s each
-    python benchmarks/bregman.py --runs bregman-payload --t-final 8
-    python benchmarks/bregman.py --json benchmarks/results-bregman.json
-
-Prints, per run, the payload's mass and COM errors at 8 s and at the end, the share of logged
-steps at which every adapted body is physical, the largest rise of V and the wall time.
+    python benchmarks/bregman.py [--quick] [bregman-payload ... bregman-standard]
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import sys
 import time
 from typing import Any
 
 import numpy as np
+from _harness import Target, main, table
 
 import pinadapt
-from pinadapt.model.payload import Payload, PayloadEvent
-from pinadapt.model.pseudo_inertia import consistent_fraction
-from pinadapt.simulation.plant import PinocchioPlant
+from pinadapt import Payload, PayloadEvent, PinocchioPlant, consistent_fraction
 
 LINK = "panda_link8"
 MASS = 1.0
@@ -49,7 +48,26 @@ RUNS: dict[str, tuple[str, str, float]] = {  # law, adapt, payload inertia
     "gradient-standard": ("gradient", "standard", 0.0),
     "bregman-standard": ("bregman", "standard", 0.0),  # not in the default set (slow)
 }
-DEFAULT_RUNS = tuple(name for name in RUNS if name != "bregman-standard")
+DEFAULT = tuple(name for name in RUNS if name != "bregman-standard")
+TARGETS = (
+    Target(
+        "bregman payload: physically consistent share of logged steps",
+        "bregman-payload.physically_consistent_fraction",
+        ">=",
+        1.0,
+        "",
+    ),
+    Target(
+        "bregman payload: mass error at the end", "bregman-payload.mass_error_final", "<=", 0.05, ""
+    ),
+    Target(
+        "bregman payload: COM error at the end",
+        "bregman-payload.com_error_final_m",
+        "<=",
+        0.01,
+        "m",
+    ),
+)
 
 
 def _experiment(law: str, adapt: str, inertia: float, t_final: float) -> Any:
@@ -63,8 +81,7 @@ def _experiment(law: str, adapt: str, inertia: float, t_final: float) -> Any:
         payload_time=0.0,
         law=law,
         adapt=adapt,
-        # The scenario as measured (issue 10: the former defaults): sum of sines, nominal
-        # prior for base/standard, gains λ = 5, κ = 20, ρ = 1.
+        # Pinned (see the module docs): sum of sines, nominal prior, λ = 5, κ = 20, ρ = 1.
         trajectory="sines",
         prior="true",
         bandwidth=5.0,
@@ -120,39 +137,39 @@ def measure(name: str, t_final: float) -> dict[str, Any]:
     return out
 
 
-def _fmt(value: Any, spec: str) -> str:
-    return "n/a" if value is None else format(value, spec)
+def run_case(name: str) -> Any:
+    return lambda quick: measure(name, 8.0 if quick else 20.0)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the selected runs and print one table."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--runs", default=",".join(DEFAULT_RUNS), help=f"comma-separated, of {', '.join(RUNS)}"
-    )
-    parser.add_argument("--t-final", type=float, default=20.0, help="duration [s]")
-    parser.add_argument("--json", help="write the figures here")
-    args = parser.parse_args(argv)
-    print(
-        f"{'run':24s} {'mass@8s':>8s} {'COM@8s':>8s} {'mass':>8s} {'COM [m]':>8s}"
-        f" {'physical':>8s} {'V rise':>10s} {'wall [s]':>8s}",
-        flush=True,
-    )
-    rows = []
-    for name in args.runs.split(","):
-        r = measure(name, args.t_final)
-        rows.append(r)
-        print(
-            f"{r['run']:24s} {_fmt(r['mass_error_8s'], '8.2%')} {_fmt(r['com_error_8s_m'], '8.4f')}"
-            f" {_fmt(r['mass_error_final'], '8.2%')} {_fmt(r['com_error_final_m'], '8.4f')}"
-            f" {r['physically_consistent_fraction']:8.4f} {_fmt(r['lyapunov_max_rise'], '10.2e')}"
-            f" {r['wall_time_s']:8.0f}",
-            flush=True,
-        )
-        if args.json:  # after every run, so that a long session keeps what it measured
-            with open(args.json, "w", encoding="utf-8") as file:
-                json.dump(rows, file, indent=2)
-    return 0
+CASES = {name: run_case(name) for name in RUNS}
+
+
+def _percent(value: float | None) -> str:
+    return "n/a" if value is None else f"{100 * value:.2f} %"
+
+
+def _mm(value: float | None) -> str:
+    return "n/a" if value is None else f"{1000 * value:.1f} mm"
+
+
+def render(cases: dict[str, Any]) -> str:
+    rows = [
+        [
+            name,
+            f"{c['law']}, {c['adapt']}",
+            _percent(c["mass_error_8s"]),
+            _mm(c["com_error_8s_m"]),
+            _percent(c["mass_error_final"]),
+            _mm(c["com_error_final_m"]),
+            f"{c['physically_consistent_fraction']:.4f}",
+            c["lyapunov_max_rise"],
+            c["wall_time_s"],
+        ]
+        for name, c in cases.items()
+    ]
+    end = f"{next(iter(cases.values()))['t_final']:g} s"
+    header = ["run", "law, adapt", "mass err 8 s", "COM err 8 s", f"mass err {end}"]
+    return table([*header, f"COM err {end}", "physical", "V rise", "wall [s]"], rows)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@ the arm (:func:`pinadapt.excite`, ``DESIGN_PERIOD`` seconds), which takes second
 to compute. For the example arms these designs are shipped in
 ``src/pinadapt/excitation/designs/`` under the cache's file names, so their first run starts
 at once. Run this after a change of the design, of the example arms or of pinadapt's version
-(the file names hash them; ``tests/test_excitation_cache.py`` says when they are stale)::
+(the file names hash them; ``tests/test_design.py`` says when they are stale). It is
+a maintenance tool, not part of the benchmark suite: it writes into ``src/``::
 
     python benchmarks/designs.py            # every example arm (several minutes)
     python benchmarks/designs.py panda ur5  # some of them
@@ -17,11 +18,8 @@ import sys
 import time
 import warnings
 
-from pinadapt import Robot
-from pinadapt.control.parameterization import BaseParameterization
+from pinadapt import EXAMPLES, BaseParameterization, Robot, excite
 from pinadapt.excitation.cache import SHIPPED, design_file_name
-from pinadapt.excitation.design import excite
-from pinadapt.model.robot import EXAMPLES
 from pinadapt.simulation.experiment import DESIGN_PERIOD
 
 

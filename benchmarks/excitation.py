@@ -1,130 +1,178 @@
-"""Issue 12: designed trajectories and default runs on every example arm and two foreign ones.
+"""Designed exciting trajectories, and the default runs on every example arm and two foreign ones.
 
-For each arm: design its exciting trajectory (timed), compare its condition number with the
-former sum of sines', then run ``arm_experiment`` with every default (wrong prior, designed
-trajectory, suggested gains) and a 1 kg payload (0.1 kg on so101) for 10 s, and record
-boundedness, the after-payload RMS per joint and the final error norm.
+Per arm: its exciting trajectory (``cached_design``, 10 s period: shipped with pinadapt for the
+example arms, else designed now and cached; ``design_source`` says which, ``design_s`` how
+long it took), its condition number (scale-aware, ``pinadapt.trajectory_excitation``)
+against the sum of sines' over 10 s, then ``arm_experiment`` with every default (wrong prior,
+the designed trajectory, suggested gains) and a 1 kg payload (0.1 kg on so101) for 10 s
+(``--quick``: 4 s; the payload at 40 % of the run). ``pass``: bounded, after-payload RMS
+≤ 0.02 rad on every joint, final error norm ≤ 0.01 rad. "unexcited" counts base parameters
+below the scale-aware threshold (a 100 % error, after the others compensate, changes the
+torques by less than 1 % of their RMS).
 
 Foreign arms (written by nobody here):
 
 - ``puma560``: generated from the PUMA 560's DH table and the inertial parameters of
-  Armstrong, Khatib & Burdick (1986) (details and sources in ``tests/_foreign.py``).
-- ``kuka_iiwa``: ``kuka_iiwa/model.urdf`` shipped by the ``pybullet`` wheel (pybullet_data),
-  when pybullet is installed (``pip install pybullet``); skipped otherwise.
+  Armstrong, Khatib & Burdick (1986) (details and sources in ``tests/_foreign.py``);
+- ``kuka_iiwa``: ``kuka_iiwa/model.urdf`` of the ``pybullet`` wheel (``pip install
+  'pinadapt[arms]'``; ``n/a`` without it).
 
-Usage: ``python benchmarks/excitation.py [ARM ...] [--out benchmarks/excitation-results.json]``
-(timings are under whatever load the machine has; the cache folder is a temporary one unless
-PINADAPT_CACHE_DIR is set).
+The ``convergence`` case: the 2R with the gradient law for 20 s (``--quick``: 10 s) from the
+wrong prior on a slow
+(0.1 rad/s) and on a designed full-speed (1.5 rad/s) motion: per base parameter, whether the
+actual motion excites it, its sensitivity, and whether the final estimate is within 5 % of
+the parameter's size σ_j (relative errors mean nothing for the ``my`` terms, whose true value
+is 0).
+
+    python benchmarks/excitation.py [--quick] [panda ur3 ... kuka_iiwa convergence]
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
 import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from _harness import ROOT, NotAvailable, Target, main, table
 
-EXAMPLE_ARMS = ["panda", "ur3", "ur5", "ur10", "z1", "xarm7", "so101", "kinova", "planar_2r"]
+import pinadapt
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from _foreign import kuka_iiwa_urdf, puma560_urdf  # noqa: E402 - the tests' generators
+sys.path.insert(0, str(ROOT / "tests"))
+from _foreign import kuka_iiwa_urdf, puma560_urdf
+
+ARMS = (
+    "panda",
+    "ur3",
+    "ur5",
+    "ur10",
+    "z1",
+    "xarm7",
+    "so101",
+    "kinova",
+    "planar_2r",
+    "puma560",
+    "kuka_iiwa",
+)
+TARGETS = tuple(
+    Target(f"{arm}: designed condition number over the sines'", f"{arm}.cond_ratio", "<=", 0.1, "")
+    for arm in ("panda", "ur5")
+)
 
 
-def load(name: str, folder: Path):
-    from pinadapt import Robot
-
+def load(name: str, folder: Path) -> Any:
     if name == "puma560":
-        return Robot.from_urdf(puma560_urdf(folder / "puma560.urdf"), name="puma560")
+        return pinadapt.Robot.from_urdf(puma560_urdf(folder / "puma560.urdf"), name="puma560")
     if name == "kuka_iiwa":
         path = kuka_iiwa_urdf()
-        return None if path is None else Robot.from_urdf(path, name="kuka_iiwa")
-    return Robot.from_example(name)
+        if path is None:
+            raise NotAvailable("pybullet is not installed (pip install 'pinadapt[arms]')")
+        return pinadapt.Robot.from_urdf(path, name="kuka_iiwa")
+    return pinadapt.Robot.from_example(name)
 
 
-def measure(name: str, folder: Path) -> dict[str, object] | None:
-    from pinadapt import arm_experiment
-    from pinadapt.control.parameterization import BaseParameterization
-    from pinadapt.control.trajectory import SumOfSines
-    from pinadapt.excitation.cache import cached_design
-    from pinadapt.excitation.diagnostics import result_excitation, trajectory_excitation
-    from pinadapt.simulation.experiment import DESIGN_PERIOD, exciting_amplitude, safe_posture
+def design(robot: Any, parameterization: Any) -> tuple[Any, dict[str, Any]]:
+    """The arm's designed trajectory, where it came from and how long it took."""
+    from pinadapt.excitation.cache import SHIPPED, cache_dir, cached_design, design_file_name
+    from pinadapt.simulation.experiment import DESIGN_PERIOD
 
-    robot = load(name, folder)
-    if robot is None:
-        return None
-    param = BaseParameterization(robot)
+    name = design_file_name(robot, {"duration": DESIGN_PERIOD})
+    source = "cached" if (cache_dir() / "trajectories" / name).is_file() else "designed"
+    source = "shipped" if source == "designed" and (SHIPPED / name).is_file() else source
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        designed = cached_design(robot, duration=DESIGN_PERIOD, parameterization=param)
-    design_s = time.perf_counter() - start
-    sines = SumOfSines.exciting(safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6)
-    ex_design = trajectory_excitation(robot, designed, DESIGN_PERIOD, parameterization=param)
-    ex_sines = trajectory_excitation(robot, sines, DESIGN_PERIOD, parameterization=param)
-    mass = 0.1 if name == "so101" else 1.0
-    setup = arm_experiment(robot, t_final=10.0, payload_mass=mass)
-    start = time.perf_counter()
-    try:
-        result = setup.run(log_every=5)
-        bounded = bool(np.all(np.isfinite(result.q)) and not result.summary.partial)
-    except Exception as error:  # a diverged run is a result here
-        return {"arm": name, "bounded": False, "error": str(error)}
-    run_s = time.perf_counter() - start
-    s = result.summary
-    actual = result_excitation(robot, result, parameterization=param)
-    theta_true, theta_hat = result.theta_true[-1], result.theta_hat[-1]
-    return {
-        "arm": name,
-        "dof": robot.nv,
-        "base_parameters": len(param.names),
-        "payload_kg": mass,
-        "design_s": round(design_s, 1),
+        designed = cached_design(robot, duration=DESIGN_PERIOD, parameterization=parameterization)
+    return designed, {
+        "design_source": source,
+        "design_s": time.perf_counter() - start,
         "design_converged": bool(designed.design.get("converged", True)),
         "design_warnings": [str(w.message) for w in caught],
-        "cond_designed": ex_design.condition_number,
-        "cond_sines": ex_sines.condition_number,
-        "unexcited_designed": len(ex_design.unexcited),
-        "unexcited_sines": len(ex_sines.unexcited),
-        "bounded": bounded,
-        "rms_after": [float(x) for x in s.rms_after],
-        "rms_after_max": float(np.max(s.rms_after)),
-        "final_error_norm": float(s.final_error_norm),
-        "unexcited_actual": list(actual.unexcited),
-        "parameters_within_5pct": int(
-            np.sum(np.abs(theta_hat - theta_true) <= 0.05 * np.abs(theta_true) + 1e-9)
-        ),
-        "run_s": round(run_s, 1),
-        "pass": bounded and float(np.max(s.rms_after)) <= 0.02 and s.final_error_norm <= 0.01,
     }
 
 
-def convergence_2r() -> list[dict[str, object]]:
-    """The 2R with the gradient law for 20 s from the wrong prior, slow and fast.
+def conditioning(robot: Any, designed: Any, parameterization: Any) -> dict[str, Any]:
+    """Condition numbers and unexcited counts of the design and of the sum of sines."""
+    from pinadapt.simulation.experiment import DESIGN_PERIOD, exciting_amplitude, safe_posture
 
-    On a slow (0.1 rad/s) and on a designed full-speed motion: per base parameter, excited (by
-    the actual motion) and converged (final error within 5 % of its size σ_j).
-    """
-    from pinadapt import Robot, arm_experiment, excite
+    sines = pinadapt.SumOfSines.exciting(
+        safe_posture(robot), exciting_amplitude(robot), base_frequency=0.6
+    )
+    ours, theirs = (
+        pinadapt.trajectory_excitation(robot, t, DESIGN_PERIOD, parameterization=parameterization)
+        for t in (designed, sines)
+    )
+    return {
+        "cond_designed": ours.condition_number,
+        "cond_sines": theirs.condition_number,
+        "cond_ratio": ours.condition_number / theirs.condition_number,
+        "unexcited_designed": len(ours.unexcited),
+        "unexcited_sines": len(theirs.unexcited),
+    }
+
+
+def default_run(robot: Any, mass: float, t_final: float) -> dict[str, Any]:
+    """``arm_experiment`` with every default and a payload: tracking and boundedness."""
+    start = time.perf_counter()
+    try:
+        result = pinadapt.arm_experiment(robot, t_final=t_final, payload_mass=mass).run(log_every=5)
+    except pinadapt.DivergenceError as error:  # a diverged run is a result here
+        return {"bounded": False, "error": str(error)}
+    s = result.summary
+    bounded = bool(np.all(np.isfinite(result.q)) and not s.partial)
+    worst = float(np.max(s.rms_after))
+    return {
+        "bounded": bounded,
+        "rms_after": s.rms_after.tolist(),
+        "rms_after_max": worst,
+        "rms_after_joint": int(np.argmax(s.rms_after)) + 1,
+        "final_error_norm": float(s.final_error_norm),
+        "run_s": time.perf_counter() - start,
+        "pass": bounded and worst <= 0.02 and s.final_error_norm <= 0.01,
+    }
+
+
+def arm_case(name: str) -> Any:
+    def measure(quick: bool) -> dict[str, Any]:
+        with tempfile.TemporaryDirectory(prefix="pinadapt-arm-") as folder:
+            robot = load(name, Path(folder))
+        parameterization = pinadapt.BaseParameterization(robot)
+        designed, out = design(robot, parameterization)
+        mass = 0.1 if name == "so101" else 1.0
+        out |= {
+            "dof": robot.nv,
+            "base_parameters": len(parameterization.names),
+            "payload_kg": mass,
+            "t_final": 4.0 if quick else 10.0,
+        }
+        out |= conditioning(robot, designed, parameterization)
+        return out | default_run(robot, mass, out["t_final"])
+
+    return measure
+
+
+def convergence(quick: bool) -> dict[str, Any]:
+    """The 2R, gradient law, 20 s (``--quick``: 10 s) from the wrong prior, slow and fast."""
     from pinadapt.control.information import parameter_scales
-    from pinadapt.excitation.diagnostics import result_excitation
 
-    robot = Robot.from_example("planar_2r")
+    robot = pinadapt.Robot.from_example("planar_2r")
+    seconds = 10.0 if quick else 20.0
     rows = []
     for label, speed in (("slow", 0.1), ("designed", 1.5)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            trajectory = excite(robot, duration=20.0, max_velocity=speed, max_iterations=30)
-        result = arm_experiment(robot, t_final=20.0, trajectory=trajectory).run(log_every=10)
+            trajectory = pinadapt.excite(
+                robot, duration=seconds, max_velocity=speed, max_iterations=30
+            )
+        experiment = pinadapt.arm_experiment(robot, t_final=seconds, trajectory=trajectory)
+        result = experiment.run(log_every=10)
         truth = result.theta_true[-1]
         sigma = parameter_scales(robot, truth, result.parameter_names)
         error = np.abs(result.theta_hat[-1] - truth) / sigma
-        excitation = result_excitation(robot, result)
+        excitation = pinadapt.result_excitation(robot, result)
         for name, e, ok, sens in zip(
             result.parameter_names,
             error,
@@ -142,37 +190,54 @@ def convergence_2r() -> list[dict[str, object]]:
                     "converged_5pct": bool(e <= 0.05),
                 }
             )
-    return rows
+    return {"t_final": seconds, "rows": rows}
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("arms", nargs="*", default=[*EXAMPLE_ARMS, "puma560", "kuka_iiwa"])
-    parser.add_argument(
-        "--out", type=Path, default=Path(__file__).with_name("excitation-results.json")
-    )
-    args = parser.parse_args()
-    folder = Path(tempfile.mkdtemp(prefix="pinadapt-bench-"))
-    os.environ.setdefault("PINADAPT_CACHE_DIR", str(folder / "cache"))
-    rows: list[dict[str, object]] = []
-    if args.arms == ["convergence"]:
-        rows = convergence_2r()
-        for row in rows:
-            print(json.dumps(row), flush=True)
-        path = args.out.with_name("excitation-convergence.json")
-        path.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
-        return 0
-    for name in args.arms:
-        row = measure(name, folder)
-        if row is None:
-            print(f"{name}: skipped (pybullet not installed)", file=sys.stderr)
+CASES = {**{name: arm_case(name) for name in ARMS}, "convergence": convergence}
+
+
+def render(cases: dict[str, Any]) -> str:
+    rows = []
+    for name, c in cases.items():
+        if name == "convergence":
             continue
-        rows.append(row)
-        print(json.dumps(row), flush=True)
-    previous = json.loads(args.out.read_text()) if args.out.is_file() else []
-    kept = [r for r in previous if r["arm"] not in {row["arm"] for row in rows}]
-    args.out.write_text(json.dumps(kept + rows, indent=1) + "\n", encoding="utf-8")
-    return 0
+        design = f"{c['design_s']:.3g} ({c['design_source']})"
+        rows.append(
+            [
+                name,
+                f"{c['dof']} / {c['base_parameters']}",
+                f"{c['payload_kg']:g} kg",
+                design,
+                c["design_converged"],
+                f"{c['cond_designed']:.0f}",
+                f"{c['cond_sines']:.0f}",
+                f"{1 / c['cond_ratio']:.0f} ×",
+                f"{c['unexcited_designed']} / {c['unexcited_sines']}",
+                c["bounded"],
+                f"{c.get('rms_after_max', float('nan')):.4f} ({c.get('rms_after_joint')})",
+                f"{c.get('final_error_norm', float('nan')):.4f}",
+                c.get("pass", False),
+            ]
+        )
+    header = ["arm", "DOF / base params", "payload", "design [s]", "converged", "cond designed"]
+    header += ["cond sines", "ratio", "unexcited designed / sines", "bounded"]
+    header += ["max after-payload RMS [rad] (joint)", "final error [rad]", "pass"]
+    parts = [table(header, rows)] if rows else []
+    if "convergence" in cases:
+        rows = [
+            [
+                r["motion"],
+                f"`{r['parameter']}`",
+                r["excited"],
+                r["sensitivity"],
+                r["final_error_over_sigma"],
+                r["converged_5pct"],
+            ]
+            for r in cases["convergence"]["rows"]
+        ]
+        header = ["motion", "base parameter", "excited (actual motion)", "sensitivity"]
+        parts.append(table([*header, "final error / σ", "within 5 %"], rows))
+    return "\n\n".join(parts)
 
 
 if __name__ == "__main__":

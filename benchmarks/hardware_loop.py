@@ -1,98 +1,109 @@
-"""Measurement: Panda + 1 kg with a loop like the robot's, against the ideal run.
+"""A loop like the robot's against the ideal loop: Panda + 1 kg, the defaults of ``pinadapt run``.
 
-Runs ``arm_experiment(panda, payload_mass=1)`` (10 s, payload at 4 s) ideally and with the
-controller at 1 kHz, 1e-4 rad position noise, a 50 Hz second-order velocity filter and the
-URDF's torque limits, and prints the after-payload RMS tracking error of each, the peak
-|τ| against the limits, the share of saturated control periods and the measurement-induced
-torque noise. Gains: the experiment's default ones, and the ones limited to what the
-filter carries (``LoopOptions.rate_limit``, what ``pinadapt run`` uses with these flags).
+The ``panda`` case runs the experiment of ``pinadapt run panda --payload-mass 1`` (10 s,
+payload at 4 s; ``--quick``: 5 s) twice, built as ``run`` builds it (``arm_experiment`` given
+the loop's sampling, so that the gains keep their margin in it, then ``with_loop``):
 
-    python benchmarks/hardware_loop.py [--t-final T] [--save FILE.json]
+- ``ideal``: the continuous loop;
+- ``hardware``: the controller at 1 kHz with 1e-4 rad position noise, a 50 Hz second-order
+  velocity filter and the URDF's torque limits (``--control-rate 1000 --position-noise 1e-4
+  --velocity-filter 50 --torque-limits urdf``).
+
+Per run: the after-payload RMS tracking error (norm over the joints), whether the peak |τ|
+stays within the URDF's limits, the share of saturated control periods, the torque noise RMS
+(the largest joint's) and the wall time (a compile included where the run is compiled);
+``ratio`` is the hardware run's RMS over the ideal's.
+
+    python benchmarks/hardware_loop.py [--quick] [panda]
 """
 
 from __future__ import annotations
 
-import argparse
-import json
+import sys
 import time
-from pathlib import Path
+from typing import Any
 
 import numpy as np
+from _harness import Target, main, table
 
-from pinadapt import Robot, arm_experiment
-from pinadapt.control.actuators import effort_limits
-from pinadapt.exceptions import DivergenceError
-from pinadapt.simulation.hardware import LoopOptions, with_loop
+import pinadapt
 
-HARDWARE = LoopOptions(
-    control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0, torque_limits="urdf"
+HARDWARE = {
+    "control_rate": 1000.0,
+    "position_noise": 1e-4,
+    "velocity_filter": 50.0,
+    "torque_limits": "urdf",
+}
+TARGETS = (
+    Target(
+        "Panda + 1 kg, 1 kHz, noise, 50 Hz filter, URDF limits: RMS / ideal",
+        "panda.ratio",
+        "<=",
+        3.0,
+        "×",
+    ),
 )
 
 
-def run(robot: Robot, t_final: float, options: LoopOptions, rate_limit: float | None) -> dict:
-    """One run's numbers (``diverged`` if it blew up)."""
-    ex = with_loop(
-        arm_experiment(
-            robot, payload_mass=1.0, t_final=t_final, trajectory="sines", rate_limit=rate_limit
-        ),
-        options,
+def run(robot: Any, t_final: float, options: Any) -> dict[str, Any]:
+    """One run's figures, as ``pinadapt run`` builds the experiment (``diverged`` if it blew up)."""
+    from pinadapt.control.actuators import effort_limits
+
+    experiment = pinadapt.arm_experiment(
+        robot, t_final=t_final, payload_mass=1.0, sampling=options.sampling()
     )
+    experiment = pinadapt.with_loop(experiment, options)
     start = time.perf_counter()
     try:
-        result = ex.run(lyapunov=False)
-    except DivergenceError as error:
-        return {"diverged": str(error)}
-    s = result.summary
+        s = experiment.run(lyapunov=False).summary
+    except pinadapt.DivergenceError as error:
+        return {"diverged": str(error), "wall_s": time.perf_counter() - start}
+    noise = s.torque_noise_rms
     return {
-        "after_rms_norm": float(np.linalg.norm(s.rms_after)),
-        "rms_after": s.rms_after.tolist(),
-        "peak_tau": s.peak_tau.tolist(),
+        "after_rms": float(np.linalg.norm(s.rms_after)),
+        "within_limits": bool(np.all(s.peak_tau <= effort_limits(robot) * (1 + 1e-12))),
         "saturated_fraction": s.saturated_fraction,
-        "torque_noise_rms": None if s.torque_noise_rms is None else s.torque_noise_rms.tolist(),
+        "torque_noise_rms_max": None if noise is None else float(np.max(noise)),
         "wall_s": time.perf_counter() - start,
     }
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--t-final", type=float, default=10.0)
-    parser.add_argument("--save", type=Path)
-    args = parser.parse_args(argv)
-    robot = Robot.from_example("panda")
-    limit = HARDWARE.rate_limit(1e-3)
-    rows = {
-        "ideal, default gains": run(robot, args.t_final, LoopOptions(), None),
-        "hardware, default gains": run(robot, args.t_final, HARDWARE, None),
-        "ideal, filter-limited gains": run(robot, args.t_final, LoopOptions(), limit),
-        "hardware, filter-limited gains": run(robot, args.t_final, HARDWARE, limit),
-    }
-    limits = effort_limits(robot)
-    for name, row in rows.items():
-        if "diverged" in row:
-            print(f"{name:32s} diverged: {row['diverged']}")
+def panda(quick: bool) -> dict[str, Any]:
+    robot = pinadapt.Robot.from_example("panda")
+    t_final = 5.0 if quick else 10.0
+    ideal = run(robot, t_final, pinadapt.LoopOptions())
+    hardware = run(robot, t_final, pinadapt.LoopOptions(**HARDWARE))
+    both = "after_rms" in ideal and "after_rms" in hardware
+    ratio = hardware["after_rms"] / ideal["after_rms"] if both else None
+    return {"t_final": t_final, "ideal": ideal, "hardware": hardware, "ratio": ratio}
+
+
+CASES = {"panda": panda}
+
+
+def render(cases: dict[str, Any]) -> str:
+    c = cases["panda"]
+    rows = []
+    for name in ("ideal", "hardware"):
+        r = c[name]
+        if "diverged" in r:
+            rows.append([f"Panda + 1 kg, {name}", "diverged", "", "", ""])
             continue
-        within = all(p <= lim for p, lim in zip(row["peak_tau"], limits, strict=True))
-        noise = row["torque_noise_rms"]
-        noise_text = None if not noise else np.round(noise, 3).tolist()
-        print(
-            f"{name:32s} after-payload RMS {row['after_rms_norm']:.4g} rad,"
-            f" |τ| within limits: {within}, saturated {row['saturated_fraction']},"
-            f" torque noise RMS {noise_text}"
+        saturated = r["saturated_fraction"]
+        rows.append(
+            [
+                f"Panda + 1 kg, {name}",
+                r["after_rms"],
+                r["within_limits"],
+                "—" if saturated is None else f"{100 * saturated:.1f} %",
+                r["torque_noise_rms_max"] or "—",
+            ]
         )
-    for gains in ("default gains", "filter-limited gains"):
-        ideal, hw = rows[f"ideal, {gains}"], rows[f"hardware, {gains}"]
-        if "diverged" not in ideal and "diverged" not in hw:
-            ratio = hw["after_rms_norm"] / ideal["after_rms_norm"]
-            print(f"ratio hardware / ideal ({gains}): {ratio:.3g}")
-    hw, ideal = rows["hardware, filter-limited gains"], rows["ideal, default gains"]
-    if "diverged" not in hw:
-        print(
-            "ratio hardware (filter-limited gains) / ideal (default gains):"
-            f" {hw['after_rms_norm'] / ideal['after_rms_norm']:.3g}"
-        )
-    if args.save:
-        args.save.write_text(json.dumps(rows, indent=2) + "\n", encoding="utf-8")
+    header = ["run", "after-payload RMS [rad]", "peak \\|τ\\| within limits", "saturated periods"]
+    text = table([*header, "torque noise RMS, largest joint [N·m]"], rows)
+    ratio = "n/a" if c["ratio"] is None else f"{c['ratio']:.3g} ×"
+    return text + f"\n\nHardware / ideal after-payload RMS: {ratio}."
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,30 +1,52 @@
-#!/usr/bin/env python
-"""Adaptation laws measured against the numbers of issue 10 (not timed; convergence figures).
+"""Adaptation laws compared on convergence (not timed): gradient against composite.
 
-Usage::
+Cases:
 
-    python benchmarks/laws.py           # replay --physical: gradient, Γ = I, composite
-    python benchmarks/laws.py --panda   # also Panda, 20 s, composite on the base parameters
-    python benchmarks/laws.py --json out.json
+- ``replay_physical``: the scenario of ``pinadapt replay --physical`` (the 2R through
+  Pinocchio, 0.5 kg at the tip at 3 s, 8 s) with the gradient law, the gradient law with
+  Γ = I, and the composite law with its defaults. Per run: the after-payload RMS tracking error
+  per joint and ‖θ̂ − θ‖ at 8 s; the ratios composite / gradient.
+- ``panda``: the composite law on the Panda's base parameters with the default exciting
+  trajectory, θ̂(0) = 0.7·θ, 20 s (``--quick``: 5 s). The excited parameters are those whose
+  column carries at least 1 % of the mean information along the desired motion (normalised
+  by the parameter's own size); reported: how many, and how many of them end within 10 %.
 
-Prints one table per scenario; the ratios the issue asks for are computed here from the runs.
+    python benchmarks/laws.py [--quick] [replay_physical panda]
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
-import time
 from typing import Any
 
 import numpy as np
+from _harness import Target, main, table
 
 import pinadapt
-from pinadapt.lesson.experiment import physical_lesson_experiment
 
-#: The composite law's options used here (its defaults: κ = 100, λ_f = 15, λ0 = 2).
-COMPOSITE: dict[str, Any] = {}
+TARGETS = (
+    Target(
+        "`replay --physical`: composite / gradient ‖θ̂ − θ‖ at 8 s",
+        "replay_physical.ratios.parameter_error",
+        "<=",
+        1 / 3,
+        "",
+    ),
+    Target(
+        "`replay --physical`: composite / gradient (Γ = I) ‖θ̂ − θ‖ at 8 s",
+        "replay_physical.ratios.parameter_error_gamma_1",
+        "<=",
+        1 / 2,
+        "",
+    ),
+    Target(
+        "`replay --physical`: composite / gradient after-payload RMS, worst joint",
+        "replay_physical.ratios.rms_after_worst",
+        "<=",
+        1 / 5,
+        "",
+    ),
+)
 
 
 def _error_at(result: Any, t: float) -> float:
@@ -32,79 +54,87 @@ def _error_at(result: Any, t: float) -> float:
     return float(np.linalg.norm(result.theta_hat[i] - result.theta_true[i]))
 
 
-def replay(options: dict[str, Any]) -> dict[str, Any]:
-    """Gradient, gradient with Γ = I, composite on the scenario of `replay --physical`."""
-    runs = {
-        "gradient": physical_lesson_experiment(),
-        "gradient:Gamma=1": physical_lesson_experiment(law_options={"Gamma": 1.0}),
-        "composite": physical_lesson_experiment(law="composite", law_options=options),
+def replay_physical(quick: bool) -> dict[str, Any]:
+    experiments = {
+        "gradient": pinadapt.physical_lesson_experiment(),
+        "gradient_gamma_1": pinadapt.physical_lesson_experiment(law_options={"Gamma": 1.0}),
+        "composite": pinadapt.physical_lesson_experiment(law="composite"),
     }
     out: dict[str, Any] = {}
-    for label, setup in runs.items():
-        start = time.perf_counter()
-        result = setup.run(lyapunov=False)
+    for label, experiment in experiments.items():
+        result = experiment.run(lyapunov=False)
         out[label] = {
             "rms_after": result.summary.rms_after.tolist(),
             "parameter_error_8s": _error_at(result, 8.0),
-            "wall_s": time.perf_counter() - start,
         }
-        print(f"  {label}: {out[label]}", file=sys.stderr)
-    base = out["gradient"]
-    comp = out["composite"]
+    composite = out["composite"]
     out["ratios"] = {
-        "rms_after_composite_over_gradient": (
-            np.array(comp["rms_after"]) / np.array(base["rms_after"])
-        ).tolist(),
-        "parameter_error_composite_over_gradient": comp["parameter_error_8s"]
-        / base["parameter_error_8s"],
+        "rms_after": np.divide(composite["rms_after"], out["gradient"]["rms_after"]).tolist(),
+        "parameter_error": composite["parameter_error_8s"] / out["gradient"]["parameter_error_8s"],
+        "parameter_error_gamma_1": composite["parameter_error_8s"]
+        / out["gradient_gamma_1"]["parameter_error_8s"],
     }
+    out["ratios"]["rms_after_worst"] = max(out["ratios"]["rms_after"])
     return out
 
 
-def panda(options: dict[str, Any], t_final: float = 20.0) -> dict[str, Any]:
-    """Composite on Panda's base parameters with the default exciting trajectory, 20 s."""
+def panda(quick: bool) -> dict[str, Any]:
     robot = pinadapt.Robot.from_example("panda")
-    setup = pinadapt.arm_experiment(
-        robot, t_final=t_final, law="composite", law_options=options, initial_scale=0.7
-    )
-    result = setup.run(lyapunov=False, log_every=100)
+    t_final = 5.0 if quick else 20.0
+    experiment = pinadapt.arm_experiment(robot, t_final=t_final, law="composite", initial_scale=0.7)
+    result = experiment.run(lyapunov=False, log_every=100)
     truth, estimate = result.theta_true[-1], result.theta_hat[-1]
     relative = np.abs(estimate - truth) / np.maximum(np.abs(truth), 1e-9)
-    # Excited: the parameter's column carries at least 1 % of the mean information along the
-    # desired motion (normalised by the parameter's own scale).
-    param = setup.controller.parameterization
-    W = np.zeros((len(param.names),) * 2)
+    parameterization = experiment.controller.parameterization
+    W = np.zeros((len(parameterization.names),) * 2)
     for t in np.linspace(0.0, t_final, 400):
-        point = setup.trajectory(float(t))
-        Y = param(robot.configuration(point.q), point.qdot, point.qdot, point.qddot)
+        point = experiment.trajectory(float(t))
+        Y = parameterization(robot.configuration(point.q), point.qdot, point.qdot, point.qddot)
         W += Y.T @ Y
-    scale = np.maximum(np.abs(truth), 1e-3)
-    information = np.diag(W) * scale**2
+    information = np.diag(W) * np.maximum(np.abs(truth), 1e-3) ** 2
     excited = information >= 1e-2 * float(np.mean(information))
-    within = relative[excited] <= 0.10
     return {
+        "t_final": t_final,
+        "parameters": len(truth),
         "excited": int(excited.sum()),
-        "of": len(truth),
-        "excited_within_10pct": int(within.sum()),
+        "excited_within_10pct": int((relative[excited] <= 0.10).sum()),
         "worst_excited_relative_error": float(relative[excited].max()),
-        "wall_s": result.summary.wall_time_s,
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--panda", action="store_true")
-    parser.add_argument("--json")
-    args = parser.parse_args()
-    report: dict[str, Any] = {"composite": COMPOSITE, "replay_physical": replay(COMPOSITE)}
-    if args.panda:
-        report["panda"] = panda(COMPOSITE)
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as file:
-            file.write(text + "\n")
+CASES = {"replay_physical": replay_physical, "panda": panda}
+
+
+def render(cases: dict[str, Any]) -> str:
+    parts = []
+    if "replay_physical" in cases:
+        c = cases["replay_physical"]
+        labels = {
+            "gradient": "gradient",
+            "gradient_gamma_1": "gradient, Γ = I",
+            "composite": "composite",
+        }
+        rows = [[labels[k], *c[k]["rms_after"], c[k]["parameter_error_8s"]] for k in labels]
+        r = c["ratios"]
+        rows.append(["composite / gradient", *r["rms_after"], r["parameter_error"]])
+        rows.append(["composite / gradient (Γ = I)", "", "", r["parameter_error_gamma_1"]])
+        header = ["`replay --physical`", "after-payload RMS, joint 1 [rad]", "joint 2 [rad]"]
+        parts.append(table([*header, "‖θ̂ − θ‖ at 8 s"], rows))
+    if "panda" in cases:
+        c = cases["panda"]
+        rows = [
+            [
+                c["t_final"],
+                c["parameters"],
+                c["excited"],
+                c["excited_within_10pct"],
+                c["worst_excited_relative_error"],
+            ]
+        ]
+        header = ["Panda composite, simulated [s]", "base params", "excited"]
+        parts.append(table([*header, "excited within 10 %", "worst excited rel. error"], rows))
+    return "\n\n".join(parts)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -5,7 +5,7 @@ with ``Robot.from_urdf``): the controller step and the Pinocchio floor as in ``s
 and one RK4 step of the Python loop (median over closed loops of 200 steps; ``--quick``: 30
 steps, one run). The exponents are the slopes of log time against log n for n ≥ 8 (where
 the constant Python overhead stops dominating); ``benchmarks/results/scaling.png`` is the
-log-log plot. ``--quick``: n up to 16.
+log-log plot. ``--quick``: n up to 32.
 
     python benchmarks/scaling.py [--quick]
 """
@@ -54,8 +54,8 @@ def chain_row(n: int, quick: bool) -> dict[str, Any]:
 
 
 def chains(quick: bool) -> dict[str, Any]:
-    """Every chain (``--quick``: up to n = 16), the fitted exponents, and the plot."""
-    rows = [chain_row(n, quick) for n in (SIZES[:4] if quick else SIZES)]
+    """Every chain (``--quick``: up to n = 32), the fitted exponents, and the plot."""
+    rows = [chain_row(n, quick) for n in (SIZES[:5] if quick else SIZES)]
     sizes = [r["n"] for r in rows]
     slopes = {k: fitted_exponent(sizes, [r[k] for r in rows]) for k in COLUMNS}
     plot(rows, slopes)

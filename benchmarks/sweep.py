@@ -1,28 +1,29 @@
-"""Sweep throughput: N short 2R scenarios on a local Dask cluster of 1 and 2 workers.
+"""Sweep throughput: short 2R scenarios on a local Dask cluster of 1 and 2 workers.
 
-Against a bare loop of the same :func:`pinadapt.scenario.run_scenario` calls in this process
-(robot loaded once), it reports scenarios/s and the overhead per scenario of going through
-Dask and ``sweep.csv`` two ways: ``(workers x sweep time - bare time) / N`` (the extra
-worker time each scenario costs, at the mercy of a drifting load), and ``(workers x sweep
-time - sum of the tasks' compute times) / N`` with the compute times from Dask's task stream
-(measured during the same sweep, so load drift cancels). Cluster start-up, the first
-scenario of each worker (importing Pinocchio, as a warm-up sweep) and drawing ``sweep.png``
-are timed apart. The bare loop runs before and after the Dask runs (the load of a shared
-machine drifts); the reference is the mean of the two.
+The ``throughput`` case: 200 scenarios of the planar 2R (0.2 s at dt = 1 ms, one trajectory
+seed each; ``--quick``: 20) as a bare loop of ``pinadapt.run_scenario`` in this process
+(robot loaded once), and as sweeps (``execute``, ``sweep.csv`` written row by row) on a local
+Dask cluster of 1 and of 2 worker processes. The overhead per scenario is given two ways:
+against the bare loop, ``(workers × sweep time − bare time) / N`` (at the mercy of a drifting
+load), and against the compute time of the tasks that Dask's task stream recorded during the
+same sweep, ``(workers × sweep time − Σ compute) / N`` (scheduling, transfer, the CSV
+appends, idle workers; load drift cancels). Cluster start, a warm-up sweep (each worker
+imports Pinocchio) and drawing ``sweep.png`` are timed apart. The bare loop runs before and
+after the Dask runs; the reference is the mean of the two. Needs ``pinadapt[sweep]``.
 
-    python benchmarks/sweep.py                # 200 scenarios (default)
-    python benchmarks/sweep.py --count 40     # quicker
-    python benchmarks/sweep.py --save benchmarks/sweep-results.json
+    python benchmarks/sweep.py [--quick] [throughput]
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
+import sys
 import tempfile
 import time
-from pathlib import Path
+from typing import Any
+
+from _harness import NotAvailable, main, table
+
+T_FINAL = 0.2
 
 
 def scenarios_spec(count: int, t_final: float) -> dict:
@@ -35,8 +36,7 @@ def scenarios_spec(count: int, t_final: float) -> dict:
 
 
 def bare(spec: dict) -> float:
-    from pinadapt.scenario import run_scenario
-    from pinadapt.sweeps.spec import SweepSpec
+    from pinadapt import SweepSpec, run_scenario
 
     scenarios = SweepSpec.from_mapping(spec).scenarios()
     run_scenario(scenarios[0])  # load the robot (cached) and warm up
@@ -47,10 +47,13 @@ def bare(spec: dict) -> float:
 
 
 def on_dask(spec: dict, workers: int) -> dict[str, float]:
-    from distributed import get_task_stream
+    try:
+        from distributed import get_task_stream
+    except ImportError as error:
+        raise NotAvailable("dask is not installed (pip install 'pinadapt[sweep]')") from error
 
+    from pinadapt import SweepSpec
     from pinadapt.sweeps.runner import execute, local_client
-    from pinadapt.sweeps.spec import SweepSpec
 
     start = time.perf_counter()
     with local_client(workers) as client:
@@ -81,50 +84,58 @@ def on_dask(spec: dict, workers: int) -> dict[str, float]:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--count", type=int, default=200, help="scenarios (default 200)")
-    parser.add_argument("--t-final", type=float, default=0.2, help="scenario length [s]")
-    parser.add_argument("--save", type=Path, help="also write the numbers as JSON")
-    args = parser.parse_args()
-    spec = scenarios_spec(args.count, args.t_final)
-    load_start = os.getloadavg()
-    results: dict = {"count": args.count, "t_final": args.t_final, "cores": os.cpu_count()}
-    results["bare_before_s"] = bare(spec)
+def throughput(quick: bool) -> dict[str, Any]:
+    count = 20 if quick else 200
+    spec = scenarios_spec(count, T_FINAL)
+    out: dict[str, Any] = {"count": count, "t_final": T_FINAL, "bare_before_s": bare(spec)}
     for workers in (1, 2):
-        results[f"workers_{workers}"] = on_dask(spec, workers)
-    results["bare_after_s"] = bare(spec)
-    results["bare_s"] = 0.5 * (results["bare_before_s"] + results["bare_after_s"])
-    results["load_average"] = [load_start[0], os.getloadavg()[0]]
-    n, t_bare = args.count, results["bare_s"]
-    print(f"{n} scenarios of the planar 2R, {args.t_final:g} s each at dt = 1 ms")
-    print(f"load average {load_start[0]:.1f} at start, {os.getloadavg()[0]:.1f} at end\n")
-    columns = ["setup", "cluster start [s]", "warm-up [s]", "sweep [s]", "scenarios/s"]
-    columns += ["overhead/scenario vs bare [ms]", "overhead/scenario vs task compute [ms]"]
-    print("| " + " | ".join(columns) + " |")
-    print("|---|---|---|---|---|---|---|")
-    before, after = results["bare_before_s"], results["bare_after_s"]
-    print(
-        f"| bare loop, one process (before / after) | - | - | {before:.2f} / {after:.2f} | "
-        f"{n / t_bare:.2f} | - | - |"
-    )
+        out[f"workers_{workers}"] = on_dask(spec, workers)
+    out["bare_after_s"] = bare(spec)
+    out["bare_s"] = 0.5 * (out["bare_before_s"] + out["bare_after_s"])
     for workers in (1, 2):
-        r = results[f"workers_{workers}"]
-        overhead = (workers * r["sweep_s"] - t_bare) / n * 1e3
-        own = (workers * r["sweep_s"] - r["compute_s"]) / n * 1e3
-        r["scenarios_per_s"] = n / r["sweep_s"]
-        r["overhead_ms"] = overhead
-        r["overhead_vs_compute_ms"] = own
-        print(
-            f"| Dask, {workers} worker{'s' * (workers > 1)} | {r['cluster_start_s']:.1f} | "
-            f"{r['warm_up_s']:.1f} | {r['sweep_s']:.2f} | {n / r['sweep_s']:.2f} | "
-            f"{overhead:.1f} | {own:.1f} |"
+        r = out[f"workers_{workers}"]
+        r["scenarios_per_s"] = count / r["sweep_s"]
+        r["overhead_ms"] = (workers * r["sweep_s"] - out["bare_s"]) / count * 1e3
+        r["overhead_vs_compute_ms"] = (workers * r["sweep_s"] - r["compute_s"]) / count * 1e3
+    return out
+
+
+CASES = {"throughput": throughput}
+
+
+def render(cases: dict[str, Any]) -> str:
+    c = cases["throughput"]
+    before, after = c["bare_before_s"], c["bare_after_s"]
+    rows = [
+        [
+            "bare loop, one process (before / after)",
+            "-",
+            "-",
+            f"{before:.3g} / {after:.3g}",
+            c["count"] / c["bare_s"],
+            "-",
+            "-",
+            "-",
+        ]
+    ]
+    for workers in (1, 2):
+        r = c[f"workers_{workers}"]
+        rows.append(
+            [
+                f"Dask, {workers} worker{'s' * (workers > 1)}",
+                r["cluster_start_s"],
+                r["warm_up_s"],
+                r["sweep_s"],
+                r["scenarios_per_s"],
+                r["overhead_ms"],
+                r["overhead_vs_compute_ms"],
+                r["plot_s"],
+            ]
         )
-    plots = ", ".join(f"{results[f'workers_{w}']['plot_s']:.1f}" for w in (1, 2))
-    print(f"\nDrawing sweep.png (once per sweep, not per scenario): {plots} s")
-    if args.save:
-        args.save.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    header = [f"{c['count']} scenarios", "cluster start [s]", "warm-up [s]", "sweep [s]"]
+    header += ["scenarios/s", "overhead/scenario vs bare [ms]"]
+    return table([*header, "overhead/scenario vs task compute [ms]", "sweep.png [s]"], rows)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
