@@ -40,8 +40,10 @@ import re
 import shutil
 import subprocess
 import sys
-from collections import Counter
 from pathlib import Path
+from typing import Any
+
+from _harness import begin, load, table, write
 
 try:
     import tomllib
@@ -317,40 +319,83 @@ def wilson(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
     return centre - half / (1 + z * z / trials), centre + half / (1 + z * z / trials)
 
 
-def report(modules: list[str]) -> int:
-    """Print the kill-rate table (Markdown) and the survivors not judged; 1 if any."""
+def row(short: str) -> dict[str, Any] | None:
+    """The kill-rate figures of one module's last run (``None`` if it has not run)."""
+    mine = results(short)
+    if not mine:
+        return None
     judged = equivalent()
-    print(
-        "| module | mutants | checked | killed | equivalent | survived, not judged |"
-        " timeout/other | kill rate of checked non-equivalent |"
-    )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
-    unjudged: list[str] = []
+    rechecked = 0
+    for name, verdict in _rechecks(short).items():
+        if mine.get(name) in UNKILLED and verdict == "killed":
+            mine[name] = "killed"
+            rechecked += 1
+    checked = {k: v for k, v in mine.items() if v != "not checked"}
+    killed = sum(1 for v in checked.values() if v == "killed")
+    eq = sum(1 for k, v in checked.items() if k in judged and v != "killed")
+    survivors = sorted(k for k, v in checked.items() if v != "killed" and k not in judged)
+    real = len(checked) - eq
+    out = {
+        "module": MODULES[short][0].removeprefix("pinadapt.").replace(".", "/") + ".py",
+        "scope": "whole" if len(checked) == len(mine) else "random sample",
+        "mutants": len(mine),
+        "checked": len(checked),
+        "killed": killed,
+        "killed_by_new_tests": rechecked,
+        "equivalent": eq,
+        "unjudged": [f"{k}: {checked[k]}" for k in survivors],
+        "kill_rate": killed / real if real else None,
+    }
+    if real and len(checked) < len(mine):  # a sample: its 95 % interval
+        out["kill_rate_95"] = list(wilson(killed, real))
+    return out
+
+
+def report(modules: list[str]) -> int:
+    """Print the kill-rate table, update ``benchmarks/results/mutation.json``; 1 if unjudged."""
+    stored = load("mutation") or {}
+    stamp = begin("mutation", ["--report", *modules])
+    cases = dict(stored.get("cases", {}))
     for short in modules:
-        mine = results(short)
-        if not mine:
-            continue
-        for name, verdict in _rechecks(short).items():
-            if mine.get(name) in UNKILLED and verdict == "killed":
-                mine[name] = "killed"
-        checked = {k: v for k, v in mine.items() if v != "not checked"}
-        counts = Counter(checked.values())
-        eq = sum(1 for k, v in checked.items() if k in judged and v != "killed")
-        survivors = [k for k, v in checked.items() if v != "killed" and k not in judged]
-        unjudged += [f"{k}: {checked[k]}" for k in survivors]
-        survived = sum(1 for k in survivors if checked[k] == "survived")
-        real = len(checked) - eq
-        rate = f"{100.0 * counts['killed'] / real:.1f} %" if real else "n/a"
-        if real and len(checked) < len(mine):  # a sample: its 95 % interval
-            low, high = wilson(counts["killed"], real)
-            rate += f" (95 %: {100.0 * low:.0f}–{100.0 * high:.0f} %)"
-        print(
-            f"| {short} | {len(mine)} | {len(checked)} | {counts['killed']} | {eq} |"
-            f" {survived} | {len(survivors) - survived} | {rate} |"
-        )
+        figures = row(short)
+        if figures is not None:  # the modules that ran here replace their stored rows
+            cases = {k: v for k, v in cases.items() if k.split(" ")[0] != short}
+            cases[short] = figures | {
+                "recorded": stamp["machine"]["date"][:10],
+                "commit": stamp["commit"],
+            }
+    write(stamp, cases)
+    print(render(cases))
+    unjudged = [line for c in cases.values() for line in c["unjudged"]]
     for line in unjudged:
         print("not judged:", line)
     return 1 if unjudged else 0
+
+
+def render(cases: dict[str, Any]) -> str:
+    """The kill-rate table of the stored rows."""
+    rows = []
+    for c in cases.values():
+        rate = "n/a" if c["kill_rate"] is None else f"{100 * c['kill_rate']:.1f} %"
+        if "kill_rate_95" in c:
+            low, high = c["kill_rate_95"]
+            rate += f" (95 %: {100 * low:.0f}–{100 * high:.0f} %)"
+        killed = f"{c['killed']} ({c['killed_by_new_tests']})"
+        rows.append(
+            [
+                f"{c['module']}: {c['scope']}",
+                c["mutants"],
+                c["checked"],
+                killed,
+                c["equivalent"],
+                len(c["unjudged"]),
+                rate,
+                f"{c['recorded']} @ {c['commit']}",
+            ]
+        )
+    header = ["module", "mutants", "checked", "killed (by tests written for survivors)"]
+    header += ["judged equivalent", "surviving, not judged", "kill rate", "recorded"]
+    return table(header, rows)
 
 
 def main() -> int:
