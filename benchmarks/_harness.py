@@ -18,6 +18,7 @@ from __future__ import annotations
 import datetime
 import difflib
 import gc
+import importlib.metadata
 import json
 import math
 import os
@@ -131,18 +132,33 @@ def machine() -> dict[str, Any]:
         "numpy": numpy.__version__,
         "pinocchio": pinocchio.__version__,
         "pinadapt": pinadapt.__version__,
+        "casadi": _version("casadi"),
     }
+
+
+def _version(distribution: str) -> str | None:
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return None
 
 
 def commit() -> str:
     """The checkout's commit (``+dirty`` when ``src/`` or ``benchmarks/`` has changes)."""
     git = ["git", "-C", str(ROOT)]
-    head = subprocess.run([*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    try:
+        head = subprocess.run(
+            [*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        )
+        changes = subprocess.run(
+            [*git, "status", "--porcelain", "src", "benchmarks/*.py"],
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+    except OSError:  # no git
+        return "unknown"
     if head.returncode != 0:
         return "unknown"
-    changes = subprocess.run(
-        [*git, "status", "--porcelain", "src", "benchmarks/*.py"], capture_output=True, text=True
-    ).stdout.strip()
     return head.stdout.strip() + ("+dirty" if changes else "")
 
 
