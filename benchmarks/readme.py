@@ -61,6 +61,8 @@ def block(name: str) -> str:
     data = h.load(name)
     if data is None:
         return f"Not measured yet: `python benchmarks/{name}.py`."
+    if "cases" not in data or not hasattr(module(name), "render"):  # not on the harness yet
+        return f"The numbers are in `benchmarks/results/{name}.json` (no table rendered)."
     return f"{stamp(data)}\n\n{h.report(module(name), data['cases'])}"
 
 
