@@ -1,5 +1,7 @@
 """The closed loops the timing benchmarks share: the lesson's two setups, arms, random chains.
 
+- ``from_experiment(name, experiment)``: any :class:`pinadapt.Experiment` (its loop options
+  too), e.g. ``pinadapt.arm_experiment(robot, law="composite")``.
 - ``lesson_setup()``: the lesson's experiment in θ-space (``pinadapt replay``).
 - ``pin2r_setup()``: the lesson's task on the planar 2R through Pinocchio
   (``pinadapt replay --physical``).
@@ -17,7 +19,7 @@ from __future__ import annotations
 import functools
 import tempfile
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +48,7 @@ class Setup:
     theta_hat0: np.ndarray
     q0: np.ndarray | None = None
     robot: Any = None
+    loop: dict[str, Any] = field(default_factory=dict)  # sampling and sensors of simulate
 
     def run(self, t_final: float, backend: str = "python", **options: Any) -> Any:
         """``pinadapt.simulate`` this setup for ``t_final`` simulated seconds at dt = 1 ms."""
@@ -58,12 +61,15 @@ class Setup:
             dt=DT,
             q0=self.q0,
             backend=backend,
+            **self.loop,
             **options,
         )
 
 
-def _from_experiment(name: str, experiment: Any) -> Setup:
+def from_experiment(name: str, experiment: Any) -> Setup:
+    """The closed loop of ``experiment`` (its plant, controller, trajectory and loop options)."""
     theta = np.array(experiment.theta_hat0, dtype=float)
+    loop = {"sampling": experiment.sampling, "sensors": experiment.sensors}
     return Setup(
         name,
         experiment.plant,
@@ -72,17 +78,18 @@ def _from_experiment(name: str, experiment: Any) -> Setup:
         theta,
         experiment.q0,
         experiment.robot,
+        loop,
     )
 
 
 def lesson_setup() -> Setup:
     """The lesson's experiment in θ-space (``pinadapt replay``)."""
-    return _from_experiment("lesson θ-space", pinadapt.lesson_experiment())
+    return from_experiment("lesson θ-space", pinadapt.lesson_experiment())
 
 
 def pin2r_setup() -> Setup:
     """The lesson's task on the planar 2R through Pinocchio (``pinadapt replay --physical``)."""
-    return _from_experiment("2R through Pinocchio", pinadapt.physical_lesson_experiment())
+    return from_experiment("2R through Pinocchio", pinadapt.physical_lesson_experiment())
 
 
 def arm_setup(robot: Any, posture: Iterable[float], *, full_kd: bool = False) -> Setup:

@@ -48,6 +48,8 @@ def stamp(data: dict[str, Any]) -> str:
     if m.get("cpu"):
         text += f"; {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']}"
         text += f", Pinocchio {m['pinocchio']}"
+    if "wall_s" in data:
+        text += f"; {data['wall_s']:.0f} s"
     if load.get("start") and load.get("end"):
         text += f"; load average {load['start'][0]:g} at start, {load['end'][0]:g} at end"
     if data.get("quick"):
