@@ -17,8 +17,10 @@
 from __future__ import annotations
 
 import functools
+import os
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -105,6 +107,21 @@ def arm_setup(robot: Any, posture: Iterable[float], *, full_kd: bool = False) ->
     return Setup(
         robot.name, pinadapt.PinocchioPlant(robot), controller, trajectory, theta, robot=robot
     )
+
+
+@contextmanager
+def fresh_cache() -> Iterator[None]:
+    """A new, empty cache (compiled loops, designed trajectories) for the block."""
+    saved = os.environ.get("PINADAPT_CACHE_DIR")
+    with tempfile.TemporaryDirectory(prefix="pinadapt-cache-") as folder:
+        os.environ["PINADAPT_CACHE_DIR"] = folder
+        try:
+            yield
+        finally:
+            if saved is None:
+                os.environ.pop("PINADAPT_CACHE_DIR")
+            else:
+                os.environ["PINADAPT_CACHE_DIR"] = saved
 
 
 @functools.cache

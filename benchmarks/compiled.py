@@ -21,13 +21,10 @@ Needs casadi (``pip install 'pinadapt[fast]'``) and a C compiler; ``n/a`` withou
 
 from __future__ import annotations
 
-import os
 import statistics
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import Any
 
 from _harness import NotAvailable, Target, main, median_runs, table
@@ -37,6 +34,7 @@ from _setups import (
     arm,
     chain,
     fitted_exponent,
+    fresh_cache,
     lesson_setup,
     max_relative_difference,
     pin2r_setup,
@@ -55,29 +53,19 @@ TARGETS = (
 )
 
 
-@contextmanager
-def fresh_cache() -> Iterator[None]:
-    """A new, empty compiled-loop cache for the block (``PINADAPT_CACHE_DIR``)."""
+def needs_casadi() -> None:
+    """Raise :class:`NotAvailable` without casadi."""
     try:
         import casadi  # noqa: F401
     except ImportError as error:
         raise NotAvailable("casadi is not installed (pip install 'pinadapt[fast]')") from error
-    saved = os.environ.get("PINADAPT_CACHE_DIR")
-    with tempfile.TemporaryDirectory(prefix="pinadapt-cache-") as folder:
-        os.environ["PINADAPT_CACHE_DIR"] = folder
-        try:
-            yield
-        finally:
-            if saved is None:
-                os.environ.pop("PINADAPT_CACHE_DIR")
-            else:
-                os.environ["PINADAPT_CACHE_DIR"] = saved
 
 
 def compiled_loop(make: Callable[[], Setup], t_final: float) -> Any:
     def measure(quick: bool) -> dict[str, Any]:
         setup, seconds = make(), 2.0 if quick else t_final
         python_s = 0.5 if quick else 2.0
+        needs_casadi()
         with fresh_cache():
             start = time.perf_counter()
             setup.run(0.05, backend="compiled")
@@ -127,6 +115,7 @@ def chain_row(n: int, quick: bool) -> dict[str, Any]:
 
 def chains(quick: bool) -> dict[str, Any]:
     rows: list[dict[str, Any]] = []
+    needs_casadi()
     with fresh_cache():
         for n in SIZES[:3] if quick else SIZES:
             if rows and rows[-1].get("compile_s", 0.0) > COMPILE_BUDGET_S:

@@ -1,8 +1,8 @@
 """Designed exciting trajectories, and the default runs on every example arm and two foreign ones.
 
 Per arm: its exciting trajectory (``cached_design``, 10 s period: shipped with pinadapt for the
-example arms, else designed now and cached; ``design_source`` says which, ``design_s`` how
-long it took), its condition number (scale-aware, ``pinadapt.trajectory_excitation``)
+example arms, else designed now, in a fresh cache; ``design_source`` says which, ``design_s``
+how long it took), its condition number (scale-aware, ``pinadapt.trajectory_excitation``)
 against the sum of sines' over 10 s, then ``arm_experiment`` with every default (wrong prior,
 the designed trajectory, suggested gains) and a 1 kg payload (0.1 kg on so101) for 10 s
 (``--quick``: 4 s; the payload at 40 % of the run). ``pass``: bounded, after-payload RMS
@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 from _harness import ROOT, NotAvailable, Target, main, table
+from _setups import fresh_cache
 
 import pinadapt
 
@@ -140,16 +141,17 @@ def arm_case(name: str) -> Any:
         with tempfile.TemporaryDirectory(prefix="pinadapt-arm-") as folder:
             robot = load(name, Path(folder))
         parameterization = pinadapt.BaseParameterization(robot)
-        designed, out = design(robot, parameterization)
-        mass = 0.1 if name == "so101" else 1.0
+        with fresh_cache():  # the design and the run do not depend on earlier runs
+            designed, out = design(robot, parameterization)
+            mass, seconds = 0.1 if name == "so101" else 1.0, 4.0 if quick else 10.0
+            result = default_run(robot, mass, seconds)
         out |= {
             "dof": robot.nv,
             "base_parameters": len(parameterization.names),
             "payload_kg": mass,
-            "t_final": 4.0 if quick else 10.0,
+            "t_final": seconds,
         }
-        out |= conditioning(robot, designed, parameterization)
-        return out | default_run(robot, mass, out["t_final"])
+        return out | conditioning(robot, designed, parameterization) | result
 
     return measure
 

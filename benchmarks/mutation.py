@@ -356,15 +356,15 @@ def report(modules: list[str]) -> int:
     stored = load("mutation") or {}
     stamp = begin("mutation", ["--report", *modules])
     cases = dict(stored.get("cases", {}))
-    for short in modules:
-        figures = row(short)
-        if figures is not None:  # the modules that ran here replace their stored rows
-            cases = {k: v for k, v in cases.items() if k.split(" ")[0] != short}
-            cases[short] = figures | {
-                "recorded": stamp["machine"]["date"][:10],
-                "commit": stamp["commit"],
-            }
-    write(stamp, cases)
+    found = {short: figures for short in modules if (figures := row(short)) is not None}
+    for short, figures in found.items():  # the modules that ran here replace their stored rows
+        cases = {k: v for k, v in cases.items() if k.split(" ")[0] != short}
+        cases[short] = figures | {
+            "recorded": stamp["machine"]["date"][:10],
+            "commit": stamp["commit"],
+        }
+    if found:
+        write(stamp, cases)
     print(render(cases))
     unjudged = [line for c in cases.values() for line in c["unjudged"]]
     for line in unjudged:
