@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _harness import NotAvailable
 
 import pinadapt
 
@@ -107,6 +108,14 @@ def arm_setup(robot: Any, posture: Iterable[float], *, full_kd: bool = False) ->
     return Setup(
         robot.name, pinadapt.PinocchioPlant(robot), controller, trajectory, theta, robot=robot
     )
+
+
+def needs_casadi() -> None:
+    """Raise :class:`_harness.NotAvailable` without casadi (the compiled loop needs it)."""
+    try:
+        import casadi  # noqa: F401
+    except ImportError as error:
+        raise NotAvailable("casadi is not installed (pip install 'pinadapt[fast]')") from error
 
 
 @contextmanager

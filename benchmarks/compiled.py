@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from _harness import NotAvailable, Target, main, median_runs, table
+from _harness import Target, main, median_runs, table
 from _setups import (
     DT,
     Setup,
@@ -37,6 +37,7 @@ from _setups import (
     fresh_cache,
     lesson_setup,
     max_relative_difference,
+    needs_casadi,
     pin2r_setup,
 )
 from scaling import SIZES, rk4_step_us
@@ -51,14 +52,6 @@ TARGETS = (
         "compiled = Python loop, Panda (max relative difference)", "panda.rel_diff", "<=", 1e-10, ""
     ),
 )
-
-
-def needs_casadi() -> None:
-    """Raise :class:`NotAvailable` without casadi."""
-    try:
-        import casadi  # noqa: F401
-    except ImportError as error:
-        raise NotAvailable("casadi is not installed (pip install 'pinadapt[fast]')") from error
 
 
 def compiled_loop(make: Callable[[], Setup], t_final: float) -> Any:

@@ -1,17 +1,19 @@
-"""Peak memory of a long run: the 2R through Pinocchio in a subprocess, Python loop.
+"""Peak memory of a long run: the 2R through Pinocchio in a subprocess.
 
 Peak resident memory is ``VmHWM`` of ``/proc/self/status`` in the child (not ``ru_maxrss``: on
 Linux that keeps the high-water mark of the forking parent across ``exec``); ``baseline_mb``
 is the peak after the imports and the setup, so the difference is what the simulation and its
 log add. Cases:
 
-- ``proxy``: 36 s simulated with every step logged (``--quick``: 5 s): 36,001 log rows, as
-  many as the hour's. The log is preallocated, so this is a cheap proxy of the hour's
-  footprint.
-- ``hour`` (only when named): 3,600 s at 1 kHz (3.6 M RK4 steps), ``log_every = 100``. It
-  takes as long as 3,600 s at the 2R's speed: minutes.
+- ``proxy``: the Python loop, 36 s simulated with every step logged (``--quick``: 5 s):
+  36,001 log rows, as many as the hour's. The log is preallocated, so this is a cheap proxy of
+  the hour's footprint.
+- ``hour``: 3,600 s at 1 kHz (3.6 M RK4 steps), ``log_every = 100``, with the compiled loop
+  (seconds; ``n/a`` without casadi). Both backends keep the same preallocated log.
+- ``hour_python`` (only when named): the same hour with the Python loop (it takes as long as
+  3,600 s at the Python 2R's speed: tens of minutes).
 
-    python benchmarks/memory.py [--quick] [proxy hour]
+    python benchmarks/memory.py [--quick] [proxy hour hour_python]
 """
 
 from __future__ import annotations
@@ -23,8 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from _harness import HERE, Target, main, run_process, table
+from _setups import needs_casadi
 
-DEFAULT = ("proxy",)
+DEFAULT = ("proxy", "hour")
 TARGETS = (Target("1-hour run at 1 kHz, peak memory", "hour.peak_mb", "<=", 200.0, "MB"),)
 CHILD = "import sys; sys.path.insert(0, sys.argv[1]); import memory; memory.child(*sys.argv[2:])"
 
@@ -37,15 +40,15 @@ def peak_rss_kib() -> int:
     raise RuntimeError("no VmHWM in /proc/self/status")
 
 
-def child(t_final: str, log_every: str) -> None:
+def child(t_final: str, log_every: str, backend: str) -> None:
     """In the subprocess: run the 2R for ``t_final`` s and print the figures as JSON."""
     from _setups import pin2r_setup
 
     setup = pin2r_setup()
-    setup.run(0.01)
+    setup.run(0.01, backend)
     baseline = peak_rss_kib()
     start = time.perf_counter()
-    result = setup.run(float(t_final), log_every=int(log_every))
+    result = setup.run(float(t_final), backend, log_every=int(log_every))
     wall = time.perf_counter() - start
     out = {
         "wall_s": wall,
@@ -56,8 +59,10 @@ def child(t_final: str, log_every: str) -> None:
     print(json.dumps(out))
 
 
-def memory_run(t_final: float, log_every: int) -> dict[str, Any]:
-    command = [sys.executable, "-c", CHILD, str(HERE), repr(t_final), str(log_every)]
+def memory_run(t_final: float, log_every: int, backend: str = "python") -> dict[str, Any]:
+    if backend == "compiled":
+        needs_casadi()
+    command = [sys.executable, "-c", CHILD, str(HERE), repr(t_final), str(log_every), backend]
     wall, _, done = run_process(command, HERE)
     if done.returncode != 0:
         raise RuntimeError(f"the memory run failed: {done.stderr.strip()[-300:]}")
@@ -76,12 +81,17 @@ def memory_run(t_final: float, log_every: int) -> dict[str, Any]:
 
 CASES = {
     "proxy": lambda quick: memory_run(5.0 if quick else 36.0, 1),
-    "hour": lambda quick: memory_run(3600.0, 100),
+    "hour": lambda quick: memory_run(3600.0, 100, "compiled"),
+    "hour_python": lambda quick: memory_run(3600.0, 100),
 }
 
 
 def render(cases: dict[str, Any]) -> str:
-    labels = {"proxy": "every step logged", "hour": "1 h at 1 kHz, log_every = 100"}
+    labels = {
+        "proxy": "Python loop, every step logged",
+        "hour": "compiled loop, 1 h at 1 kHz, log_every = 100",
+        "hour_python": "Python loop, 1 h at 1 kHz, log_every = 100",
+    }
     rows = [
         [
             labels[k],
