@@ -84,7 +84,6 @@ def test_replay_physical_flags(tmp_path: Path) -> None:
         (["--control-rate", "1000", "--position-noise", "-1"], ">= 0"),
         (["--delay"], "'delay' needs a control rate"),
         (["--delay", "--position-noise", "1e-4"], "'delay', 'position_noise' need a control rate"),
-        (["--adapt-friction"], "needs friction"),
     ],
 )
 def test_bad_loop_flags_exit_1_with_one_line(

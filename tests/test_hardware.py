@@ -123,7 +123,6 @@ def test_noise_filter_and_limits_stay_bounded_within_limits(panda: Robot) -> Non
         ({"torque_limits": {"joint1": 0.0}}, InvalidValueError, "must be > 0"),
         ({"torque_limits": {"elbow": 5.0}}, UnknownNameError, "joint"),
         ({"friction": {"elbow": [0.1, 0.1]}}, UnknownNameError, "joint"),
-        ({"adapt_friction": True}, InvalidValueError, "needs friction"),
     ],
 )
 def test_bad_options_get_one_clear_error(

@@ -138,6 +138,19 @@ def _limits_word(value: Any) -> str | None:
     return None
 
 
+def _prior(text: str) -> str:
+    """A prior's flag value: a built-in prior or an existing file (``argparse`` type)."""
+    import argparse
+    from pathlib import Path
+
+    if text in ("perturbed", "true") or Path(text).is_file():
+        return text
+    raise argparse.ArgumentTypeError(
+        f"invalid choice: {text!r} (choose from 'perturbed', 'true' or an identified.toml file"
+        f"{did_you_mean(text, ('perturbed', 'true'))})"
+    )
+
+
 def _one_of(*valid: str) -> Callable[[Any], str | None]:
     def check(value: Any) -> str | None:
         return None if value in valid else f"must be one of {', '.join(valid)}, got {value!r}"
@@ -179,9 +192,9 @@ _ROWS: tuple[Setting, ...] = (
     Setting("base_frequency", NUMBER, "trajectory", 0.6, "sum of sines: lowest frequency"
             " [rad/s]", "rad/s", "base frequency"),
     Setting("harmonics", int, "trajectory", 3, "sum of sines: sines per joint", label="harmonics"),
-    Setting("prior", str, "prior", "perturbed", "initial estimate: the URDF's masses 20-40 % off"
-            " (default) or its true values", label="prior", commands=_ALL,
-            flag=Flag(str, choices=("perturbed", "true"))),
+    Setting("prior", str, "prior", "perturbed", "initial estimate: perturbed (the URDF's masses"
+            " 20-40 % off; default), true (its values), or an identified.toml from 'pinadapt"
+            " identify'", label="prior", commands=_ALL, flag=Flag(_prior, metavar="PRIOR")),
     Setting("initial_scale", NUMBER, "prior", None, "θ̂(0) = this x the URDF's base parameters"
             " (default: --prior)", label="initial estimate scale", commands=_ALL, flag=Flag()),
     Setting("seed", int, "prior", 0, "seed of the prior's perturbation and the sines' phases",
@@ -236,6 +249,19 @@ _ROWS: tuple[Setting, ...] = (
             " tanh(q̇/v_s) [rad/s]", "rad/s", "friction smoothing"),
     Setting("adapt_friction", bool, "loop", False, "adapt the friction parameters too (needs"
             " --friction)", label="adapt friction", commands=_LAW, flag=_SWITCH),
+    Setting("adapt_armature", bool, "loop", False, "adapt one rotor inertia (armature) per"
+            " joint too", label="adapt armature", commands=_LAW, flag=_SWITCH),
+    Setting("plant", str, "plant", None, "the true arm, a URDF or MJCF file (default: the"
+            " model itself)", label="plant", commands=_ALL, flag=Flag(str, metavar="FILE")),
+    Setting("engine", str, "plant", "pinocchio", "what simulates the plant: pinocchio"
+            " (default) or mujoco (pip install 'pinadapt[mujoco]')", label="engine",
+            commands=_ALL, flag=Flag(str, choices=("pinocchio", "mujoco")),
+            check=_one_of("pinocchio", "mujoco")),
+    Setting("contacts", bool, "plant", False, "MuJoCo: keep the plant file's contacts",
+            label="contacts", commands=_ALL, flag=_SWITCH),
+    Setting("mujoco_integrator", str, "plant", "rk4", "MuJoCo's integrator: rk4 (default) or"
+            " euler", label="MuJoCo integrator", commands=_ALL,
+            flag=Flag(str, choices=("rk4", "euler")), check=_one_of("rk4", "euler")),
     Setting("log_every", int, "run", None, "log every k-th step (default: about 200 Hz)", "steps",
             "log every", check=_at_least_one),
     Setting("backend", str, "run", "auto", "simulation loop: compiled C (needs casadi and a C"

@@ -15,11 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from pinadapt.control.adaptation.options import LawOptions
-from pinadapt.simulation.options import PayloadOptions
-
 from ..exceptions import InvalidValueError
-from .common import _compiling, _slug, load_robot, pad
+from ..settings import SETTINGS
+from .common import _compiling, _slug, pad
+from .flags import add_setting_flags, given
 from .laws import LAW_NAMES, parse_options
 
 #: Options of an entry that belong to the experiment, not to the law.
@@ -94,7 +93,6 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         default="gradient,composite",
         help="comma-separated NAME[:KEY=VALUE...] entries (default gradient,composite)",
     )
-    parser.add_argument("--adapt", choices=("base", "standard", "payload"), help="default base")
     parser.add_argument(
         "--out",
         type=Path,
@@ -102,16 +100,15 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         "folder pinadapt-runs/compare-<robot>/<date-time>, pointed at by "
         "pinadapt-runs/compare-<robot>/latest)",
     )
-    parser.add_argument("--t-final", type=float, help="duration [s] (default 8 replay, 10 arm)")
-    parser.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
-    parser.add_argument("--payload-mass", type=float, help="payload mass [kg] (arm only)")
-    parser.add_argument("--payload-link", help="link or frame carrying it (arm only)")
-    parser.add_argument(
-        "--payload-com", type=float, nargs=3, metavar=("X", "Y", "Z"), help="its COM [m]"
-    )
-    parser.add_argument("--payload-time", type=float, help="attachment time [s]")
     parser.add_argument("--quiet", action="store_true", help="print the table only")
+    add_setting_flags(parser, "compare")
     return parser
+
+
+#: The settings ``compare`` takes as flags (a scenario's, but the law: that is ``--laws``).
+COMPARE_SETTINGS = tuple(name for name, row in SETTINGS.items() if "compare" in row.commands)
+#: The lesson's replay takes only the adaptation and loop settings.
+_REPLAY_GROUPS = ("law", "loop", "run")
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -121,14 +118,13 @@ def _compare(args: argparse.Namespace) -> int:
         raise InvalidValueError("compare", "give a robot or --replay (not both)")
     specs = parse_laws(args.laws)
     name = "replay-physical" if args.replay else _slug(Path(args.robot).stem)
-    robot = None if args.replay else load_robot(args.robot)
     out = output_folder(args.out, f"compare-{name}", COMPARE_FILES)
     if not args.quiet:
         print(f"Writing to {out}/")
     rows, results = [], []
     for spec in specs:
-        setup = _experiment(args, robot, spec)
-        result = setup.run(lyapunov=False)
+        setup = _experiment(args, spec)
+        result = setup.run(lyapunov=False, backend=getattr(args, "backend", None))
         rows.append(_row(spec.label, setup, result))
         results.append(result)
         if not args.quiet:
@@ -140,37 +136,40 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def _experiment(args: argparse.Namespace, robot: Any, spec: LawSpec) -> Any:
-    adapt = args.adapt or "base"
+def _experiment(args: argparse.Namespace, spec: LawSpec) -> Any:
+    """The scenario of one ``--laws`` entry: the flags' settings with its law (a Scenario)."""
+    settings = given(args, {}, COMPARE_SETTINGS)
+    settings.update(law=spec.law, law_options=spec.options, **spec.experiment)
     if args.replay:
-        from ..lesson.experiment import physical_lesson_experiment
+        return _replay_experiment(settings, spec)
+    from ..scenario import Scenario
 
-        if spec.experiment:
-            raise InvalidValueError(
-                spec.label, "adaptation_rate applies to arms; give the law's Gamma=... instead"
-            )
-        return physical_lesson_experiment(
-            t_final=args.t_final or 8.0,
-            dt=args.dt,
-            law=spec.law,
-            law_options=spec.options,
-            adapt=adapt,
+    return Scenario.prepare({"robot": args.robot, **settings}, source="compare").experiment
+
+
+def _replay_experiment(settings: dict[str, Any], spec: LawSpec) -> Any:
+    from ..lesson.experiment import physical_lesson_experiment
+    from ..scenario import experiment_options
+    from ..simulation.hardware import with_loop
+    from ..simulation.options import LoopOptions
+
+    if spec.experiment:
+        raise InvalidValueError(
+            spec.label, "adaptation_rate applies to arms; give the law's Gamma=... instead"
         )
-    from ..simulation.experiment import arm_experiment
-
-    return arm_experiment(
-        robot,
-        t_final=args.t_final or 10.0,
-        dt=args.dt,
-        **spec.experiment,
-        payload=PayloadOptions(
-            mass=args.payload_mass,
-            link=args.payload_link,
-            com=args.payload_com or (0.0, 0.0, 0.0),
-            time=args.payload_time,
-        ),
-        law=LawOptions(law=spec.law, options=spec.options, adapt=adapt),
-    )
+    others = [SETTINGS[k].option for k in settings if SETTINGS[k].group not in _REPLAY_GROUPS]
+    others = [o for o in others if o not in ("--t-final", "--dt")]
+    if others:
+        verb = "applies" if len(others) == 1 else "apply"
+        raise InvalidValueError("', '".join(others), f"{verb} to arms, not to --replay")
+    options = experiment_options(settings)
+    law = options["law"]
+    ex = physical_lesson_experiment(
+        t_final=settings.get("t_final", 8.0), dt=settings.get("dt", 1e-3), law=law.law,
+        law_options=dict(law.options), adapt=law.adapt, leakage=law.leakage,
+        dead_zone=law.dead_zone,
+    )  # fmt: skip
+    return with_loop(ex, options.get("loop", LoopOptions()))
 
 
 def _row(label: str, setup: Any, result: Any) -> Row:

@@ -39,7 +39,7 @@ def load_robot(
     """A :class:`~pinadapt.model.robot.Robot` from an example name or a file.
 
     Args:
-        spec: Example name, or URDF / MJCF path.
+        spec: Example name, or URDF / MJCF path (:meth:`Robot.from_file` tells them apart).
         package_dirs: Extra folders that ``package://`` paths resolve against (tried first).
         locked_joints: Joints to lock (name to position [rad, m], ``None`` for neutral), on
             top of an example's own.
@@ -55,13 +55,13 @@ def load_robot(
     path = Path(spec)
     if is_example(spec):
         return Robot.from_example(spec, package_dirs=dirs, locked_joints=locked)
-    if path.suffix.lower() in {".urdf", ".xml"} or path.exists():
+    if path.suffix.lower() in {".urdf", ".xml", ".mjcf"} or path.exists():
         defaults = [path.resolve().parent, *path.resolve().parents]
         with contextlib.suppress(PinadaptError):
             from .examples import example_robot_data_share
 
             defaults.append(example_robot_data_share())
-        return Robot.from_urdf(
+        return Robot.from_file(
             path,
             package_dirs=[*dirs, *defaults] if dirs else None,
             locked_joints=_neutral_positions(locked),

@@ -20,6 +20,8 @@ FIELDS = {
     "payload_com": "com",
     "payload_time": "time",
     "law_options": "options",
+    "plant": "robot",
+    "mujoco_integrator": "integrator",
 }
 
 
@@ -34,6 +36,7 @@ def experiment_options(settings: Mapping[str, Any]) -> dict[str, Any]:
     from ..simulation.options import (
         LoopOptions,
         PayloadOptions,
+        PlantOptions,
         PriorOptions,
         TrajectoryOptions,
     )
@@ -45,6 +48,7 @@ def experiment_options(settings: Mapping[str, Any]) -> dict[str, Any]:
         "gains": GainOptions,
         "law": LawOptions,
         "loop": LoopOptions,
+        "plant": PlantOptions,
     }
     fields: dict[str, dict[str, Any]] = {group: {} for group in classes}
     out: dict[str, Any] = {}

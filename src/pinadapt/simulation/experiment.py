@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -27,6 +27,7 @@ from ..control.controller import SlotineLi
 from ..control.digital import Sampling
 from ..control.gains import GainOptions, Gains, suggest_gains
 from ..control.information import arm_reach
+from ..control.known import KnownTorque
 from ..control.parameterization import (
     BaseParameterization,
     UserBasisParameterization,
@@ -45,12 +46,14 @@ from ..model.robot import Robot
 from ..settings import default
 from .hardware import with_loop
 from .loop import RunOptions, SimulationResult, simulate
-from .options import LoopOptions, PayloadOptions, PriorOptions, TrajectoryOptions
-from .plant import PinocchioPlant, Plant
+from .options import LoopOptions, PayloadOptions, PlantOptions, PriorOptions, TrajectoryOptions
+from .plant import Plant
 from .sensors import Sensors
+from .true_arm import true_arm
 
 if TYPE_CHECKING:
     from ..control.fourier import FourierTrajectory
+    from ..identification.files import IdentifiedPrior
 
 
 @dataclass(frozen=True)
@@ -76,6 +79,8 @@ class Experiment:
         sensors: Position sensors of the sampled loop.
         loop: The loop options applied, if any.
         gains: The suggested gains the controller uses and what their rule limited, if any.
+        initial: Starting values of parameters a loop adds (``armature``, ``viscous``,
+            ``coulomb`` per joint: an identified model's), if any; else they start at 0.
     """
 
     name: str
@@ -94,6 +99,7 @@ class Experiment:
     sensors: Sensors | None = None
     loop: Any = None
     gains: Gains | None = field(default=None, repr=False)
+    initial: Mapping[str, FloatArray] | None = field(default=None, repr=False)
 
     def run(
         self,
@@ -176,6 +182,7 @@ def arm_experiment(
     gains: GainOptions | None = None,
     law: LawOptions | str | None = None,
     loop: LoopOptions | None = None,
+    plant: PlantOptions | Robot | str | Path | None = None,
     **legacy: Any,
 ) -> Experiment:
     r"""Adaptive tracking on any arm, learning a payload when one is given.
@@ -204,6 +211,9 @@ def arm_experiment(
             no box.
         loop: A loop like the robot's (:class:`LoopOptions`): the gains are suggested for it
             and :func:`~pinadapt.simulation.hardware.with_loop` applies it.
+        plant: The true arm when it is not the model (:class:`PlantOptions`, or its robot or
+            file alone; :mod:`pinadapt.simulation.true_arm`); with ``engine="mujoco"`` the
+            controller runs sampled (at every step unless the loop sets a control rate).
         **legacy: The keywords of earlier releases (``payload_mass``, ``bandwidth``, ...),
             each mapped to its option object with a ``DeprecationWarning``.
 
@@ -211,23 +221,18 @@ def arm_experiment(
         InvalidValueError: A bad value (named); ``adapt="payload"`` without a payload.
         UnknownNameError: An unknown prior, law, link or joint (the valid ones listed).
     """
-    options = _options(payload, trajectory, prior, gains, law, loop, legacy)
-    payload, trajectory, prior, gains, law, loop = options
+    options = _options(payload, trajectory, prior, gains, law, loop, plant, legacy)
+    payload, trajectory, prior, gains, law, loop, plant = options
     t_final = _duration(t_final)
     dt = as_positive_float("dt", dt)
-    mass = 0.0 if payload.mass is None else as_nonnegative_float("payload mass", payload.mass)
-    link = payload.link or robot.end_link
-    if prior.chosen() not in PRIORS:
-        raise UnknownNameError("prior", prior.chosen(), PRIORS)
-    if mass > 0.0:
-        robot.frame_placement(link)  # fail early, listing the links
-    elif law.adapt == "payload":
-        raise InvalidValueError("adapt", "'payload' needs a payload (give payload_mass > 0)")
-    parameterization, arm_base = _parameterization(robot, law, link)
+    if plant.engine == "mujoco" and loop.control_rate is None:
+        loop = dataclasses.replace(loop, control_rate=1.0 / dt)  # MuJoCo steps, held torque
+    identified = _identified(prior, robot, law)
+    mass, link = _payload_link(robot, payload, law)
+    parameterization, arm_base = _parameterization(robot, law, link, identified, loop)
     nominal = parameterization.true_parameters(robot)
     event = _payload_event(robot, payload, mass, link, t_final, parameterization, nominal)
     motion = _trajectory(robot, arm_base, trajectory, seed=prior.seed)
-    sampling = loop.sampling() if legacy.get("sampling") is None else legacy["sampling"]
     suggested = suggest_gains(
         robot,
         parameterization,
@@ -237,17 +242,14 @@ def arm_experiment(
         adaptation_rate=gains.adaptation_rate,
         duration=max(t_final, 1.0),
         dt=_gain_step(dt, legacy.get("rate_limit")),
-        sampling=sampling,
+        sampling=loop.sampling() if legacy.get("sampling") is None else legacy["sampling"],
     )
     controller, theta_hat0 = _controller(
-        robot, parameterization, nominal, suggested, law, prior, mass
+        robot, parameterization, nominal, suggested, law, prior, mass, identified
     )
     experiment = Experiment(
         name=robot.name,
-        # The model as its own plant: rigid bodies only. A URDF's joint damping is a
-        # simulator's joint friction, and without the rotor inertia that carries it on a real
-        # arm it makes light wrists stiff beyond any step (xarm7's D/M reaches 1.5e4 1/s).
-        plant=PinocchioPlant(robot, [event] if event else [], damping=0.0),
+        plant=true_arm(robot, plant, [event] if event else [], dt),
         controller=controller,
         trajectory=motion,
         theta_hat0=theta_hat0,
@@ -257,8 +259,52 @@ def arm_experiment(
         payload=event,
         adapt=law.adapt,
         gains=suggested,
+        initial=_initial(identified),
     )
     return with_loop(experiment, loop)
+
+
+def _payload_link(robot: Robot, payload: PayloadOptions, law: LawOptions) -> tuple[float, str]:
+    """The payload's mass (0: none) and link, checked."""
+    mass = 0.0 if payload.mass is None else as_nonnegative_float("payload mass", payload.mass)
+    link = payload.link or robot.end_link
+    if mass > 0.0:
+        robot.frame_placement(link)  # fail early, listing the links
+    elif law.adapt == "payload":
+        raise InvalidValueError("adapt", "'payload' needs a payload (give payload_mass > 0)")
+    return mass, link
+
+
+def _identified(prior: PriorOptions, robot: Robot, law: LawOptions) -> IdentifiedPrior | None:
+    """The identified model a prior file names (``None`` for the built-in priors).
+
+    Raises:
+        UnknownNameError: Neither a built-in prior nor an existing file.
+        InvalidValueError: An identified prior for parameters other than the base ones.
+    """
+    chosen = prior.chosen()
+    if chosen in PRIORS:
+        return None
+    if not Path(chosen).is_file():
+        raise UnknownNameError("prior", chosen, (*PRIORS, "an identified.toml file"))
+    if law.adapt != "base":
+        raise InvalidValueError(
+            "prior", f"an identified model starts the base parameters, not adapt={law.adapt!r}"
+        )
+    from ..identification.files import read_identified
+
+    return read_identified(chosen, robot)
+
+
+def _initial(identified: IdentifiedPrior | None) -> dict[str, FloatArray] | None:
+    """The identified armature and friction, the start of the columns a loop adds."""
+    if identified is None:
+        return None
+    return {
+        "armature": identified.armature,
+        "viscous": identified.viscous,
+        "coulomb": identified.coulomb,
+    }
 
 
 #: The keywords of earlier releases: name → (option object, its field).
@@ -295,8 +341,15 @@ _OPTION_CLASSES = {
 
 
 def _options(
-    payload: Any, trajectory: Any, prior: Any, gains: Any, law: Any, loop: Any, legacy: dict
-) -> tuple[PayloadOptions, TrajectoryOptions, PriorOptions, GainOptions, LawOptions, LoopOptions]:
+    payload: Any,
+    trajectory: Any,
+    prior: Any,
+    gains: Any,
+    law: Any,
+    loop: Any,
+    plant: Any,
+    legacy: dict[str, Any],
+) -> tuple[Any, ...]:
     """The option objects from the arguments, the shorthands and the legacy keywords."""
     unknown = sorted(set(legacy) - set(LEGACY_KEYWORDS) - set(_LEGACY_OTHER))
     if unknown:
@@ -329,6 +382,7 @@ def _options(
         given["gains"],
         given["law"],
         loop if loop is not None else LoopOptions(),
+        plant if isinstance(plant, PlantOptions) else PlantOptions(robot=plant),
     )
 
 
@@ -370,9 +424,30 @@ def _gain_step(dt: float, rate_limit: float | None) -> float:
     return 0.5 / as_positive_float("rate_limit", rate_limit)
 
 
-def _parameterization(robot: Robot, law: LawOptions, link: str) -> tuple[Any, Any]:
-    """What adapts, and the arm's base parameterisation the motion is designed in."""
+def _parameterization(
+    robot: Robot,
+    law: LawOptions,
+    link: str,
+    identified: IdentifiedPrior | None = None,
+    loop: LoopOptions | None = None,
+) -> tuple[Any, Any]:
+    """What adapts, and the arm's base parameterisation the motion is designed in.
+
+    An identified model's friction, armature and offset that the loop does not adapt enter
+    as known torques (:class:`~pinadapt.control.known.KnownTorque`).
+    """
     parameterization: Any = make_parameterization(law.adapt, robot, payload_link=link)
+    if identified is not None:
+        loop = loop or LoopOptions()
+        parameterization = KnownTorque(
+            parameterization,
+            viscous=None if loop.adapt_friction else identified.viscous,
+            coulomb=None if loop.adapt_friction else identified.coulomb,
+            smoothing=identified.smoothing,
+            armature=None if loop.adapt_armature else identified.armature,
+            offset=identified.offset,
+        )
+        return parameterization, BaseParameterization(robot)
     if law.basis is not None:
         if not isinstance(parameterization, BaseParameterization):
             raise InvalidValueError("basis", "applies to adapt='base' only")
@@ -418,7 +493,7 @@ def _payload_event(
     return event
 
 
-def _controller(
+def _controller(  # the pieces of the controller, each built once by arm_experiment
     robot: Robot,
     parameterization: Any,
     nominal: FloatArray,
@@ -426,6 +501,7 @@ def _controller(
     law: LawOptions,
     prior: PriorOptions,
     mass: float,
+    identified: IdentifiedPrior | None = None,
 ) -> tuple[SlotineLi, FloatArray]:
     """The controller with its box, and the initial estimate."""
     reach = arm_reach(robot)
@@ -436,6 +512,8 @@ def _controller(
         scale = as_finite_float("initial_scale", prior.initial_scale)
     if law.adapt == "payload":
         theta_hat0 = np.asarray(parameterization.default_prior(), dtype=float)
+    elif identified is not None:
+        theta_hat0 = np.clip(scale * identified.base, nominal - width, nominal + width)
     elif prior.chosen() == "true":
         theta_hat0 = scale * nominal
     else:

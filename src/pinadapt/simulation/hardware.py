@@ -32,6 +32,7 @@ import numpy as np
 from .._validation import FloatArray
 from ..control.actuators import as_torque_limits, effort_limits
 from ..control.adaptation import Gradient, make_law
+from ..control.armature import ArmatureParameterization, armature_gains
 from ..control.controller import SlotineLi
 from ..control.friction import FrictionParameterization, as_friction
 from ..exceptions import InvalidValueError, UnknownNameError
@@ -57,48 +58,29 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         raise InvalidValueError(
             "loop", "the experiment already runs in a loop of its own: apply one loop, once"
         )
-    controller = experiment.controller
     names = _joint_names(experiment)
     plant: Any = experiment.plant
-    viscous = coulomb = None
     if options.friction is not None:
         viscous, coulomb = friction_arrays(options.friction, names)
         plant = FrictionPlant(plant, viscous, coulomb, smoothing=options.friction_smoothing)
     limits = _limits(options.torque_limits, experiment, names)
-    theta0 = experiment.theta_hat0
-    parameterization, law = controller.parameterization, controller.law
-    lower, upper = controller.lower, controller.upper
-    if options.adapt_friction:
-        parameterization = FrictionParameterization(
-            parameterization, smoothing=options.friction_smoothing
-        )
-        n = controller.K_D.shape[0]
-        gains = _friction_gains(experiment, parameterization)
-        old = law.gain(theta0, np.zeros(law.state_size()))
-        Gamma = np.block(
-            [
-                [old, np.zeros((old.shape[0], 2 * n))],
-                [np.zeros((2 * n, old.shape[0])), np.diag(gains)],
-            ]
-        )
-        law = _law_with_gain(law, Gamma)
-        theta0 = np.concatenate((theta0, np.zeros(2 * n)))
-        lower = np.concatenate((lower, np.zeros(2 * n)))
-        upper = np.concatenate((upper, np.full(2 * n, np.inf)))
-    if limits is not None or options.adapt_friction:
+    controller, theta0, lesson_map = experiment.controller, experiment.theta_hat0, None
+    extended = _extended(experiment, options)
+    if limits is not None or extended is not None:
+        parameterization, law, theta0, lower, upper = extended or (
+            controller.parameterization, controller.law, theta0, controller.lower,
+            controller.upper,
+        )  # fmt: skip
         controller = SlotineLi(
-            parameterization,
-            Lambda=controller.Lambda,
-            K_D=controller.K_D,
-            law=law,
-            lower=lower,
-            upper=upper,
-            torque_limits=limits,
+            parameterization, Lambda=controller.Lambda, K_D=controller.K_D, law=law,
+            lower=lower, upper=upper, torque_limits=limits,
             saturation_aware=options.saturation_aware,
+        )  # fmt: skip
+    if experiment.lesson_map is not None:  # friction and armature are not in the lesson's θ
+        added = theta0.size - experiment.theta_hat0.size
+        lesson_map = np.hstack(
+            (experiment.lesson_map, np.zeros((experiment.lesson_map.shape[0], added)))
         )
-    lesson_map = experiment.lesson_map
-    if options.adapt_friction and lesson_map is not None:  # friction is not in the lesson's θ
-        lesson_map = np.hstack((lesson_map, np.zeros((lesson_map.shape[0], 2 * n))))
     sampling = options.sampling()
     return dataclasses.replace(
         experiment,
@@ -110,6 +92,61 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         sensors=options.sensors() if sampling is not None else None,
         loop=options,
     )
+
+
+def _extended(experiment: Experiment, options: LoopOptions) -> tuple[Any, ...] | None:
+    """The parameterisation, law, estimate and box with armature and friction columns added.
+
+    ``None`` when neither is adapted. Each joint's armature and friction start from the
+    experiment's ``initial`` values (an identified model's), else 0; they are kept >= 0.
+    """
+    if not (options.adapt_armature or options.adapt_friction):
+        return None
+    controller = experiment.controller
+    parameterization, gains = controller.parameterization, []
+    initial = experiment.initial or {}
+    starts = []
+    n = controller.K_D.shape[0]
+    if options.adapt_armature:
+        parameterization = ArmatureParameterization(parameterization)
+        accelerations = _samples(experiment, "qddot")
+        gains.append(armature_gains(accelerations, controller.K_D))
+        starts.append(np.asarray(initial.get("armature", np.zeros(n)), dtype=float))
+    if options.adapt_friction:
+        parameterization = FrictionParameterization(
+            parameterization, smoothing=options.friction_smoothing
+        )
+        gains.append(_friction_gains(experiment, parameterization))
+        starts.append(np.asarray(initial.get("viscous", np.zeros(n)), dtype=float))
+        starts.append(np.asarray(initial.get("coulomb", np.zeros(n)), dtype=float))
+    added = np.concatenate(gains)
+    old = _gain(controller, experiment.theta_hat0)
+    Gamma = np.block(
+        [
+            [old, np.zeros((old.shape[0], added.size))],
+            [np.zeros((added.size, old.shape[0])), np.diag(added)],
+        ]
+    )
+    law = _law_with_gain(controller.law, Gamma)
+    theta0 = np.concatenate((experiment.theta_hat0, *starts))
+    lower = np.concatenate((controller.lower, np.zeros(added.size)))
+    upper = np.concatenate((controller.upper, np.full(added.size, np.inf)))
+    return parameterization, law, theta0, lower, upper
+
+
+def _gain(controller: SlotineLi, theta0: FloatArray) -> FloatArray:
+    """The law's gain at the start (:math:`\\Gamma`, or :math:`P(0)`)."""
+    q0 = np.asarray(controller.parameterization.robot.neutral()) if hasattr(
+        controller.parameterization, "robot"
+    ) else np.zeros(controller.parameterization.nq)  # fmt: skip
+    state = controller.initial_state(theta0, q0, np.zeros(controller.K_D.shape[0]))
+    return np.asarray(controller.law.gain(theta0, state), dtype=float)
+
+
+def _samples(experiment: Experiment, part: str) -> FloatArray:
+    """The desired motion's ``q``, ``qdot`` or ``qddot`` at 200 times over the run."""
+    times = np.linspace(0.0, max(experiment.t_final, 1.0), 200)
+    return np.array([getattr(experiment.trajectory(float(t)), part) for t in times])
 
 
 def friction_arrays(spec: Any, joint_names: tuple[str, ...]) -> tuple[FloatArray, FloatArray]:
@@ -170,8 +207,7 @@ def _friction_gains(
 ) -> FloatArray:
     """:math:`1 / \\overline{(Y_f^T K_D^{-1} Y_f)_{jj}}` along the desired motion."""
     K_D_inv = np.diag(np.linalg.inv(experiment.controller.K_D))
-    times = np.linspace(0.0, max(experiment.t_final, 1.0), 200)
-    v = np.array([experiment.trajectory(float(t)).qdot for t in times])
+    v = _samples(experiment, "qdot")
     smooth = np.tanh(v / parameterization.smoothing)
     excitation = np.concatenate(
         (np.mean(v * v, axis=0) * K_D_inv, np.mean(smooth * smooth, axis=0) * K_D_inv)

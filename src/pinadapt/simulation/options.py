@@ -9,7 +9,9 @@ Each groups the settings of one concern; their defaults are the table's
 - :class:`~pinadapt.control.gains.GainOptions`: the gain rule's rates;
 - :class:`~pinadapt.control.adaptation.LawOptions`: the adaptation law and what adapts;
 - :class:`LoopOptions`: a loop like the robot's (sampled control, sensors, actuators,
-  friction), applied by :func:`~pinadapt.simulation.hardware.with_loop`.
+  friction), applied by :func:`~pinadapt.simulation.hardware.with_loop`;
+- :class:`PlantOptions`: the true arm, when it is not the model, and the engine that
+  simulates it (:mod:`pinadapt.simulation.true_arm`).
 """
 
 from __future__ import annotations
@@ -115,6 +117,7 @@ class LoopOptions:
     friction: Any = default("friction")
     friction_smoothing: float = default("friction_smoothing")
     adapt_friction: bool = default("adapt_friction")
+    adapt_armature: bool = default("adapt_armature")
 
     def __post_init__(self) -> None:
         if self.control_rate is None:
@@ -134,8 +137,6 @@ class LoopOptions:
                 raise InvalidValueError(
                     "', '".join(needs), f"{verb} a control rate (control_rate / --control-rate HZ)"
                 )
-        if self.adapt_friction and self.friction is None:
-            raise InvalidValueError("adapt_friction", "needs friction in the plant (friction)")
         no_limits = self.torque_limits is None or (
             isinstance(self.torque_limits, str) and self.torque_limits == "none"
         )
@@ -189,3 +190,23 @@ class LoopOptions:
         if isinstance(limits, np.ndarray):
             out["torque_limits"] = limits.tolist()
         return out
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """The true arm (see :mod:`pinadapt.simulation.true_arm`).
+
+    Attributes:
+        robot: The plant: a URDF or MJCF file or a :class:`~pinadapt.model.robot.Robot`;
+            ``None``: the model itself (rigid bodies).
+        engine: ``"pinocchio"`` (RK4 on ``pin.aba``) or ``"mujoco"`` (MuJoCo's own step; the
+            controller then runs sampled, at the control rate or every step).
+        contacts: MuJoCo: keep the file's contacts (default off).
+        integrator: MuJoCo's integrator: ``"rk4"`` (default, as the Pinocchio plant) or
+            ``"euler"`` (semi-implicit in the joint damping).
+    """
+
+    robot: Any = default("plant")
+    engine: str = default("engine")
+    contacts: bool = default("contacts")
+    integrator: str = default("mujoco_integrator")
