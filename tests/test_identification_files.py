@@ -106,3 +106,36 @@ def test_urdf_needs_a_physical_estimate(planar_2r: Robot, tmp_path: Path) -> Non
     fit = identify(planar_2r, clean_log(planar_2r, 3.0))
     with pytest.raises(ValueError, match="has no standard parameters \\(physical=True\\)"):
         write_urdf(tmp_path / "x.urdf", fit)
+
+
+def test_a_run_starts_from_the_identified_model(
+    fit: Identification, planar_2r: Robot, tmp_path: Path
+) -> None:
+    """A run from identified.toml starts at its base parameters, with its other terms known.
+
+    With --adapt-friction and --adapt-armature, those start at their identified values.
+    """
+    from pinadapt import arm_experiment
+    from pinadapt.control.known import KnownTorque
+    from pinadapt.simulation.options import LoopOptions
+
+    path = write_identified(tmp_path / "identified.toml", fit)
+    ex = arm_experiment(planar_2r, t_final=0.2, trajectory="sines", prior=str(path))
+    np.testing.assert_allclose(
+        ex.theta_hat0, np.clip(fit.base, ex.controller.lower, ex.controller.upper)
+    )
+    known = ex.controller.parameterization
+    assert isinstance(known, KnownTorque)
+    np.testing.assert_allclose(known.viscous, fit.term("viscous"))
+    np.testing.assert_allclose(known.offset, fit.term("offset"))
+    adapted = arm_experiment(
+        planar_2r, t_final=0.2, trajectory="sines", prior=str(path),
+        loop=LoopOptions(adapt_friction=True, adapt_armature=True),
+    )  # fmt: skip
+    n, p = 2, len(fit.base)
+    np.testing.assert_allclose(adapted.theta_hat0[p : p + n], fit.term("armature"))
+    np.testing.assert_allclose(adapted.theta_hat0[p + n : p + 2 * n], fit.term("viscous"))
+    np.testing.assert_allclose(adapted.theta_hat0[p + 2 * n :], fit.term("coulomb"))
+    assert adapted.controller.parameterization.rigid.rigid.viscous.tolist() == [0.0, 0.0]
+    result = adapted.run(log_every=20)
+    assert np.all(np.isfinite(result.theta_hat))

@@ -78,10 +78,15 @@ def run_settings(args: argparse.Namespace, config: dict[str, Any]) -> dict[str, 
     options.update(parse_options(getattr(args, "law_option", None)))
     if options:
         settings["law_options"] = options
-    trajectory = config.get("trajectory")
-    from_file = args.config is not None and getattr(args, "trajectory", None) is None
-    if from_file and isinstance(trajectory, str) and trajectory != "sines":
-        settings["trajectory"] = str(Path(args.config).parent / trajectory)
+    for name, words in (
+        ("trajectory", ("sines",)),
+        ("plant", ()),
+        ("prior", ("perturbed", "true")),
+    ):
+        value = config.get(name)  # a relative path in the TOML file is relative to that file
+        from_file = args.config is not None and getattr(args, name, None) is None
+        if from_file and isinstance(value, str) and value not in words:
+            settings[name] = str(Path(args.config).parent / value)
     payload = [k for k in ("payload_link", "payload_com", "payload_time") if k in settings]
     if payload and not settings.get("payload_mass"):
         names_given = ", ".join("--" + k.replace("_", "-") for k in payload)
