@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 from pinadapt import lesson_experiment
-from pinadapt.cli.output import prepare_directory
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.digital import Sampling
 from pinadapt.exceptions import DivergenceError
@@ -66,7 +65,8 @@ def main(argv: list[str] | None = None) -> None:
     print("h \\ Γ x " + " ".join(f"{g:>10g}" for g in scales))
     for h, row in zip(periods, grid, strict=True):
         print(f"{h:<8g} " + " ".join(f"{x:>10.4g}" for x in row))
-    out = prepare_directory(args.out)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
     plot(out / "discrete_gain.png", grid, scales, periods)
     print(f"Wrote {out / 'discrete_gain.png'}")
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from pinadapt import lesson_experiment
-from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory
+from pinadapt.plots import plot_parameters, plot_tracking
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -36,7 +36,9 @@ def main(argv: list[str] | None = None) -> None:
     print("true parameters at the end:", summary.theta_true_final)
     print("largest rise of V between steps (no payload jump):", summary.lyapunov_max_rise)
 
-    out = prepare_directory(args.out)
+    out = args.out
+
+    out.mkdir(parents=True, exist_ok=True)
     plot_tracking(out / "tracking.png", result)
     plot_parameters(out / "parameters.png", result)
     print(f"plots in {out}/")

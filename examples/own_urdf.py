@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from pinadapt import BaseParameters, Robot, arm_experiment
-from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory, write_result_csv
+from pinadapt.plots import plot_parameters, plot_tracking
 from pinadapt.simulation.options import PayloadOptions
 
 ARM = """<?xml version="1.0"?>
@@ -54,7 +54,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=Path("pinadapt-runs/example-own-urdf"))
     parser.add_argument("--t-final", type=float, default=6.0)
     args = parser.parse_args(argv)
-    out = prepare_directory(args.out)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
 
     # 1. Load the arm. Errors (missing file, floating base, bad inertias) are PinadaptErrors
     #    with readable messages.
@@ -82,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     print("  ", result.summary.rms_before, result.summary.rms_after)
 
     # 4. The results: a table with named columns and the two plots.
-    write_result_csv(out / "results.csv", result)
+    result.write_csv(out / "results.csv")
     plot_tracking(out / "tracking.png", result)
     plot_parameters(out / "parameters.png", result)
     print(f"results.csv, tracking.png, parameters.png in {out}/")

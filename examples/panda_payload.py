@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from pinadapt import Robot, arm_experiment
-from pinadapt.cli.output import plot_parameters, plot_tracking, prepare_directory
+from pinadapt.plots import plot_parameters, plot_tracking
 from pinadapt.simulation.options import PayloadOptions
 
 
@@ -51,7 +51,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     print("estimate stayed inside its bounds:", bool(inside))
 
-    out = prepare_directory(args.out)
+    out = args.out
+
+    out.mkdir(parents=True, exist_ok=True)
     plot_tracking(out / "tracking.png", result, title="Panda tracking, 0.5 kg payload")
     plot_parameters(out / "parameters.png", result, title="Panda base-parameter estimates")
     print(f"plots in {out}/")

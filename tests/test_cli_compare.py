@@ -92,12 +92,12 @@ def test_comparison_log_axes_start_where_the_curves_are(
     """comparison.png's log axes start near the curves, not at e(0) = 0's floor (1e-12)."""
     import numpy as np
 
-    from pinadapt.cli import plots
+    from pinadapt.plots import style
 
     saved: list[object] = []
-    real = plots._save
+    real = style.save
     monkeypatch.setattr(
-        plots, "_save", lambda figure, path: saved.append(figure) or real(figure, path)
+        style, "save", lambda figure, path: saved.append(figure) or real(figure, path)
     )
     argv = ["compare", "planar_2r", "--laws", "gradient,none", "--t-final", "1", "--dt", "0.005"]
     code, _, stderr = _call([*argv, "--out", str(tmp_path), "--quiet"])

@@ -192,8 +192,10 @@ def test_plots_are_pngs(tmp_path: Path, short_run: SimulationResult) -> None:
 
 def test_plot_thinning() -> None:
     """Plots keep at most about PLOT_POINTS points per curve and always the last one."""
+    from pinadapt.plots.style import thin
+
     for size in (1, 10, out.PLOT_POINTS, out.PLOT_POINTS + 1, 8001, 10**6):
-        index = out._thin(size)
+        index = thin(size)
         assert index[0] == 0
         assert index[-1] == size - 1
         assert index.size <= out.PLOT_POINTS + 1

@@ -222,7 +222,7 @@ def _scales(names: tuple[str, ...], values: np.ndarray) -> np.ndarray:
     The rule of :func:`~pinadapt.control.information.parameter_scales` with ``values`` as the
     nominal, so a product of inertia of 1e-5 kg·m² does not outrank a mass that moved.
     """
-    from .plots import parameter_unit
+    from ..plots.run import parameter_unit
 
     units = [parameter_unit(name) for name in names]
     size = np.abs(values)
@@ -274,8 +274,8 @@ def _check_html_target(path: Path | None) -> None:
     """Fail before simulating when the HTML file could not be written."""
     if path is None:
         return
+    from .._files import prepare_directory
     from ..exceptions import OutputError
-    from .output import prepare_directory
 
     if path.is_dir():
         raise OutputError(path, "is a directory; give a file name such as run.html")

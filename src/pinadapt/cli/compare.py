@@ -224,7 +224,7 @@ def _print_table(rows: list[Row]) -> None:
 def _write(out: Path, rows: list[Row], results: list[Any]) -> None:
     from dataclasses import asdict
 
-    from .output import atomic_open, write_json
+    from .._files import atomic_open, write_json
 
     with atomic_open(out / "comparison.csv") as file:
         names = list(asdict(rows[0]))
@@ -238,7 +238,7 @@ def _write(out: Path, rows: list[Row], results: list[Any]) -> None:
 def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
     from matplotlib.figure import Figure
 
-    from .plots import _floor_log_axis
+    from ..plots.style import floor_log_axis as _floor_log_axis
 
     figure = Figure(figsize=(10, 6.5), dpi=110)
     error_axes, parameter_axes = figure.subplots(2, 1, sharex=True)
@@ -271,6 +271,6 @@ def _plot(path: Path, rows: list[Row], results: list[Any]) -> None:
     error_axes.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     error_axes.set_title("Adaptation laws on the same scenario")
     figure.subplots_adjust(right=0.74, left=0.09, top=0.93, bottom=0.08)
-    from .plots import _save
+    from ..plots.style import save as _save
 
     _save(figure, path)

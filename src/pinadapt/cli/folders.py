@@ -39,8 +39,8 @@ def output_folder(out: Path | None, name: str, files: tuple[str, ...] = RUN_FILE
     Raises:
         OutputError: The folder cannot be created or written.
     """
+    from .._files import prepare_directory
     from ..exceptions import OutputError
-    from .output import prepare_directory
 
     if out is not None:
         folder = prepare_directory(out)

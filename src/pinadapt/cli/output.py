@@ -1,31 +1,32 @@
-"""Writing runs to disk: CSV, JSON and plots, each written atomically.
+"""The command line's output: the plots of a run drawn in a worker process while it writes.
 
-Every file is written to a temporary file in the same folder and then renamed over the
-target, so an interrupted or failed run never leaves a truncated file that looks complete.
+The files themselves (CSV, JSON) are written by :mod:`pinadapt._files`, atomically; the plots
+are :mod:`pinadapt.plots`. The names are re-exported here for the commands.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import multiprocessing
-import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from .._files import atomic_open
-from .._validation import FloatArray
-from ..exceptions import OutputError
-from .plots import PLOT_POINTS, PlotInfo, _thin, plot_parameters, plot_run, plot_tracking
+from .._files import (
+    atomic_open,
+    prepare_directory,
+    read_result_csv,
+    write_csv,
+    write_json,
+    write_result_csv,
+)
+from ..plots.run import PlotInfo, plot_parameters, plot_run, plot_tracking
+from ..plots.style import PLOT_POINTS
 
 __all__ = [
     "PLOT_POINTS",
     "PlotInfo",
     "PlotWorker",
-    "_thin",
+    "atomic_open",
     "plot_parameters",
     "plot_tracking",
     "prepare_directory",
@@ -37,71 +38,6 @@ __all__ = [
 
 if TYPE_CHECKING:  # not at run time: output must import without Pinocchio (see PlotWorker)
     from ..simulation.loop import SimulationResult
-
-#: Rows formatted at a time when writing a CSV.
-_CSV_CHUNK = 10_000
-
-
-def prepare_directory(path: str | Path) -> Path:
-    """Create ``path`` if needed and check that files can be written in it (before a run).
-
-    Raises:
-        OutputError: It cannot be created or written.
-    """
-    folder = Path(path)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as error:
-        raise OutputError(folder, error.strerror or str(error)) from None
-    return folder
-
-
-def write_csv(path: str | Path, names: Sequence[str], rows: FloatArray) -> Path:
-    """Write a table with a header line; numbers round-trip exactly (17 significant digits).
-
-    Rows are formatted in chunks, so memory stays small for long logs.
-    """
-    with atomic_open(path) as file:
-        file.write(",".join(names) + "\n")
-        for start in range(0, rows.shape[0], _CSV_CHUNK):
-            chunk = rows[start : start + _CSV_CHUNK].tolist()
-            # repr of a float is its shortest round-trip form, like the lesson's csv.writer.
-            file.write("".join(",".join(map(repr, row)) + "\n" for row in chunk))
-    return Path(path)
-
-
-def write_json(path: str | Path, data: dict[str, Any]) -> Path:
-    """Write ``data`` as indented JSON (NaN and inf become ``null``)."""
-    text = json.dumps(_jsonable(data), indent=2, allow_nan=False)
-    with atomic_open(path) as file:
-        file.write(text + "\n")
-    return Path(path)
-
-
-def write_result_csv(path: str | Path, result: SimulationResult, *, lyapunov: bool = True) -> Path:
-    """Write a run's named columns (see :meth:`SimulationResult.columns`)."""
-    names, rows = result.table(lyapunov=lyapunov)
-    return write_csv(path, names, rows)
-
-
-def read_result_csv(path: str | Path) -> dict[str, FloatArray]:
-    """Read a results CSV back as named columns.
-
-    Raises:
-        OutputError: The file is missing or not a results table.
-    """
-    file = Path(path)
-    try:
-        with file.open(encoding="utf-8") as handle:
-            names = handle.readline().strip().split(",")
-        data = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
-    except (OSError, ValueError) as error:
-        raise OutputError(file, f"not a readable results table ({error})") from None
-    if data.shape[1] != len(names):
-        raise OutputError(file, "header and rows disagree")
-    return {name: data[:, i] for i, name in enumerate(names)}
 
 
 class PlotWorker:
@@ -176,20 +112,3 @@ def _worker_start() -> None:
 
 def _plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
     plot_run(directory, result, name, info)
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        number = float(value)
-        return number if math.isfinite(number) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, Path):
-        return str(value)
-    return value

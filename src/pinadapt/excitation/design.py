@@ -54,6 +54,7 @@ class ExcitationWarning(PinadaptWarning):
     """The optimiser stopped before converging: the trajectory is the best feasible one found."""
 
 
+# The design's knobs, one keyword each as ``pinadapt excite`` has one flag each.
 def excite(
     robot: Robot,
     *,
@@ -93,62 +94,17 @@ def excite(
         InvalidValueError: Bad settings, or limits that leave a joint no room to move.
         NotExcitingError: Too few harmonics for the number of base parameters.
     """
-    import scipy.optimize
-
-    span = as_positive_float("duration", duration)
-    if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)):
-        raise InvalidValueError("harmonics", f"must be a whole number, got {harmonics!r}")
-    if harmonics < 2:
-        raise NotExcitingError(
-            f"{harmonics} harmonic(s) cannot start and end at rest and still move; use at least 2"
-        )
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)):
-        raise InvalidValueError("max_iterations", f"must be a whole number, got {max_iterations!r}")
-    if max_iterations < 1:
-        raise InvalidValueError("max_iterations", f"must be >= 1, got {max_iterations}")
-    w = (
-        2.0 * np.pi / span
-        if base_frequency is None
-        else as_positive_float("base_frequency", base_frequency)
-    )
-    periods = span * w / (2.0 * np.pi)
-    if abs(periods - round(periods)) > 1e-6 or round(periods) < 1:
-        raise InvalidValueError(
-            "base_frequency",
-            f"must give a whole number of periods in {span:g} s (got {periods:.4g}); "
-            f"use 2π·n/{span:g} rad/s, e.g. {2 * np.pi / span:.6g}",
-        )
+    span, w = _checked(duration, harmonics, base_frequency, max_iterations)
     param = parameterization if parameterization is not None else BaseParameterization(robot)
     bounds = _Limits(robot, velocity_scale, max_velocity, max_acceleration, max_excursion)
     layout = _Layout(robot.nv, harmonics, w)
     period = 2.0 * np.pi / w
     fast = _Objective(robot, param, layout, period, _OBJECTIVE_SAMPLES * harmonics)
     constraint = bounds.linear_constraint(layout, period, _CONSTRAINT_SAMPLES * harmonics)
-
     rng = np.random.default_rng(seed)
     x0 = layout.pack(bounds.centre, rng.standard_normal((robot.nv, 2 * (harmonics - 1))))
     x0 = bounds.repair(layout, x0, fraction=0.5)
-    # The torque references P follow the motion; they are held fixed within a round (so the
-    # gradient is exact) and refreshed between rounds.
-    x, iterations, result = x0, 0, None
-    for _ in range(_ROUNDS):
-        fast.refresh()
-        start = fast(x)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # singular early iterates
-            result = scipy.optimize.minimize(
-                fast,
-                x,
-                jac=fast.gradient,
-                method="SLSQP",
-                constraints=[constraint],
-                options={"maxiter": int(max_iterations), "ftol": 1e-4},
-            )
-        iterations += int(result.nit)
-        x = bounds.repair(layout, np.asarray(result.x, float))
-        if not result.success or start - fast(x) < 1e-3:
-            break
-    assert result is not None
+    x, iterations, result = _optimise(fast, bounds, layout, constraint, x0, max_iterations)
     fast.refresh()
     candidates = [x, x0]
     costs = [fast(c) for c in candidates]
@@ -181,6 +137,68 @@ def excite(
             stacklevel=2,
         )
     return FourierTrajectory(offset, a, b, w, design=design)
+
+
+def _checked(
+    duration: float, harmonics: int, base_frequency: float | None, max_iterations: int
+) -> tuple[float, float]:
+    """The duration [s] and base frequency [rad/s], with the settings checked."""
+    span = as_positive_float("duration", duration)
+    if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)):
+        raise InvalidValueError("harmonics", f"must be a whole number, got {harmonics!r}")
+    if harmonics < 2:
+        raise NotExcitingError(
+            f"{harmonics} harmonic(s) cannot start and end at rest and still move; use at least 2"
+        )
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)):
+        raise InvalidValueError("max_iterations", f"must be a whole number, got {max_iterations!r}")
+    if max_iterations < 1:
+        raise InvalidValueError("max_iterations", f"must be >= 1, got {max_iterations}")
+    w = (
+        2.0 * np.pi / span
+        if base_frequency is None
+        else as_positive_float("base_frequency", base_frequency)
+    )
+    periods = span * w / (2.0 * np.pi)
+    if abs(periods - round(periods)) > 1e-6 or round(periods) < 1:
+        raise InvalidValueError(
+            "base_frequency",
+            f"must give a whole number of periods in {span:g} s (got {periods:.4g}); "
+            f"use 2π·n/{span:g} rad/s, e.g. {2 * np.pi / span:.6g}",
+        )
+    return span, w
+
+
+def _optimise(
+    fast: Any, bounds: Any, layout: Any, constraint: Any, x0: FloatArray, max_iterations: int
+) -> tuple[FloatArray, int, Any]:
+    """SLSQP in rounds: the best point, the iterations it took and the last result.
+
+    The torque references :math:`P` follow the motion; they are held fixed within a round (so
+    the gradient is exact) and refreshed between rounds.
+    """
+    import scipy.optimize
+
+    x, iterations, result = x0, 0, None
+    for _ in range(_ROUNDS):
+        fast.refresh()
+        start = fast(x)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # singular early iterates
+            result = scipy.optimize.minimize(
+                fast,
+                x,
+                jac=fast.gradient,
+                method="SLSQP",
+                constraints=[constraint],
+                options={"maxiter": int(max_iterations), "ftol": 1e-4},
+            )
+        iterations += int(result.nit)
+        x = bounds.repair(layout, np.asarray(result.x, float))
+        if not result.success or start - fast(x) < 1e-3:
+            break
+    assert result is not None
+    return x, iterations, result
 
 
 class _Layout:

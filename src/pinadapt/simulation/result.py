@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -166,6 +167,12 @@ class SimulationResult:
         """Column names and the rows as one 2-D array."""
         columns = self.columns(lyapunov=lyapunov)
         return list(columns), np.column_stack(list(columns.values()))
+
+    def write_csv(self, path: str | Path, *, lyapunov: bool = True) -> Path:
+        """Write :meth:`columns` as a CSV (``results.csv``'s format), atomically."""
+        from .._files import write_result_csv
+
+        return write_result_csv(path, self, lyapunov=lyapunov)
 
 
 class RunLog:

@@ -27,7 +27,7 @@ def plot_sweep(path: Path, columns: Mapping[str, Any], spec: SweepSpec) -> Path:
     """Draw ``columns`` (typed sweep columns) of ``spec`` into ``path``."""
     from matplotlib.figure import Figure
 
-    from ..cli.plots import _save
+    from ..plots.style import save as _save
 
     swept = spec.swept
     main = "rms_after" if np.isfinite(columns["rms_after"]).any() else "rms_before"

@@ -122,7 +122,7 @@ def execute(
         ClusterError: No worker joined within ``worker_timeout``.
         OutputError: ``out`` cannot be written, or holds another sweep's ``sweep.csv``.
     """
-    from ..cli.output import prepare_directory
+    from .._files import prepare_directory
 
     swept = spec.swept
     columns = header(swept)
@@ -219,7 +219,7 @@ def run_task(
     try:
         outcome = run_scenario(settings)
         if keep is not None and outcome.result is not None and outcome.scenario is not None:
-            from ..cli.output import prepare_directory, write_json, write_result_csv
+            from .._files import prepare_directory, write_json, write_result_csv
 
             folder = prepare_directory(Path(keep) / key)
             summary = outcome.scenario.summary(outcome.result)

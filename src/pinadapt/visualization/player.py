@@ -90,6 +90,7 @@ def show(
     return vis
 
 
+# The scene's parts, each a switch of its own, as meshcat's viewer shows them.
 def animate(
     robot: Robot,
     result: SimulationResult,

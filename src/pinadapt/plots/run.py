@@ -10,13 +10,12 @@
 - ``payload.png``: when the run estimates a payload mass, the estimate over time [kg].
 
 Legends sit outside the axes, so they never cover a curve; no axis label is cut at the left
-edge (:func:`_save` widens the margin where tick labels need it). A log axis starts at
+edge (:func:`save` widens the margin where tick labels need it). A log axis starts at
 :func:`log_floor`, not at the round-off of :math:`e(0) = 0`. matplotlib is imported on use.
 """
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,19 +24,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._files import atomic_open
+from .style import (
+    LOG_FLOOR_PERCENTILE,
+    PLOT_POINTS,
+    floor_log_axis,
+    log_floor,
+    new_figure,
+    palette,
+    save,
+    thin,
+)
 
 if TYPE_CHECKING:  # not at run time: plots must import without Pinocchio (see PlotWorker)
     from ..simulation.loop import SimulationResult
 
-#: Most points per curve in the plots: more than a PNG can show.
-PLOT_POINTS = 2000
 #: Parameters drawn one panel each; more are summarised.
 SMALL_MULTIPLES = 8
 #: Components drawn beside the relative error of a large parameter vector.
 LARGEST = 6
-#: Percentile of the positive values a log axis starts below (see :func:`log_floor`).
-LOG_FLOOR_PERCENTILE = 1.0
 #: Units of the standard parameters' suffixes (see ``PARAMETER_SUFFIXES``).
 _SUFFIX_UNITS = {"m": "kg", "mx": "kg·m", "my": "kg·m", "mz": "kg·m"}
 
@@ -112,11 +116,11 @@ def plot_tracking(
     names = info.joint_names or tuple(f"joint {i + 1}" for i in range(n))
     units = info.joint_units or ("rad",) * n
     groups = [(unit, [i for i in range(n) if units[i] == unit]) for unit in dict.fromkeys(units)]
-    figure = _figure(10.0, 3.0 + 2.4 * len(groups))
+    figure = new_figure(10.0, 3.0 + 2.4 * len(groups))
     axes = figure.subplots(2 * len(groups), 1, sharex=True, squeeze=False)[:, 0]
-    index = _thin(result.t.size)
+    index = thin(result.t.size)
     t = result.t[index]
-    colors = _colors(n)
+    colors = palette(n)
     for g, (unit, joints) in enumerate(groups):
         top, bottom = axes[2 * g], axes[2 * g + 1]
         for i in joints:
@@ -129,7 +133,7 @@ def plot_tracking(
             else:
                 bottom.plot(t, error, color=colors[i], linewidth=1.0)
         if info.log_error:
-            _floor_log_axis(bottom, t, np.abs(result.e[index][:, joints]))
+            floor_log_axis(bottom, t, np.abs(result.e[index][:, joints]))
         top.set_ylabel(f"position [{unit}]")
         kind = "|e|" if info.log_error else "e = q − q_d"
         bottom.set_ylabel(f"{kind} [{unit}]")
@@ -156,7 +160,7 @@ def plot_tracking(
     figure.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.79, 0.93), fontsize="small")
     bottom = 0.5 / figure.get_figheight()
     figure.subplots_adjust(left=0.09, right=0.78, bottom=bottom, top=0.93, hspace=0.12)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def plot_parameters(
@@ -171,7 +175,7 @@ def plot_parameters(
     p = result.theta_hat.shape[1]
     names = result.parameter_names or tuple(f"theta{j + 1}" for j in range(p))
     units = info.parameter_units or tuple(parameter_unit(name) for name in names)
-    index = _thin(result.t.size)
+    index = thin(result.t.size)
     t = result.t[index]
     hat, truth = result.theta_hat[index], result.theta_true[index]
     known = bool(truth.size) and bool(np.all(np.isfinite(truth)))
@@ -179,7 +183,7 @@ def plot_parameters(
         chosen = list(range(p))
         columns = 2 if p <= 4 else 3
         rows = max(1, math.ceil(p / columns))
-        figure = _figure(10.0, 1.6 + 2.4 * rows)
+        figure = new_figure(10.0, 1.6 + 2.4 * rows)
         grid = figure.add_gridspec(rows, columns, hspace=0.75, wspace=0.3)
         panels = [figure.add_subplot(grid[k // columns, k % columns]) for k in chosen]
         summary_axes = None
@@ -188,7 +192,7 @@ def plot_parameters(
         # Which components carry the error at the end (or changed most, without the truth).
         gap = np.abs(hat[-1] - truth[-1]) if known else np.abs(hat[-1] - hat[0])
         chosen = sorted(np.argsort(-gap)[:LARGEST].tolist())
-        figure = _figure(10.0, 9.0)
+        figure = new_figure(10.0, 9.0)
         grid = figure.add_gridspec(3, 3, height_ratios=(1.3, 1, 1), hspace=0.75, wspace=0.3)
         summary_axes = figure.add_subplot(grid[0, :])
         panels = [figure.add_subplot(grid[1 + k // 3, k % 3]) for k in range(len(chosen))]
@@ -224,7 +228,7 @@ def plot_parameters(
         frameon=False,
     )
     figure.subplots_adjust(left=0.08, right=0.98, bottom=0.55 / height, top=1.0 - 1.45 / height)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def payload_mass_series(result: Any) -> tuple[np.ndarray, np.ndarray] | None:
@@ -255,9 +259,9 @@ def plot_payload(
     title: str | None = None,
 ) -> Path:
     """The estimated payload mass over time [kg], with the true mass (dotted) when known."""
-    figure = _figure(8.0, 3.6)
+    figure = new_figure(8.0, 3.6)
     ax = figure.add_subplot()
-    index = _thin(t.size)
+    index = thin(t.size)
     ax.plot(t[index], mass[index], color="C0", label="estimated mass m̂")
     if true_mass is not None:
         start = event_time if event_time is not None else float(t[0])
@@ -271,7 +275,7 @@ def plot_payload(
     ax.grid(True, alpha=0.4)
     figure.legend(loc="upper left", bbox_to_anchor=(0.78, 0.9), fontsize="small")
     figure.subplots_adjust(left=0.1, right=0.76, bottom=0.14, top=0.9)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
@@ -301,7 +305,7 @@ def _relative_error(
         norm = np.maximum(np.linalg.norm(truth, axis=1), 1e-300)
         relative = np.linalg.norm(hat - truth, axis=1) / norm
         ax.semilogy(t, np.where(relative > 0, relative, np.nan), color="C3")
-        _floor_log_axis(ax, t, relative)
+        floor_log_axis(ax, t, relative)
         ax.set_ylabel("‖θ̂ − θ‖ / ‖θ‖")
         ax.set_title(
             f"Relative error of all {p} parameters; below, the {min(LARGEST, p)} with the "
@@ -322,53 +326,6 @@ def _relative_error(
     ax.set_xlabel("time [s]", fontsize="small")
 
 
-def log_floor(t: np.ndarray, values: np.ndarray, *, settle: float = 1.0) -> float | None:
-    """Where a log axis of ``values`` (rows at times ``t``) should start, ``None`` if nowhere.
-
-    A run starts on its reference, :math:`e(0) = 0`, and the first steps' errors (like a
-    signal's zero crossings) reach down to round-off: autoscaled, a log axis spans 1e-16 to
-    1e-2 and squashes the curves into its top decades. The floor is half the
-    :data:`LOG_FLOOR_PERCENTILE`-th percentile of the positive values after the first
-    ``settle`` seconds (at most a tenth of the run), so the curves fill the axes and only the
-    deepest dips leave them.
-    """
-    times = np.asarray(t, dtype=float)
-    rows = np.asarray(values, dtype=float).reshape(times.size, -1)
-    if times.size == 0:
-        return None
-    start = times[0] + min(settle, 0.1 * (times[-1] - times[0]))
-    for chosen in (rows[times >= start], rows):
-        positive = chosen[np.isfinite(chosen) & (chosen > 0)]
-        if positive.size:
-            return 0.5 * float(np.percentile(positive, LOG_FLOOR_PERCENTILE))
-    return None
-
-
-def _floor_log_axis(ax: Any, t: np.ndarray, values: np.ndarray) -> None:
-    """``ax``'s log y axis from :func:`log_floor` to the largest value (5 % margin above)."""
-    floor = log_floor(t, values)
-    finite = np.asarray(values, dtype=float)
-    finite = finite[np.isfinite(finite)]
-    if floor is None or not finite.size:
-        return
-    top = max(float(np.max(finite)), floor)
-    upper = top * (top / floor) ** 0.05 if top > floor else 10.0 * floor
-    if floor > 0.0 and np.isfinite(upper):  # a floor that underflowed leaves the autoscale
-        ax.set_ylim(floor, upper)
-
-
-def _fit_left(figure: Any, pad_px: float = 4.0) -> None:
-    """Widen the figure's left margin until no axes' tick or axis label is cut off."""
-    axes = figure.get_axes()
-    if not axes:
-        return
-    renderer = figure.canvas.get_renderer()
-    x0 = min(ax.get_tightbbox(renderer).x0 for ax in axes)
-    if x0 < pad_px:
-        width = figure.get_figwidth() * figure.dpi
-        figure.subplots_adjust(left=figure.subplotpars.left + (pad_px - x0) / width)
-
-
 def _mass_of(label: str | None) -> float | None:
     if not label:
         return None
@@ -380,15 +337,6 @@ def _mass_of(label: str | None) -> float | None:
 
 def _short(name: str, limit: int = 40) -> str:
     return name if len(name) <= limit else name[: limit - 1] + "…"
-
-
-def _colors(n: int) -> list[Any]:
-    from matplotlib import colormaps
-
-    if n <= 10:
-        return [f"C{i}" for i in range(n)]
-    cmap = colormaps["tab20"]
-    return [cmap(i % 20) for i in range(n)]
 
 
 def _style_handles(*styles: tuple[str, str]) -> list[Any]:
@@ -417,32 +365,6 @@ _EVENT_STYLE: dict[str, Any] = {"linestyle": "-", "color": "0.55", "linewidth": 
 def _mark_events(axes: Any, result: Any) -> None:
     for event in result.event_times:
         axes.axvline(event, **_EVENT_STYLE)
-
-
-def _figure(width: float, height: float) -> Any:
-    from matplotlib.figure import Figure  # lazy: matplotlib is slow to import
-
-    return Figure(figsize=(width, height), dpi=100)
-
-
-def _save(figure: Any, path: str | Path) -> Path:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    FigureCanvasAgg(figure)
-    _fit_left(figure)
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", pil_kwargs={"compress_level": 1})  # fast, ~10% larger
-    with atomic_open(path, "wb") as file:
-        file.write(buffer.getvalue())
-    return Path(path)
-
-
-def _thin(size: int) -> np.ndarray:
-    step = max(1, math.ceil(size / PLOT_POINTS))
-    index = np.arange(0, size, step)
-    if size and index[-1] != size - 1:
-        index = np.append(index, size - 1)
-    return index
 
 
 __all__: Sequence[str] = (

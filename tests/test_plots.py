@@ -1,4 +1,4 @@
-"""The plots of a run (cli/plots.py): units by joint type, names, legends, many parameters."""
+"""The plots of a run (pinadapt.plots): units by joint type, names, legends, many parameters."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pinadapt.cli import plots
 from pinadapt.lesson.experiment import lesson_experiment
+from pinadapt.plots import run as plots
 from pinadapt.simulation.loop import SimulationResult
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -24,13 +24,13 @@ def short_run() -> SimulationResult:
 def _figure_of(monkeypatch: pytest.MonkeyPatch) -> list[object]:
     """Capture the figures the plot functions save."""
     saved: list[object] = []
-    real = plots._save
+    real = plots.save
 
     def keep(figure: object, path: object) -> Path:
         saved.append(figure)
         return real(figure, path)
 
-    monkeypatch.setattr(plots, "_save", keep)
+    monkeypatch.setattr(plots, "save", keep)
     return saved
 
 
