@@ -4,7 +4,7 @@ r"""The deployable controller: Slotine–Li at a fixed control rate, on measured
 ``tau = controller.step(t, q_measured)``. It owns everything that has memory — the velocity
 filter (:class:`~pinadapt.control.velocity.VelocityFilter`), the estimate
 :math:`\hat\theta_k`, the law's internal state :math:`z_k` and, with a computation delay, the
-torque computed one period earlier — and :func:`~pinadapt.simulation.simulate` runs this very
+torque computed one period earlier — and :func:`~pinadapt.simulation.loop.simulate` runs this very
 object in its sampled mode, so what is simulated is what is deployed.
 
 At sample :math:`k` (time :math:`t_k = t_0 + k h`):

@@ -26,7 +26,7 @@ adapts the armature instead).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -34,7 +34,11 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray
 from ..exceptions import DimensionError, InvalidValueError, UnknownNameError
 from ..model.base_parameters import BaseParameters
-from ..model.momentum import MomentumRegressor
+from ..model.momentum import (  # the momentum regressors are part of the interface
+    MomentumRegressor,
+    MomentumRegressors,
+    standard_momentum_regressors,
+)
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
 
@@ -87,33 +91,6 @@ class Parameterization(Protocol):
     def true_parameters(self, robot: Robot) -> FloatArray:
         """The parameters of ``robot`` (its true inertias) in these coordinates."""
         ...
-
-
-class MomentumRegressors(NamedTuple):
-    """The momentum form's regressors in a parameterisation's coordinates (``nv`` x p each).
-
-    Attributes:
-        momentum: :math:`Y_p` with :math:`Y_p \\theta + b_p = M(q) \\dot q`.
-        rest: :math:`Y_r` with :math:`Y_r \\theta + b_r = g(q) - C^T(q, \\dot q) \\dot q`
-            plus the terms of the velocity alone the parameterisation models (friction at
-            :math:`\\dot q`).
-        momentum_known: :math:`b_p`, the known part of an affine parameterisation (``None``:
-            zero).
-        rest_known: :math:`b_r` (``None``: zero).
-    """
-
-    momentum: FloatArray
-    rest: FloatArray
-    momentum_known: FloatArray | None = None
-    rest_known: FloatArray | None = None
-
-
-def standard_momentum_regressors(
-    regressor: MomentumRegressor, q: FloatArray, qdot: FloatArray
-) -> MomentumRegressors:
-    """:class:`MomentumRegressors` of the standard parameters: :math:`(Y_p, Y_g - Y_T)`."""
-    terms = regressor(q, qdot)
-    return MomentumRegressors(terms.momentum, terms.gravity - terms.coriolis_transpose)
 
 
 #: What a parameterisation must have at run time.

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float, as_vector
 from ..exceptions import InvalidValueError
-from ..model.momentum import MomentumRegressor
+from ..model.momentum import MomentumRegressor, MomentumRegressors, standard_momentum_regressors
 from ..model.pseudo_inertia import (
     PSEUDO_INERTIA_BASIS,
     inertia_matrix,
@@ -32,7 +32,6 @@ from ..model.pseudo_inertia import (
 )
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import PARAMETER_SUFFIXES, Robot
-from .parameterization import MomentumRegressors, standard_momentum_regressors
 
 #: Mass [kg] of the default prior: a light body, so that the estimate is learned, not given.
 PRIOR_MASS = 0.1

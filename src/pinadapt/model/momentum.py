@@ -124,3 +124,30 @@ def _inertia_regressor(velocity: FloatArray) -> FloatArray:
     :math:`I v = (m v_l - mc \\times v_a,\\ I_O v_a + mc \\times v_l)`.
     """
     return np.asarray(velocity @ _PHI).reshape(velocity.shape[0], 6, 10)
+
+
+class MomentumRegressors(NamedTuple):
+    """The momentum form's regressors in a parameterisation's coordinates (``nv`` x p each).
+
+    Attributes:
+        momentum: :math:`Y_p` with :math:`Y_p \\theta + b_p = M(q) \\dot q`.
+        rest: :math:`Y_r` with :math:`Y_r \\theta + b_r = g(q) - C^T(q, \\dot q) \\dot q`
+            plus the terms of the velocity alone the parameterisation models (friction at
+            :math:`\\dot q`).
+        momentum_known: :math:`b_p`, the known part of an affine parameterisation (``None``:
+            zero).
+        rest_known: :math:`b_r` (``None``: zero).
+    """
+
+    momentum: FloatArray
+    rest: FloatArray
+    momentum_known: FloatArray | None = None
+    rest_known: FloatArray | None = None
+
+
+def standard_momentum_regressors(
+    regressor: MomentumRegressor, q: FloatArray, qdot: FloatArray
+) -> MomentumRegressors:
+    """:class:`MomentumRegressors` of the standard parameters: :math:`(Y_p, Y_g - Y_T)`."""
+    terms = regressor(q, qdot)
+    return MomentumRegressors(terms.momentum, terms.gravity - terms.coriolis_transpose)

@@ -153,7 +153,7 @@ class Robot:
         """Load a fixed-base arm from a URDF file.
 
         The file is checked first (safe XML, a ``<robot>`` root, finite non-negative masses;
-        a non-physical inertia tensor gives an :class:`~pinadapt.urdf.InertiaWarning`).
+        a non-physical inertia tensor gives an :class:`~pinadapt.model.urdf.InertiaWarning`).
 
         Args:
             path: The URDF file.
@@ -478,7 +478,7 @@ class Robot:
 
         :math:`Y \\pi = M(q) a + C(q, \\dot q) v + g(q)` exactly, with the
         Christoffel-consistent :math:`C` of ``pin.computeCoriolisMatrix``.
-        See :mod:`pinadapt.regressor`. Inputs may be any array-likes (lists too).
+        See :mod:`pinadapt.model.regressor`. Inputs may be any array-likes (lists too).
         """
         arrays = [np.asarray(x, dtype=float) for x in (q, qdot, v, a)]
         return self._regressor(*arrays)

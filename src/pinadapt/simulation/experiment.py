@@ -5,7 +5,7 @@ An :class:`Experiment` bundles plant, controller, trajectory, initial estimate a
 planar 2R) live with the lesson, in :mod:`pinadapt.lesson.experiment`.
 
 - :func:`arm_experiment`: any arm, with defaults that work: the arm's designed exciting
-  trajectory (:func:`~pinadapt.excitation.excite`, cached per arm), gains from
+  trajectory (:func:`~pinadapt.excitation.design.excite`, cached per arm), gains from
   :func:`~pinadapt.control.gains.suggest_gains` scaled to its excitation, and the controller
   starting from a *wrong* prior (:data:`PRIORS`), learning the arm and a payload.
 """
@@ -110,7 +110,7 @@ class Experiment:
         backend: str | None = None,
         status: Callable[[str], None] | None = None,
     ) -> SimulationResult:
-        """Simulate the experiment (see :func:`~pinadapt.simulation.simulate`)."""
+        """Simulate the experiment (see :func:`~pinadapt.simulation.loop.simulate`)."""
         return simulate(
             self.plant,
             self.controller,
@@ -192,7 +192,7 @@ def arm_experiment(
     (default 40 % of the run). Bounds: :math:`\hat\theta_j \in \theta_{0,j} \pm
     (|\theta_{0,j}| + 0.1 \max|\theta_0| + m_p (1 + r^2))` with :math:`m_p` the payload mass
     and :math:`r` [m] the arm's reach at the neutral configuration. The desired motion is, by
-    default, the arm's designed exciting trajectory (:func:`~pinadapt.excitation.excite` with
+    default, the arm's designed exciting trajectory (:func:`~pinadapt.excitation.design.excite` with
     a 10 s period, cached per arm: :mod:`pinadapt.excitation.cache`); the gains are
     :func:`~pinadapt.control.gains.suggest_gains`' for the loop the run uses.
 
@@ -206,7 +206,7 @@ def arm_experiment(
         trajectory: The motion (:class:`TrajectoryOptions`, or its ``trajectory`` alone).
         prior: The initial estimate (:class:`PriorOptions`, or its ``prior`` alone).
         gains: The gain rule's rates (:class:`~pinadapt.control.gains.GainOptions`).
-        law: The adaptation (:class:`~pinadapt.control.adaptation.LawOptions`, or its law's
+        law: The adaptation (:class:`~pinadapt.control.adaptation.options.LawOptions`, or its law's
             name alone). Laws that keep their estimate physical themselves (``bregman``) get
             no box.
         loop: A loop like the robot's (:class:`LoopOptions`): the gains are suggested for it

@@ -15,7 +15,7 @@ r"""A loop like the robot's: the options that turn an experiment into a hardware
   joint name → ``(viscous, coulomb)``; ``friction_smoothing``) and, with ``adapt_friction``,
   in the controller (:class:`~pinadapt.control.friction.FrictionParameterization`; the
   friction estimates start at 0, are kept >= 0 by the box, and get the gain rule of
-  :func:`~pinadapt.gains.suggest_gains` with :math:`\rho = 1` 1/s:
+  :func:`~pinadapt.control.gains.suggest_gains` with :math:`\rho = 1` 1/s:
   :math:`\Gamma_{jj} = 1 / \overline{(Y_f^T K_D^{-1} Y_f)_{jj}}` along the desired motion).
 
 With every option left at its default, :func:`with_loop` returns the experiment unchanged.

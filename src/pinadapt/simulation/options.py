@@ -7,7 +7,7 @@ Each groups the settings of one concern; their defaults are the table's
 - :class:`TrajectoryOptions`: the desired motion;
 - :class:`PriorOptions`: the initial estimate;
 - :class:`~pinadapt.control.gains.GainOptions`: the gain rule's rates;
-- :class:`~pinadapt.control.adaptation.LawOptions`: the adaptation law and what adapts;
+- :class:`~pinadapt.control.adaptation.options.LawOptions`: the adaptation law and what adapts;
 - :class:`LoopOptions`: a loop like the robot's (sampled control, sensors, actuators,
   friction), applied by :func:`~pinadapt.simulation.hardware.with_loop`;
 - :class:`PlantOptions`: the true arm, when it is not the model, and the engine that

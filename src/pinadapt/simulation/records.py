@@ -1,6 +1,6 @@
 """What a run keeps while it runs: its state vector, statistics, log, and how it diverges.
 
-Both engines of :func:`~pinadapt.simulation.simulate` (the Python loop and the compiled one,
+Both engines of :func:`~pinadapt.simulation.loop.simulate` (the Python loop and the compiled one,
 :mod:`pinadapt.simulation.compiled`) fill the same :class:`RunRecord` and report a blow-up as
 the same :class:`DivergedError`, so a run stopped anywhere leaves a consistent partial result.
 """

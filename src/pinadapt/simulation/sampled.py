@@ -1,6 +1,6 @@
 r"""The sampled-data extension of the loop: sensors, the deployable controller, a held torque.
 
-With a :class:`~pinadapt.control.digital.Sampling`, :func:`~pinadapt.simulation.simulate`
+With a :class:`~pinadapt.control.digital.Sampling`, :func:`~pinadapt.simulation.loop.simulate`
 keeps its one RK4 loop over plant steps :math:`dt` and changes two things:
 
 - every :math:`m = h / dt` steps (a control instant; :math:`m` must be a whole number), the

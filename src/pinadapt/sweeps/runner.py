@@ -10,7 +10,8 @@ run gives a row, so nothing is counted twice.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Generator, Mapping
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -141,9 +142,34 @@ def execute(
         keep = str(prepare_directory(folder / "runs").resolve())
     if todo and client is None:
         raise ValueError(f"{len(todo)} scenarios to run and no client to run them on")
-    distributed: Any = _distributed() if todo else None
     if todo and worker_timeout is not None:
         wait_for_workers(client, worker_timeout)
+    with closing(_stream(client, todo, swept, keep, retries)) as finished:  # closed: cancelled
+        for row in finished:
+            if store is not None:
+                store.append(row)
+            rows[row["id"]] = row
+            if on_row is not None:
+                on_row(row)
+    ordered = [rows[key] for key in scenarios if key in rows]
+    files = _write_tables(folder, store, ordered, spec, plot=plot)
+    return SweepOutcome(columns, ordered, len(scenarios), len(done), tuple(files))
+
+
+def _stream(
+    client: Any,
+    todo: list[tuple[str, dict[str, Any]]],
+    swept: tuple[str, ...],
+    keep: str | None,
+    retries: int,
+) -> Generator[dict[str, str], None, None]:
+    """The rows of ``todo`` as they finish, keeping two tasks per worker thread queued.
+
+    On Ctrl-C or a failed write the remaining tasks are cancelled.
+    """
+    if not todo:
+        return
+    distributed = _distributed()
     pending = iter(todo)
     by_key: dict[str, tuple[str, dict[str, Any]]] = {}
 
@@ -153,14 +179,7 @@ def execute(
             return None
         key, settings = item
         future = client.submit(
-            run_task,
-            settings,
-            key,
-            swept,
-            keep,
-            key=f"pinadapt-{key}",
-            pure=False,
-            retries=retries,
+            run_task, settings, key, swept, keep, key=f"pinadapt-{key}", pure=False, retries=retries
         )
         by_key[future.key] = item
         return future
@@ -168,39 +187,44 @@ def execute(
     def window() -> int:  # two tasks per worker thread, so that none waits; workers may join
         return max(4, 2 * sum(client.nthreads().values()))
 
-    if todo:
-        first = [submit_next() for _ in range(min(len(todo), window()))]
-        futures = distributed.as_completed(first, loop=client.loop)
-        try:
-            for future in futures:
-                key, settings = by_key.pop(future.key)
-                row = _collect(future, key, settings, swept, distributed, retries)
-                if store is not None:
-                    store.append(row)
-                rows[key] = row
-                future.release()
-                if on_row is not None:
-                    on_row(row)
-                for _ in range(max(1, window() - futures.count())):
-                    following = submit_next()
-                    if following is None:
-                        break
-                    futures.add(following)
-        except BaseException:  # Ctrl-C or a failed write: stop all, keep the rows so far
-            client.cancel(list(futures.futures))
-            raise
-    ordered = [rows[key] for key in scenarios if key in rows]
-    files: list[Path] = []
-    if folder is not None and store is not None:
-        files.append(store.path)
-        typed = typed_columns(ordered, columns)
-        if plot and swept and ordered:
-            from .plot import plot_sweep
+    first = [submit_next() for _ in range(min(len(todo), window()))]
+    futures = distributed.as_completed(first, loop=client.loop)
+    try:
+        for future in futures:
+            key, settings = by_key.pop(future.key)
+            row = _collect(future, key, settings, swept, distributed, retries)
+            future.release()
+            yield row
+            for _ in range(max(1, window() - futures.count())):
+                following = submit_next()
+                if following is None:
+                    break
+                futures.add(following)
+    except BaseException:  # Ctrl-C or a failed write: stop all, keep the rows so far
+        client.cancel(list(futures.futures))
+        raise
 
-            files.append(plot_sweep(folder / "sweep.png", typed, spec))
-        if write_parquet(folder / "sweep.parquet", typed):
-            files.append(folder / "sweep.parquet")
-    return SweepOutcome(columns, ordered, len(scenarios), len(done), tuple(files))
+
+def _write_tables(
+    folder: Path | None,
+    store: SweepFile | None,
+    ordered: list[dict[str, str]],
+    spec: SweepSpec,
+    *,
+    plot: bool,
+) -> list[Path]:
+    """The sweep's files besides the rows: ``sweep.png`` (unless not ``plot``), parquet."""
+    if folder is None or store is None:
+        return []
+    files = [store.path]
+    typed = typed_columns(ordered, store.columns)
+    if plot and spec.swept and ordered:
+        from .plot import plot_sweep
+
+        files.append(plot_sweep(folder / "sweep.png", typed, spec))
+    if write_parquet(folder / "sweep.parquet", typed):
+        files.append(folder / "sweep.parquet")
+    return files
 
 
 def unfinished(spec: SweepSpec, out: str | Path | None) -> int:

@@ -3,7 +3,7 @@
 * :func:`visual_model` builds Pinocchio's visual ``GeometryModel`` of a :class:`Robot` (meshes
   resolved against ``robot.package_dirs``, e.g. example-robot-data's share folder).
 * :func:`show` draws an arm at a configuration.
-* :func:`animate` turns a :class:`~pinadapt.simulation.SimulationResult` into a meshcat
+* :func:`animate` turns a :class:`~pinadapt.simulation.result.SimulationResult` into a meshcat
   animation at real speed: the arm following ``result.q``, a translucent ghost following
   ``result.q_d``, the payload from its attachment time, and the tip's path.
 * :func:`export_html` writes that animation as one offline HTML file (meshcat's JavaScript,

@@ -1,7 +1,7 @@
 """What users call: draw an arm, animate a run, export it as HTML, or view it live.
 
 * :func:`show` draws an arm at a configuration.
-* :func:`animate` turns a :class:`~pinadapt.simulation.SimulationResult` into a meshcat
+* :func:`animate` turns a :class:`~pinadapt.simulation.result.SimulationResult` into a meshcat
   animation at real speed: the arm following ``result.q``, a translucent ghost following
   ``result.q_d``, the payload from its attachment time, and the tip's path.
 * :func:`export_html` writes that animation as one offline HTML file (meshcat's JavaScript,

@@ -1,4 +1,4 @@
-r"""The compiled backend of :func:`~pinadapt.simulation.simulate`: the same loop, in C.
+r"""The compiled backend of :func:`~pinadapt.simulation.loop.simulate`: the same loop, in C.
 
 The loop the Python path runs (controller and plant in each RK4 stage, configurations on
 their manifold, :math:`\hat\theta` clipped after each step, every step's error and torque in

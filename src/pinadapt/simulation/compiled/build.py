@@ -2,7 +2,7 @@ r"""One RK4 step of the closed loop as a CasADi function, from the components' c
 
 Every component of a run offers ``symbolic() -> (key, values, build)`` (see
 :mod:`pinadapt.simulation.compiled`). The step assembled here is the loop of
-:func:`~pinadapt.simulation.simulate` term by term: stage 1 is the controller and plant at
+:func:`~pinadapt.simulation.loop.simulate` term by term: stage 1 is the controller and plant at
 :math:`(t_k, x_k)` (also what is logged), stages 2–4 at :math:`t_k + h/2` and
 :math:`t_k + h`, configurations advanced with the plant's ``integrate``, and
 :math:`\hat\theta` clipped to its box after the step.

@@ -170,6 +170,7 @@ class Library:
         self._run, self._lib = run, lib
         self._done = long(0)
 
+    # mirrors the C entry point pinadapt_run argument for argument
     def run(
         self,
         x: np.ndarray,
