@@ -9,9 +9,9 @@ import pytest
 from pinadapt import Robot
 from pinadapt.control.adaptation import Composite, LawInput
 from pinadapt.control.adaptation.composite import (
-    _momentum_regressor,
-    _rest_regressor,
     momentum_form,
+    momentum_regressor,
+    rest_regressor,
 )
 from pinadapt.control.adaptation.projection import tangent_cone_projection
 from pinadapt.control.parameterization import StandardParameterization
@@ -38,8 +38,8 @@ def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureR
         M = np.triu(M) + np.triu(M, 1).T
         C = pin.computeCoriolisMatrix(model, data, q, qdot)
         g = pin.computeGeneralizedGravity(model, data, q)
-        Y_p = _momentum_regressor(param, q, qdot)
-        Y_r = _rest_regressor(param, q, qdot)
+        Y_p = momentum_regressor(param, q, qdot)
+        Y_r = rest_regressor(param, q, qdot)
         scale = 1.0 + float(np.linalg.norm(M @ qdot))
         np.testing.assert_allclose(Y_p[:, :-1] @ pi, M @ qdot, atol=1e-10 * scale)
         np.testing.assert_allclose(Y_r[:, :-1] @ pi, g - C.T @ qdot, atol=1e-6 * scale)
@@ -299,7 +299,7 @@ def test_filtered_regressors_of_a_parameterisation_without_a_robot(planar_2r: Ro
     pi = planar_2r.standard_parameters().values
     theta = lesson.parameter_map(planar_2r) @ pi
     q, qdot = np.array([0.4, -1.1]), np.array([0.8, 1.7])
-    for regressor in (_momentum_regressor, _rest_regressor):
+    for regressor in (momentum_regressor, rest_regressor):
         np.testing.assert_allclose(
             regressor(own, q, qdot)[:, :-1] @ theta,
             regressor(standard, q, qdot)[:, :-1] @ pi,

@@ -130,7 +130,7 @@ def test_missing_meshcat_fails_before_simulating(
     def missing() -> None:
         raise MissingDependencyError("meshcat", "viz", "visualisation")
 
-    monkeypatch.setattr(visualization, "_meshcat", missing)
+    monkeypatch.setattr(visualization, "import_meshcat", missing)
     html = tmp_path / "run.html"
     code, _, stderr = _call(["run", "planar_2r", "--out", str(tmp_path), "--html", str(html)])
     assert code == 1

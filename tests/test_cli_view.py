@@ -23,7 +23,7 @@ from _browser import changed_fraction, line_points, needs_chromium, scene_comman
 from _chains import load_example
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
-from pinadapt.cli.view import _result_from_columns
+from pinadapt.cli.view import result_from_columns
 
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
@@ -106,7 +106,7 @@ def test_rebuilt_result_matches_the_csv(viewed_run: dict[str, Any]) -> None:
     run_dir: Path = viewed_run["run"]
     columns = read_result_csv(run_dir / "results.csv")
     summary = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
-    result = _result_from_columns(columns, summary)
+    result = result_from_columns(columns, summary)
     p = len(summary["parameter_names"])
     for field, prefix, width in (
         ("q", "q", 2),

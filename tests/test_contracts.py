@@ -49,13 +49,17 @@ def test_run_toml_and_scenario_keys_are_kept() -> None:
     assert _missing(PINNED["scenario_keys"], KEYS) == []
     from pinadapt.cli import run as cli_run
 
-    assert _missing(PINNED["run_toml_keys"], cli_run._RUN_KEYS) == []
+    assert _missing(PINNED["run_toml_keys"], cli_run.RUN_KEYS) == []
     del load_config
 
 
 def test_public_names_and_exceptions_are_kept() -> None:
-    """Pinadapt's and the subpackages' names, and every exception class, still exist."""
-    assert _missing(PINNED["all"], pinadapt.__all__) == []
+    """Pinadapt's and the subpackages' names, and every exception class, still exist.
+
+    The pinned top-level names all import from ``pinadapt``; ``__all__`` is the smaller
+    documented API (the others are documented in their subpackages).
+    """
+    assert [name for name in PINNED["all"] if not hasattr(pinadapt, name)] == []
     for module, names in PINNED["subpackage_all"].items():
         assert _missing(names, getattr(importlib.import_module(module), "__all__", ())) == []
     from pinadapt import exceptions

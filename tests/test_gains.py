@@ -140,13 +140,13 @@ def test_explicit_gains_that_fail_the_check_are_kept_with_a_warning(
 
 def test_the_check_lowers_the_rule_s_kappa_where_the_cap_is_not_enough(panda: Robot) -> None:
     """A shape whose posture modes exceed the cap: κ drops to the largest value with margin 2."""
-    from pinadapt.control.gains import _limit
+    from pinadapt.control.gains import limit_for_loop
 
     motion = SumOfSines.exciting(safe_posture(panda), 0.4, seed=1)
     masses = postures(panda, motion, np.linspace(0, 10, 30))
     sampling = Sampling(1000.0, velocity_filter=50.0)
     shape = masses[0]  # M(q(0)): 10x faster modes elsewhere on the motion
-    kappa, lam, text = _limit(masses, shape, 140.0, 10.0, 1e-3, sampling)
+    kappa, lam, text = limit_for_loop(masses, shape, 140.0, 10.0, 1e-3, sampling)
     assert kappa < 140.0
     assert lam == 10.0
     assert text == f"damping_rate κ lowered from 140 to {kappa:.4g} 1/s"

@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "pinadapt"
 
 #: The layers of ../shared/design/layout.md: a module imports only from its layer or below.
 LAYERS = {
-    1: ("exceptions", "_validation", "_files", "_interrupts", "settings"),
+    1: ("exceptions", "_validation", "_files", "_interrupts", "_lazy", "settings"),
     2: ("model", "codegen"),
     3: ("control",),
     4: ("excitation", "identification"),
@@ -81,7 +81,9 @@ def _imports(module: str, path: Path, *, typing: bool = True) -> Iterator[tuple[
 
 def _is_module(name: str) -> bool:
     relative = Path(*name.split(".")[1:])
-    return (SRC / relative).with_suffix(".py").is_file() or (SRC / relative / "__init__.py").is_file()
+    return (SRC / relative).with_suffix(".py").is_file() or (SRC / relative).joinpath(
+        "__init__.py"
+    ).is_file()
 
 
 def test_no_module_imports_from_a_higher_layer() -> None:
@@ -146,9 +148,9 @@ def test_no_import_cycle() -> None:
 def _code_lines(lines: list[str], node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
     skip: set[int] = set()
     first = node.body[0]
-    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
-        if isinstance(first.value.value, str):
-            skip = set(range(first.lineno, (first.end_lineno or first.lineno) + 1))
+    value = first.value if isinstance(first, ast.Expr) else None
+    if isinstance(value, ast.Constant) and isinstance(value.value, str):
+        skip = set(range(first.lineno, (first.end_lineno or first.lineno) + 1))
     count = 0
     for number in range(node.lineno, (node.end_lineno or node.lineno) + 1):
         text = lines[number - 1].strip()
@@ -216,3 +218,22 @@ def test_readmes_name_no_machine_path_or_issue(readme: str) -> None:
     text = (SRC.parents[1] / readme).read_text(encoding="utf-8")
     assert re.findall(r"/(?:work|root|home|tmp)/\S+", text) == []
     assert re.findall(r"\b[Ii]ssue \d+|#\d{2,}\b", text) == []
+
+
+def _private_imports(root: Path) -> Iterator[str]:
+    for path in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (
+                node.level or (node.module or "").startswith("pinadapt")
+            ):
+                for alias in node.names:
+                    name = alias.name
+                    private = name.startswith("_") and not name.startswith("__")
+                    if private and not _is_module(f"pinadapt.{name}"):
+                        yield f"{path.name}:{node.lineno} {name}"
+
+
+@pytest.mark.parametrize("folder", ["src/pinadapt", "tests"])
+def test_the_underscore_means_private(folder: str) -> None:
+    """No module imports another module's ``_private`` name (private modules may be imported)."""
+    assert list(_private_imports(SRC.parents[1] / folder)) == []

@@ -1,8 +1,12 @@
-"""The package namespace: every name in ``__all__`` imports, and ``__all__`` is sorted."""
+"""The package namespaces: every name their stubs list imports lazily; ``__all__`` is sorted."""
 
 from __future__ import annotations
 
 import importlib
+import subprocess
+import sys
+
+import pytest
 
 import pinadapt
 
@@ -51,3 +55,44 @@ def test_all_is_sorted_and_unique():
 def test_version():
     """__version__ is a non-empty dotted version string."""
     assert pinadapt.__version__.count(".") >= 1
+
+
+#: The packages whose names are listed in an ``__init__.pyi`` and loaded by pinadapt._lazy.
+LAZY = (
+    "pinadapt",
+    "pinadapt.control",
+    "pinadapt.excitation",
+    "pinadapt.model",
+    "pinadapt.simulation",
+    "pinadapt.sweeps",
+)
+
+
+@pytest.mark.parametrize("package", LAZY)
+def test_every_stub_name_imports_and_all_is_listed(package: str) -> None:
+    """Each name a package's stub imports resolves, and its ``__all__`` is among them, sorted."""
+    from pinadapt._lazy import stub_names
+
+    module = importlib.import_module(package)
+    table, public = stub_names(package, module.__file__ or "")
+    assert [name for name in table if getattr(module, name, None) is None] == []
+    assert set(public) - set(table) <= {"__version__"}
+    assert public == sorted(public, key=_dunder_all_key)
+    assert list(module.__all__) == public
+
+
+def test_an_unknown_name_suggests_the_closest() -> None:
+    """A misspelt name raises AttributeError naming the closest public name."""
+    with pytest.raises(AttributeError, match="did you mean 'Robot'"):
+        _ = pinadapt.Robt
+
+
+def test_import_loads_no_heavy_dependency() -> None:
+    """``import pinadapt`` and its subpackages import neither Pinocchio nor NumPy's users."""
+    code = (
+        "import sys, pinadapt, pinadapt.model, pinadapt.control, pinadapt.simulation; "
+        "print(sorted(m for m in ('pinocchio', 'scipy', 'matplotlib', 'casadi', 'dask') "
+        "if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

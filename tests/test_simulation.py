@@ -447,15 +447,15 @@ def test_loop_options_name_what_the_compiled_loop_lacks(planar_2r: Robot) -> Non
     """Torque limits and a control rate reach the compiled backend's reason for falling back."""
     from pinadapt.control.digital import Sampling
     from pinadapt.simulation.continuous import ContinuousControl
-    from pinadapt.simulation.loop import _loop_options
+    from pinadapt.simulation.loop import loop_options
 
     base = BaseParameterization(planar_2r)
     limited = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits=[7.0, 3.0])
     theta, zero = np.zeros(len(base.names)), np.zeros(2)
     control = ContinuousControl(limited, theta, zero, zero)
-    assert _loop_options(control) == {"torque_limits": [7.0, 3.0]}
+    assert loop_options(control) == {"torque_limits": [7.0, 3.0]}
     free = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0)
-    assert _loop_options(ContinuousControl(free, theta, zero, zero)) == {}
+    assert loop_options(ContinuousControl(free, theta, zero, zero)) == {}
     pytest.importorskip("casadi")
     result = simulate(
         PinocchioPlant(planar_2r),
@@ -473,9 +473,9 @@ def test_loop_options_name_what_the_compiled_loop_lacks(planar_2r: Robot) -> Non
 
 def test_status_lines_go_to_stderr(capsys: pytest.CaptureFixture[str]) -> None:
     """The default status callback prints 'pinadapt: <message>' on stderr, nothing on stdout."""
-    from pinadapt.simulation.loop import _print_status
+    from pinadapt.simulation.loop import print_status
 
-    _print_status("compiling")
+    print_status("compiling")
     captured = capsys.readouterr()
     assert (captured.out, captured.err) == ("", "pinadapt: compiling\n")
 
@@ -537,21 +537,21 @@ def test_unknown_truth_is_nan_in_the_log_and_none_in_the_summary() -> None:
 
 def test_max_rise_skips_only_the_steps_that_reach_an_event() -> None:
     """V's largest rise: over any two rows; the step reaching an event and non-finite V excluded."""
-    from pinadapt.simulation.result import _max_rise
+    from pinadapt.simulation.result import max_rise
 
-    assert _max_rise(np.array([0.0, 0.1]), np.array([1.0, 1.5]), ()) == pytest.approx(0.5)
-    assert _max_rise(np.array([0.0]), np.array([1.0]), ()) is None
+    assert max_rise(np.array([0.0, 0.1]), np.array([1.0, 1.5]), ()) == pytest.approx(0.5)
+    assert max_rise(np.array([0.0]), np.array([1.0]), ()) is None
     t = np.array([0.0, 0.1, 0.2, 0.3])
     V = np.array([1.0, 0.9, 5.0, 4.8])  # the jump is the step that reaches the event at 0.2
-    assert _max_rise(t, V, (0.2,)) == pytest.approx(-0.1)
-    assert _max_rise(t, V, (0.15,)) == pytest.approx(-0.1)  # reached inside the step
-    assert _max_rise(t, V, ()) == pytest.approx(4.1)
-    assert _max_rise(t[:2], V[:2], (0.05,)) is None  # the only step reaches the event
+    assert max_rise(t, V, (0.2,)) == pytest.approx(-0.1)
+    assert max_rise(t, V, (0.15,)) == pytest.approx(-0.1)  # reached inside the step
+    assert max_rise(t, V, ()) == pytest.approx(4.1)
+    assert max_rise(t[:2], V[:2], (0.05,)) is None  # the only step reaches the event
     later = np.array([1.0, 0.9, 5.0, 5.3])  # the step after the event's row counts again
-    assert _max_rise(t, later, (0.2,)) == pytest.approx(0.3)
+    assert max_rise(t, later, (0.2,)) == pytest.approx(0.3)
     two = np.array([1.0, 9.0, 20.0, 20.3])  # each event removes its own step
-    assert _max_rise(t, two, (0.05, 0.2)) == pytest.approx(0.3)
-    assert _max_rise(t, np.array([1.0, np.inf, 0.5, 0.4]), ()) is None
+    assert max_rise(t, two, (0.05, 0.2)) == pytest.approx(0.3)
+    assert max_rise(t, np.array([1.0, np.inf, 0.5, 0.4]), ()) is None
 
 
 def test_a_compiler_that_fails_is_the_backends_reason(

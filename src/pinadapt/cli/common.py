@@ -14,12 +14,9 @@ import numpy as np
 
 from .._interrupts import check_interrupt, sigterm_exits
 from ..exceptions import DivergenceError, SimulationInterrupted
-from ..scenario.run import _time
-from ..scenario.run import summary_dict as _summary_dict
-from .folders import DEFAULT_OUT, RUN_FILES, _slug, output_folder, run_folder
+from ..scenario.run import rounded_time, summary_dict
+from .folders import DEFAULT_OUT, RUN_FILES, output_folder, run_folder, slug
 from .robots import (
-    _is_example,
-    _robot_spec,
     check_viewer,
     load_robot,
     robot_options,
@@ -29,16 +26,14 @@ from .robots import (
 __all__ = [
     "DEFAULT_OUT",
     "RUN_FILES",
-    "_is_example",
-    "_robot_spec",
-    "_slug",
-    "_summary_dict",
     "check_viewer",
     "load_robot",
     "output_folder",
     "robot_options",
     "robot_summary",
     "run_folder",
+    "slug",
+    "summary_dict",
 ]
 
 #: Most final estimates printed by name; beyond, the largest changes and summary.json.
@@ -47,7 +42,7 @@ NAMED_ESTIMATES = 10
 LARGEST_CHANGES = 6
 
 
-def _simulate(
+def run_simulation(
     setup: Any,
     out: Path,
     *,
@@ -91,7 +86,7 @@ def _simulate(
             _print_backend(partial, quiet)
             summary = summarize(partial)
             summary["error"] = str(error)
-            _finish(out, setup, partial, summary, lesson_columns=lesson_columns)
+            finish_run(out, setup, partial, summary, lesson_columns=lesson_columns)
             error.output = out
         raise
     finally:
@@ -119,7 +114,7 @@ def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
         print(
             f"Payload: {payload.mass:g} kg at '{payload.link}' "
             f"(centre of mass {[float(c) for c in payload.com]} m) from t = "
-            f"{_time(setup.payload.time):g} s"
+            f"{rounded_time(setup.payload.time):g} s"
         )
     gains = getattr(setup, "gains", None)
     if gains is not None and gains.limited:
@@ -128,7 +123,7 @@ def print_setup(setup: Any, out: Path, *, quiet: bool) -> None:
         print(f"Writing to {out}/")
 
 
-def _finish(
+def finish_run(
     out: Path,
     setup: Any,
     result: Any,
@@ -152,7 +147,7 @@ def _finish(
     write_json(out / "summary.json", summary)
 
 
-def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None = None) -> None:
+def print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None = None) -> None:
     s = result.summary
     with np.printoptions(precision=8, suppress=True, linewidth=120):
         if s.rms_after is not None:
@@ -162,7 +157,7 @@ def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None =
             print(f"RMS tracking error before payload: {s.rms_before}")
             print(
                 "RMS tracking error after payload:  (not reached: payload at "
-                f"{_time(s.payload_time):g} s)"
+                f"{rounded_time(s.payload_time):g} s)"
             )
         else:
             print(f"RMS tracking error (whole run):    {s.rms_before}")
@@ -175,8 +170,8 @@ def _print_summary(result: Any, *, quiet: bool, summary: dict[str, Any] | None =
             _print_estimate(result)
         if not quiet:
             print(
-                f"Simulated {_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time"
-                + _compiling(s.compile_time_s)
+                f"Simulated {rounded_time(s.t_final):g} s in {s.wall_time_s:.2f} s wall time"
+                + compile_note(s.compile_time_s)
             )
 
 
@@ -241,7 +236,7 @@ def _print_rows(rows: list[tuple[str, ...]]) -> None:
         print(f"  {pad(name, name_width)}  {cells}".rstrip())
 
 
-def _compiling(seconds: float | None) -> str:
+def compile_note(seconds: float | None) -> str:
     """`` (+ 3.2 s compiling the loop, cached for next time)`` when the loop was compiled."""
     if seconds is None:
         return ""
@@ -265,12 +260,12 @@ def _columns(text: str) -> int:
     return sum(0 if unicodedata.combining(c) else 1 for c in text)
 
 
-def _print_files(out: Path, quiet: bool) -> None:
+def print_files(out: Path, quiet: bool) -> None:
     files = [name for name in RUN_FILES if (out / name).exists()]
     print(f"Wrote {', '.join(files)} in {out}/")
 
 
-def _check_html_target(path: Path | None) -> None:
+def check_html_target(path: Path | None) -> None:
     """Fail before simulating when the HTML file could not be written."""
     if path is None:
         return
@@ -287,7 +282,7 @@ def _check_html_target(path: Path | None) -> None:
         ) from None
 
 
-def _visualize(args: argparse.Namespace, setup: Any, result: Any, robot_spec: str) -> None:
+def visualize(args: argparse.Namespace, setup: Any, result: Any, robot_spec: str) -> None:
     if not (args.html or args.view):
         return
     from .. import visualization
@@ -301,9 +296,28 @@ def _visualize(args: argparse.Namespace, setup: Any, result: Any, robot_spec: st
         with sigterm_exits():  # the server stops on SIGTERM as on Ctrl-C
             url = visualization.view_result(robot, result, payload=payload)
             print(f"meshcat viewer at {url} (Ctrl-C to stop)", flush=True)
-            _wait_forever()
+            wait_forever()
 
 
-def _wait_forever() -> None:
+def wait_forever() -> None:
     while True:
         time.sleep(3600)
+
+
+def add_output_flags(parser: argparse.ArgumentParser) -> None:
+    """The output flags of ``replay`` and ``run``: HTML, viewer, quiet, windows, log error."""
+    parser.add_argument("--html", type=Path, help="also write an offline meshcat HTML animation")
+    parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
+    parser.add_argument(
+        "--window",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("START", "END"),
+        help="RMS and max |e| over [START, END] [s] in summary.json (repeatable; default the "
+        "last second)",
+    )
+    parser.add_argument(
+        "--log-error", action="store_true", help="plot the tracking error as |e| on a log scale"
+    )

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..exceptions import InvalidValueError
 from ..settings import SETTINGS
-from .common import _compiling, _slug, pad
+from .common import compile_note, pad, slug
 from .flags import add_setting_flags, given
 from .laws import LAW_NAMES, parse_options
 
@@ -111,13 +111,14 @@ COMPARE_SETTINGS = tuple(name for name, row in SETTINGS.items() if "compare" in 
 _REPLAY_GROUPS = ("law", "loop", "run")
 
 
-def _compare(args: argparse.Namespace) -> int:
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt compare``: each law on the same arm, a table and plots; the exit code."""
     from .folders import COMPARE_FILES, output_folder
 
     if args.replay == (args.robot is not None):
         raise InvalidValueError("compare", "give a robot or --replay (not both)")
     specs = parse_laws(args.laws)
-    name = "replay-physical" if args.replay else _slug(Path(args.robot).stem)
+    name = "replay-physical" if args.replay else slug(Path(args.robot).stem)
     out = output_folder(args.out, f"compare-{name}", COMPARE_FILES)
     if not args.quiet:
         print(f"Writing to {out}/")
@@ -129,7 +130,9 @@ def _compare(args: argparse.Namespace) -> int:
         results.append(result)
         if not args.quiet:
             seconds = result.summary.wall_time_s
-            print(f"  ran {spec.label}: {seconds:.1f} s{_compiling(result.summary.compile_time_s)}")
+            print(
+                f"  ran {spec.label}: {seconds:.1f} s{compile_note(result.summary.compile_time_s)}"
+            )
     _print_table(rows)
     _write(out, rows, results)
     print(f"Wrote comparison.csv, comparison.json, comparison.png in {out}/")

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import InvalidValueError
-from .common import _slug, load_robot
+from .common import load_robot, slug
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -57,7 +57,8 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     return excite
 
 
-def _excite(args: argparse.Namespace) -> int:
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt excite``: design or check an exciting motion; the exit code."""
     from ..control.parameterization import BaseParameterization
     from ..excitation.diagnostics import trajectory_excitation
 
@@ -84,7 +85,7 @@ def _excite(args: argparse.Namespace) -> int:
             max_iterations=args.iterations,
             parameterization=parameterization,
         )
-        out = args.out or Path(f"{_slug(robot.name)}-excite.toml")
+        out = args.out or Path(f"{slug(robot.name)}-excite.toml")
         trajectory.write(out)
         duration, label = args.duration, str(out)
         converged = trajectory.design.get("converged", True)

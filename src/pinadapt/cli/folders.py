@@ -20,7 +20,8 @@ RUN_FILES = (
 )
 
 
-def _slug(name: str) -> str:
+def slug(name: str) -> str:
+    """``name`` as a folder name: letters, digits, ``-`` and ``_`` (others become ``_``)."""
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
 
 
@@ -50,7 +51,7 @@ def output_folder(out: Path | None, name: str, files: tuple[str, ...] = RUN_FILE
             except OSError as error:
                 raise OutputError(folder / file, f"cannot remove it ({error.strerror})") from None
         return folder
-    parent = prepare_directory(DEFAULT_OUT / _slug(name))
+    parent = prepare_directory(DEFAULT_OUT / slug(name))
     stamp = time.strftime("%Y%m%d-%H%M%S")
     for attempt in range(1, 1000):
         folder = parent / (stamp if attempt == 1 else f"{stamp}-{attempt}")

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from .flags import add_setting_flags
 from .robots import load_robot, robot_options
 
 #: The files ``identify`` writes in its folder (``identified.urdf`` only with ``--physical``,
@@ -71,10 +72,12 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-plots", action="store_true", help="write no PNG files")
     parser.add_argument("--quiet", action="store_true", help="less output")
+    add_setting_flags(parser, "identify")
     return parser
 
 
-def _identify(args: argparse.Namespace) -> int:
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt identify``: base (and physical) parameters from logs; the exit code."""
     from ..control.friction import DEFAULT_SMOOTHING
     from ..identification import ColumnMap, combine, identify, read_log
 

@@ -4,11 +4,25 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 from .common import load_robot, robot_options
+from .flags import add_setting_flags
 
 
-def _info(args: argparse.Namespace) -> int:
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``info``: a robot (or ``--list``) and the robot flags."""
+    info: argparse.ArgumentParser = commands.add_parser(
+        "info", help="describe a robot: joints, links, base parameters"
+    )
+    info.add_argument("robot", nargs="?", help="URDF path or example name")
+    info.add_argument("--list", action="store_true", help="list the example robots")
+    add_setting_flags(info, "info")
+    return info
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt info``: describe a robot or list the examples; the exit code."""
     from ..model.base_parameters import BaseParameters
     from ..model.examples import EXAMPLES
 

@@ -10,28 +10,27 @@ import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 from .._interrupts import interrupted, watch_sigint
 from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 from ..settings import LOG_RATE
-from .compare import _compare
-from .compare import add_parser as add_compare_parser
-from .excite import _excite
-from .excite import add_parser as _add_excite_parser
-from .flags import add_setting_flags
-from .identify import _identify
-from .identify import add_parser as _add_identify_parser
-from .info import _info
-from .laws import add_law_option
-from .replay import _replay
-from .run import _run
-from .run import add_parser as add_run_parser
-from .sweep import _sweep, add_sweep_parser
-from .view import _view
+from . import compare, excite, identify, info, replay, run, sweep, view
 
-__all__ = ["LOG_RATE", "build_parser", "main"]
+__all__ = ["COMMANDS", "LOG_RATE", "build_parser", "main"]
+
+#: The commands, in the order of ``pinadapt --help``: each module has ``add_parser(commands)``
+#: (registering its subcommand and flags) and ``execute(args)`` (running it; the exit code).
+COMMANDS: dict[str, Any] = {
+    "replay": replay,
+    "run": run,
+    "compare": compare,
+    "info": info,
+    "excite": excite,
+    "identify": identify,
+    "view": view,
+    "sweep": sweep,
+}
 
 
 class _UsageError(Exception):
@@ -52,49 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    replay = commands.add_parser(
-        "replay",
-        help="replay the lesson's 2R payload experiment",
-        description="Replay the lesson's two-link payload experiment exactly (θ-space closed "
-        "form), or with --physical on robots/planar_2r.urdf through Pinocchio with a physical "
-        "0.5 kg payload at the tip.",
-    )
-    replay.add_argument(
-        "--out",
-        type=Path,
-        help="output folder, replacing an earlier run's files in it (default a new folder "
-        "pinadapt-runs/replay/<date-time>, pointed at by pinadapt-runs/replay/latest)",
-    )
-    replay.add_argument(
-        "--physical", action="store_true", help="run on the URDF arm with a physical payload"
-    )
-    replay.add_argument("--no-payload", action="store_true", help="never change the true arm")
-    replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
-    replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
-    add_setting_flags(replay, "replay")
-    add_law_option(replay)
-    _add_common(replay)
-
-    run = add_run_parser(commands)
-    _add_common(run)
-
-    compare = add_compare_parser(commands)
-
-    info = commands.add_parser("info", help="describe a robot: joints, links, base parameters")
-    info.add_argument("robot", nargs="?", help="URDF path or example name")
-    info.add_argument("--list", action="store_true", help="list the example robots")
-    add_setting_flags(info, "info")
-
-    excite = _add_excite_parser(commands)
-    identify = _add_identify_parser(commands)
-    add_setting_flags(identify, "identify")
-
-    view = commands.add_parser("view", help="replay a finished run in meshcat")
-    view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
-    view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
-    sweep = add_sweep_parser(commands)
-    for sub_parser in (replay, run, compare, info, view, excite, identify, sweep):
+    for command in COMMANDS.values():
+        sub_parser = command.add_parser(commands)
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -111,24 +69,6 @@ def _show_warning(
     line: str | None = None,
 ) -> None:
     print(f"pinadapt: warning: {message}", file=sys.stderr)
-
-
-def _add_common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--html", type=Path, help="also write an offline meshcat HTML animation")
-    parser.add_argument("--view", action="store_true", help="show the run in a live meshcat viewer")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar, less output")
-    parser.add_argument(
-        "--window",
-        type=float,
-        nargs=2,
-        action="append",
-        metavar=("START", "END"),
-        help="RMS and max |e| over [START, END] [s] in summary.json (repeatable; default the "
-        "last second)",
-    )
-    parser.add_argument(
-        "--log-error", action="store_true", help="plot the tracking error as |e| on a log scale"
-    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -149,16 +89,7 @@ def _main(argv: Sequence[str] | None) -> int:
         if args.command is None:
             parser.print_help(sys.stderr)
             return 2
-        handler: Callable[[argparse.Namespace], int] = {
-            "replay": _replay,
-            "run": _run,
-            "compare": _compare,
-            "info": _info,
-            "view": _view,
-            "excite": _excite,
-            "identify": _identify,
-            "sweep": _sweep,
-        }[args.command]
+        handler: Callable[[argparse.Namespace], int] = COMMANDS[args.command].execute
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt
             code = handler(args)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,27 +16,56 @@ from ..simulation.hardware import with_loop
 from ..simulation.options import LoopOptions
 from ..simulation.statistics import check_windows
 from .common import (
-    _check_html_target,
-    _finish,
-    _print_files,
-    _print_summary,
-    _simulate,
-    _summary_dict,
-    _visualize,
+    add_output_flags,
+    check_html_target,
     check_viewer,
+    finish_run,
     load_robot,
     output_folder,
     pad,
+    print_files,
     print_setup,
+    print_summary,
+    run_simulation,
+    summary_dict,
+    visualize,
 )
-from .flags import given
-from .laws import parse_options
+from .flags import add_setting_flags, given
+from .laws import add_law_option, parse_options
 
 #: The settings ``replay`` takes as flags (those of ``replay --physical``: law and loop).
 REPLAY_SETTINGS = tuple(name for name, row in SETTINGS.items() if "replay" in row.commands)
 
 
-def _replay(args: argparse.Namespace) -> int:
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``replay``: the lesson's experiment, ``--physical`` and the output options."""
+    replay: argparse.ArgumentParser = commands.add_parser(
+        "replay",
+        help="replay the lesson's 2R payload experiment",
+        description="Replay the lesson's two-link payload experiment exactly (θ-space closed "
+        "form), or with --physical on robots/planar_2r.urdf through Pinocchio with a physical "
+        "0.5 kg payload at the tip.",
+    )
+    replay.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, replacing an earlier run's files in it (default a new folder "
+        "pinadapt-runs/replay/<date-time>, pointed at by pinadapt-runs/replay/latest)",
+    )
+    replay.add_argument(
+        "--physical", action="store_true", help="run on the URDF arm with a physical payload"
+    )
+    replay.add_argument("--no-payload", action="store_true", help="never change the true arm")
+    replay.add_argument("--t-final", type=float, default=8.0, help="duration [s] (default 8)")
+    replay.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
+    add_setting_flags(replay, "replay")
+    add_law_option(replay)
+    add_output_flags(replay)
+    return replay
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt replay``: the lesson's experiment, its files and plots; the exit code."""
     from .output import PlotWorker
 
     with PlotWorker() as plotter:
@@ -74,14 +104,14 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         setup = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt)
     name = "replay-physical" if args.physical else "replay"
     windows = check_windows(args.window or ())
-    _check_html_target(args.html)
+    check_html_target(args.html)
     if args.html or args.view:
         check_viewer(args, setup.robot if setup.robot is not None else load_robot("planar_2r"))
     out = output_folder(args.out, name)
     print_setup(setup, out, quiet=args.quiet)
 
     def summarize(result: Any) -> dict[str, Any]:
-        summary = _summary_dict(setup, result, robot="planar_2r", windows=windows)
+        summary = summary_dict(setup, result, robot="planar_2r", windows=windows)
         if args.physical and result.t.size and setup.lesson_map is not None:
             # Every lesson θ_i is an identifiable combination: θ_L = T θ_b.
             T = setup.lesson_map
@@ -92,7 +122,7 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
             summary["delta_theta_lesson"] = T @ (last - first)
         return summary
 
-    result = _simulate(
+    result = run_simulation(
         setup,
         out,
         quiet=args.quiet,
@@ -101,17 +131,17 @@ def _replay_with(args: argparse.Namespace, plotter: Any) -> int:
         backend=chosen.get("backend"),
     )
     summary = summarize(result)
-    _finish(
+    finish_run(
         out, setup, result, summary, lesson_columns=True, plotter=plotter, log_error=args.log_error
     )
-    _print_summary(result, quiet=args.quiet, summary=summary)
+    print_summary(result, quiet=args.quiet, summary=summary)
     if args.physical and not args.quiet:
         exact = ex.lesson_experiment(payload=payload, t_final=args.t_final, dt=args.dt).run(
             lyapunov=False, backend=chosen.get("backend")
         )
         _print_side_by_side(exact, result, summary, payload=setup.payload is not None)
-    _print_files(out, args.quiet)
-    _visualize(args, setup, result, "planar_2r")
+    print_files(out, args.quiet)
+    visualize(args, setup, result, "planar_2r")
     return 0
 
 

@@ -7,9 +7,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..model.loading import is_example as _is_example  # noqa: F401 (re-exported)
 from ..model.loading import load_robot, parse_locked
-from ..model.loading import robot_spec as _robot_spec  # noqa: F401 (re-exported)
 
 __all__ = ["check_viewer", "load_robot", "robot_options", "robot_summary"]
 
@@ -32,7 +30,7 @@ def check_viewer(args: argparse.Namespace, robot: Any) -> None:
         return
     from .. import visualization
 
-    visualization._meshcat()  # MissingDependencyError
+    visualization.import_meshcat()  # MissingDependencyError
     visualization.visual_model(robot)  # URDFError naming the mesh (cached for later)
 
 

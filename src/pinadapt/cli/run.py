@@ -16,15 +16,16 @@ from ..scenario import Scenario
 from ..settings import SETTINGS, check_value
 from ..simulation.statistics import check_windows
 from .common import (
-    _check_html_target,
-    _finish,
-    _print_files,
-    _print_summary,
-    _simulate,
-    _visualize,
+    add_output_flags,
+    check_html_target,
     check_viewer,
+    finish_run,
     output_folder,
+    print_files,
     print_setup,
+    print_summary,
+    run_simulation,
+    visualize,
 )
 from .flags import add_setting_flags, given
 from .laws import add_law_option, parse_options
@@ -32,7 +33,7 @@ from .laws import add_law_option, parse_options
 #: The settings ``run`` takes: every row of the table (the ``output`` ones from TOML only).
 RUN_SETTINGS = tuple(SETTINGS)
 #: The keys a ``run`` TOML config may hold (kept as a name for the tests of the contract).
-_RUN_KEYS = {name: row for name, row in SETTINGS.items() if name != "robot"}
+RUN_KEYS = {name: row for name, row in SETTINGS.items() if name != "robot"}
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -53,6 +54,7 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     run.add_argument("--config", type=Path, help="TOML file with any of these settings")
     add_setting_flags(run, "run")
     add_law_option(run)
+    add_output_flags(run)
     return run
 
 
@@ -63,7 +65,7 @@ def load_config(path: Path) -> dict[str, Any]:
         ConfigError: Unreadable file, bad TOML, unknown key, wrong type or a bad value.
     """
     data = read_toml(path)
-    return {key: check_value(str(path), key, value, _RUN_KEYS) for key, value in data.items()}
+    return {key: check_value(str(path), key, value, RUN_KEYS) for key, value in data.items()}
 
 
 def run_settings(args: argparse.Namespace, config: dict[str, Any]) -> dict[str, Any]:
@@ -94,7 +96,8 @@ def run_settings(args: argparse.Namespace, config: dict[str, Any]) -> dict[str, 
     return settings
 
 
-def _run(args: argparse.Namespace) -> int:
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt run``: one scenario, its files and plots; the exit code."""
     from .output import PlotWorker
 
     with PlotWorker() as plotter:
@@ -113,7 +116,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     # Settings are checked; the output folder and the viewer are checked before simulating.
     html = args.html or config.get("html")
     args.html = Path(html) if html else None
-    _check_html_target(args.html)
+    check_html_target(args.html)
     check_viewer(args, robot)
     out_given = args.out or config.get("out")
     out = output_folder(Path(out_given) if out_given else None, robot.name)
@@ -128,7 +131,7 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
             summary["excitation"] = measured.as_dict()
         return summary
 
-    result = _simulate(
+    result = run_simulation(
         setup,
         out,
         quiet=args.quiet,
@@ -138,14 +141,14 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
         backend=scenario.run_options.get("backend"),
     )
     summary = summarize(result)
-    _finish(
+    finish_run(
         out, setup, result, summary, lesson_columns=False, plotter=plotter, log_error=args.log_error
     )
     _report_excitation(excitation, robot, out)
-    _print_summary(result, quiet=args.quiet, summary=summary)
-    _print_files(out, args.quiet)
+    print_summary(result, quiet=args.quiet, summary=summary)
+    print_files(out, args.quiet)
     _warn_unexcited(excitation)
-    _visualize(args, setup, result, args.robot)
+    visualize(args, setup, result, args.robot)
     return 0
 
 

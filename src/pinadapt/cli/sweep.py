@@ -13,13 +13,13 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .common import DEFAULT_OUT, _slug
+from .common import DEFAULT_OUT, slug
 
 #: Scenarios shown by ``--dry-run``.
 DRY_RUN_SHOWN = 5
 
 
-def add_sweep_parser(commands: Any) -> argparse.ArgumentParser:
+def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Add the ``sweep`` command to ``commands`` (the subparsers of ``pinadapt``)."""
     sweep = commands.add_parser(
         "sweep",
@@ -64,12 +64,13 @@ def add_sweep_parser(commands: Any) -> argparse.ArgumentParser:
     return sweep
 
 
-def _sweep(args: argparse.Namespace) -> int:
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt sweep``: the unfinished scenarios of a sweep file; the exit code."""
     from ..scenario import scenario_id
     from ..sweeps.spec import SweepSpec
 
     spec = SweepSpec.from_file(args.sweep_file)
-    out = args.out or DEFAULT_OUT / f"sweep-{_slug(args.sweep_file.stem)}"
+    out = args.out or DEFAULT_OUT / f"sweep-{slug(args.sweep_file.stem)}"
     if args.dry_run:
         _dry_run(spec, out, scenario_id)
         return 0

@@ -4,16 +4,28 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._interrupts import sigterm_exits
 from ..exceptions import ConfigError
-from .common import _wait_forever, load_robot, run_folder
+from .common import load_robot, run_folder, wait_forever
 
 
-def _view(args: argparse.Namespace) -> int:
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``view``: a run's folder, live or ``--html FILE``."""
+    view: argparse.ArgumentParser = commands.add_parser(
+        "view", help="replay a finished run in meshcat"
+    )
+    view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
+    view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
+    return view
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Run ``pinadapt view``: a finished run in meshcat or as HTML; the exit code."""
     import json
 
     from .output import read_result_csv
@@ -24,7 +36,7 @@ def _view(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         raise ConfigError(str(folder / "summary.json"), f"not a run folder ({error})") from None
     columns = read_result_csv(folder / "results.csv")
-    result = _result_from_columns(columns, summary)
+    result = result_from_columns(columns, summary)
     robot = load_robot(
         str(summary.get("robot", "planar_2r")),
         package_dirs=summary.get("package_dirs") or (),
@@ -39,11 +51,11 @@ def _view(args: argparse.Namespace) -> int:
     with sigterm_exits():  # the server stops on SIGTERM as on Ctrl-C
         url = visualization.view_result(robot, result)
         print(f"meshcat viewer at {url} (Ctrl-C to stop)", flush=True)
-        _wait_forever()
+        wait_forever()
     return 0
 
 
-def _result_from_columns(columns: dict[str, np.ndarray], summary: dict[str, Any]) -> Any:
+def result_from_columns(columns: dict[str, np.ndarray], summary: dict[str, Any]) -> Any:
     """Rebuild a :class:`SimulationResult` from a results CSV (for ``view``)."""
     from ..simulation.result import SimulationResult, Summary
 

@@ -196,7 +196,7 @@ def suggest_gains(
         _warn_explicit(check, bandwidth, damping_rate)
     elif not check.passed:
         before = check
-        kappa, lam, lowered = _limit(masses, shape, kappa, lam, step, sampling)
+        kappa, lam, lowered = limit_for_loop(masses, shape, kappa, lam, step, sampling)
         limited = f"{limited}; then {lowered}" if limited else lowered
         limited += f" ({before.describe()} without)"
         check = margin_along(robot, times, masses, kappa * shape, lam * eye, step, sampling)
@@ -286,7 +286,7 @@ def clip_modes(K: FloatArray, M: FloatArray, rate_max: float) -> FloatArray:
     return np.asarray(0.5 * (out + out.T))
 
 
-def _limit(
+def limit_for_loop(
     masses: list[FloatArray],
     shape: FloatArray,
     kappa: float,

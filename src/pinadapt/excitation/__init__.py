@@ -1,1 +1,10 @@
-"""Excitation: which parameters a motion excites, and motions designed to excite them all."""
+"""Excitation: which parameters a motion excites, and motions designed to excite them all.
+
+The names are listed in ``__init__.pyi`` and imported on first use.
+"""
+
+from __future__ import annotations
+
+from .._lazy import attach
+
+__getattr__, __dir__, __all__ = attach(__name__, __file__)

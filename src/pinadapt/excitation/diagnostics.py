@@ -43,6 +43,7 @@ from ..control.information import information, parameter_scales, regressor_stack
 from ..control.parameterization import BaseParameterization, Parameterization
 from ..control.trajectory import Trajectory
 from ..exceptions import InvalidValueError
+from ..model.base_parameters import short_name
 from ..model.robot import Robot
 
 #: Normalised eigenvalue below which a direction counts as unexcited (see the module docstring).
@@ -206,7 +207,7 @@ class Excitation:
         ]
         for d in self.directions:
             parts = ", ".join(
-                f"{_short(n)} {s:.0%}" for n, s in zip(d.names, d.shares, strict=True)
+                f"{short_name(n)} {s:.0%}" for n, s in zip(d.names, d.shares, strict=True)
             )
             lines.append(f"  {d.eigenvalue:10.3g}  {'yes' if d.excited else 'NO '}  {parts}")
         lines.append("parameters: sensitivity, excited")
@@ -263,7 +264,8 @@ def motion_excitation(
         raise InvalidValueError("window_s", f"must be <= the motion's {duration:g} s")
     starts, window_values = _windows(times, weights, stack, scales, joint_weight, window)
     directions = tuple(
-        _direction(float(values[k]), vectors[:, k], param.names, level) for k in range(values.size)
+        direction_of(float(values[k]), vectors[:, k], param.names, level)
+        for k in range(values.size)
     )
     return Excitation(
         names=tuple(param.names),
@@ -345,7 +347,10 @@ def _windows(
     return starts, lows
 
 
-def _direction(value: float, vector: FloatArray, names: tuple[str, ...], level: float) -> Direction:
+def direction_of(
+    value: float, vector: FloatArray, names: tuple[str, ...], level: float
+) -> Direction:
+    """The eigen-direction ``vector`` (eigenvalue ``value``): its up to three leading parameters."""
     share = vector**2 / float(np.sum(vector**2))
     order = np.argsort(share)[::-1]
     cumulative = np.cumsum(share[order])
@@ -362,7 +367,7 @@ def _direction(value: float, vector: FloatArray, names: tuple[str, ...], level: 
 def _listed(names: tuple[str, ...], shown: int = 4) -> str:
     """The first ``shown`` names, short, and how many more."""
     more = f" and {len(names) - shown} more" if len(names) > shown else ""
-    return ", ".join(_short(n) for n in names[:shown]) + more
+    return ", ".join(short_name(n) for n in names[:shown]) + more
 
 
 def _count(names: tuple[str, ...], one: str, many: str) -> str:
@@ -376,12 +381,6 @@ def _its(names: tuple[str, ...]) -> str:
 
 def _them(names: tuple[str, ...]) -> str:
     return "it" if len(names) == 1 else "them"
-
-
-def _short(name: str) -> str:
-    """A base parameter's leading term (``link1.Izz + ...`` -> ``link1.Izz+``)."""
-    head = name.split(" ")[0]
-    return head + ("+" if " " in name else "")
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from .._files import atomic_open
-from .diagnostics import Excitation, _short
+from ..model.base_parameters import short_name
+from .diagnostics import Excitation
 
 
 def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = "") -> Path:
@@ -47,7 +48,7 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
     handles, _ = left.get_legend_handles_labels()
     handles += [Patch(color="tab:blue", label="excited"), Patch(color="tab:red", label="unexcited")]
     left.set_xticks(np.arange(n))
-    left.set_xticklabels([_short(d.names[0]) for d in ex.directions], rotation=90, fontsize=7)
+    left.set_xticklabels([short_name(d.names[0]) for d in ex.directions], rotation=90, fontsize=7)
     left.set_ylabel("normalised eigenvalue of W (relative torque energy)")
     left.set_xlabel("eigen-direction, weakest first (labelled by its dominant parameter)")
     left.set_title(

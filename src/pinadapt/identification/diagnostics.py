@@ -30,7 +30,7 @@ import numpy as np
 
 from .._validation import FloatArray
 from ..control.information import parameter_scales
-from ..excitation.diagnostics import DEFAULT_THRESHOLD, Excitation, _direction
+from ..excitation.diagnostics import DEFAULT_THRESHOLD, Excitation, direction_of
 from .model import IdentificationModel
 
 #: A parameter whose standard deviation exceeds this share of its size is poorly identified.
@@ -123,7 +123,7 @@ def assess(
         window_starts=np.zeros(1),
         window_eigenvalues=values[:1].copy(),
         directions=tuple(
-            _direction(float(values[k]), vectors[:, k], names, threshold)
+            direction_of(float(values[k]), vectors[:, k], names, threshold)
             for k in range(values.size)
         ),
     )

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .._files import atomic_open
+from ..model.base_parameters import short_name
 from .log import Log
 from .result import Identification
 
@@ -111,7 +112,7 @@ def plot_parameters(path: str | Path, identification: Identification) -> Path:
     ax.set_yscale("log")
     ax.axhline(10.0, color="k", linestyle="--", linewidth=0.8, label="10 % of the size")
     ax.set_xticks(np.arange(len(names)))
-    ax.set_xticklabels([_short(name) for name in names], rotation=90, fontsize=6)
+    ax.set_xticklabels([short_name(name) for name in names], rotation=90, fontsize=6)
     ax.set_ylabel("σ / size [%]")
     ax.set_title(
         f"{len(poor)} of {len(names)} parameters poorly identified (red: unexcited, or σ over "
@@ -163,8 +164,3 @@ def _save(figure: Any, path: str | Path) -> Path:
 
 def _thin(size: int) -> slice:
     return slice(None, None, max(1, size // PLOT_POINTS))
-
-
-def _short(name: str) -> str:
-    head = name.split(" ")[0]
-    return head + ("+" if " " in name else "")

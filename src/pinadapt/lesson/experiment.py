@@ -30,7 +30,7 @@ from ..control.controller import SlotineLi
 from ..control.parameterization import BaseParameterization, make_parameterization
 from ..model.payload import PayloadEvent, point_mass
 from ..model.robot import Robot
-from ..simulation.experiment import Experiment, _duration
+from ..simulation.experiment import Experiment, check_duration
 from ..simulation.plant import PinocchioPlant
 from .parameterization import LessonParameterization
 from .plant import LessonPlant
@@ -70,7 +70,7 @@ def lesson_experiment(
         controller=controller,
         trajectory=LessonTrajectory(),
         theta_hat0=lesson.THETA_HAT_0.copy(),
-        t_final=_duration(t_final),
+        t_final=check_duration(t_final),
         dt=as_positive_float("dt", dt),
         q0=lesson.Q0.copy(),
         lesson_map=np.eye(5),
@@ -140,7 +140,7 @@ def physical_lesson_experiment(
         controller=controller,
         trajectory=LessonTrajectory(),
         theta_hat0=theta0,
-        t_final=_duration(t_final),
+        t_final=check_duration(t_final),
         dt=as_positive_float("dt", dt),
         q0=lesson.Q0.copy(),
         robot=robot,

@@ -190,3 +190,9 @@ def _combination(row: FloatArray, names: tuple[str, ...] | list[str], lead: int)
         text = names[index] if abs(magnitude - 1.0) < 1e-12 else f"{magnitude:.6g}·{names[index]}"
         terms.append(f"{'-' if coefficient < 0 else '+'} {text}")
     return " ".join(terms)
+
+
+def short_name(name: str) -> str:
+    """A base parameter's leading term (``link1.Izz + ...`` -> ``link1.Izz+``)."""
+    head = name.split(" ")[0]
+    return head + ("+" if " " in name else "")

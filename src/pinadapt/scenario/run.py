@@ -134,7 +134,7 @@ class Scenario:
         return data
 
 
-def _time(value: float | None) -> float | None:
+def rounded_time(value: float | None) -> float | None:
     """A time [s] without the round-off of ``k·dt`` (1.2, not 1.2000000000000002)."""
     return None if value is None else round(float(value), 9)
 
@@ -163,9 +163,9 @@ def summary_dict(
         "theta_hat_final": s.theta_hat_final,
         "theta_true_final": s.theta_true_final,
         "parameter_names": list(result.parameter_names),
-        "payload_time": _time(s.payload_time),
+        "payload_time": rounded_time(s.payload_time),
         "dt": s.dt,
-        "t_final": _time(s.t_final),
+        "t_final": rounded_time(s.t_final),
         "steps": s.steps,
         "peak_tau": s.peak_tau,
         "lyapunov_max_rise": s.lyapunov_max_rise,
@@ -184,7 +184,7 @@ def summary_dict(
             "mass": payload.mass,
             "link": payload.link,
             "com": payload.com,
-            "time": _time(setup.payload.time),
+            "time": rounded_time(setup.payload.time),
         }
     data["windows"] = [w.as_dict() for w in window_statistics(result, windows or None)]
     data.update(law_keys(setup))

@@ -1,1 +1,10 @@
-"""The closed loop: the RK4 simulation, plants and ready-made experiments."""
+"""The closed loop: experiments, the loop, plants and results.
+
+The names are listed in ``__init__.pyi`` and imported on first use.
+"""
+
+from __future__ import annotations
+
+from .._lazy import attach
+
+__getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -223,7 +223,7 @@ def arm_experiment(
     """
     options = _options(payload, trajectory, prior, gains, law, loop, plant, legacy)
     payload, trajectory, prior, gains, law, loop, plant = options
-    t_final = _duration(t_final)
+    t_final = check_duration(t_final)
     dt = as_positive_float("dt", dt)
     if plant.engine == "mujoco" and loop.control_rate is None:
         loop = dataclasses.replace(loop, control_rate=1.0 / dt)  # MuJoCo steps, held torque
@@ -592,7 +592,8 @@ def _in_coordinates(parameterization: Any, pi: FloatArray) -> FloatArray:
     return np.asarray(pi, dtype=float)  # the standard parameterisation
 
 
-def _duration(value: float) -> float:
+def check_duration(value: float) -> float:
+    """``value`` as a duration [s]: finite and positive."""
     t = as_finite_float("t_final", value)
     if t <= 0.0:
         raise InvalidValueError("t_final", f"must be > 0, got {t}")

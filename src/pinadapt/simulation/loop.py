@@ -289,7 +289,7 @@ class _Engine:
         self.control, self.record, self.options = control, record, options
         self.dt, self.steps = dt, steps
         self.backend = _backend(options.backend)
-        self.status = options.status or _print_status
+        self.status = options.status or print_status
         self.plan: Any = None
         self.fallback: str | None = None
         self.start = _time.perf_counter()
@@ -321,7 +321,7 @@ class _Engine:
 
         self.plan, self.fallback = compiled.prepare(
             self.plant, self.controller, self.trajectory, dt=self.dt,
-            lyapunov=self.options.lyapunov, options=_loop_options(self.control),
+            lyapunov=self.options.lyapunov, options=loop_options(self.control),
         )  # fmt: skip
         if self.plan is None and self.backend == "compiled":
             raise BackendError(self.fallback or "unavailable")
@@ -479,7 +479,7 @@ def _advance_function(
     return advance
 
 
-def _loop_options(control: ContinuousControl | SampledControl) -> dict[str, object]:
+def loop_options(control: ContinuousControl | SampledControl) -> dict[str, object]:
     """The loop options a run uses beyond the continuous loop (the compiled loop has none)."""
     options: dict[str, object] = {}
     if isinstance(control, SampledControl):
@@ -499,7 +499,7 @@ def _backend(backend: str | None) -> str:
     return backend
 
 
-def _print_status(message: str) -> None:
+def print_status(message: str) -> None:
     import sys
 
     print(f"pinadapt: {message}", file=sys.stderr, flush=True)

@@ -54,7 +54,7 @@ from ..control.parameterization import Parameterization
 from ..model.payload import Payload, PayloadEvent
 from ..model.robot import Robot
 from .mujoco_model import build_arm, full_mass_matrix, import_mujoco
-from .plant import _true_parameters
+from .plant import true_parameters_or_none
 
 #: MuJoCo's warnings that it reset a bad state or refused a bad control (a diverged step).
 _BAD_STATE = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
@@ -302,7 +302,7 @@ class MujocoPlant:
             friction = None
             if isinstance(parameterization, FrictionParameterization):
                 friction = (self.damping, self.friction_loss)
-            self._cache[key] = _true_parameters(parameterization, robot, friction)
+            self._cache[key] = true_parameters_or_none(parameterization, robot, friction)
         return self._cache[key]
 
     # ----------------------------------------------------------------- payloads

@@ -227,7 +227,7 @@ class PinocchioPlant:
             friction = None
             if isinstance(parameterization, FrictionParameterization):
                 friction = (self.damping, np.zeros(self.nv))
-            self._cache[key] = _true_parameters(parameterization, robot, friction)
+            self._cache[key] = true_parameters_or_none(parameterization, robot, friction)
         return self._cache[key]
 
 
@@ -235,7 +235,7 @@ class TruthWarning(PinadaptWarning):
     """A parameterisation that cannot give the true parameters: no θ_true and no V are logged."""
 
 
-def _true_parameters(
+def true_parameters_or_none(
     parameterization: Parameterization, robot: Robot, friction: Any = None
 ) -> FloatArray | None:
     """``parameterization.true_parameters(robot)``, or ``None`` with one warning saying why."""

@@ -240,7 +240,7 @@ class RunLog:
                 if truth_last is not None and np.all(np.isfinite(truth_last))
                 else None
             ),
-            lyapunov_max_rise=_max_rise(arrays["t"], V, event_times),
+            lyapunov_max_rise=max_rise(arrays["t"], V, event_times),
             t_final=float(arrays["t"][-1]) if m else 0.0,
             **summary_args,  # type: ignore[arg-type]
         )
@@ -256,7 +256,7 @@ class RunLog:
         )
 
 
-def _max_rise(t: FloatArray, V: FloatArray, events: tuple[float, ...]) -> float | None:
+def max_rise(t: FloatArray, V: FloatArray, events: tuple[float, ...]) -> float | None:
     """Largest V[i+1] - V[i] over steps that do not straddle an event."""
     if V.size < 2 or not np.all(np.isfinite(V)):
         return None

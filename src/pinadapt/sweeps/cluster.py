@@ -13,7 +13,8 @@ from ..exceptions import ClusterError, MissingDependencyError
 CONNECT_TIMEOUT = 10.0
 
 
-def _distributed() -> Any:
+def import_distributed() -> Any:
+    """Dask's ``distributed``, or :class:`MissingDependencyError` naming the ``sweep`` extra."""
     try:
         import distributed
     except ImportError:
@@ -28,7 +29,7 @@ def local_client(workers: int | None = None, *, retries: int = 3) -> Iterator[An
     The cluster has ``workers`` processes (default: the cores) of one thread each and listens
     on 127.0.0.1 only (its dashboard, if bokeh is installed, on a free loopback port).
     """
-    distributed = _distributed()
+    distributed = import_distributed()
     import dask
 
     count = workers if workers is not None else (os.cpu_count() or 1)
@@ -58,7 +59,7 @@ def remote_client(address: str, *, timeout: float = CONNECT_TIMEOUT) -> Iterator
     Raises:
         ClusterError: No scheduler answers within ``timeout`` seconds.
     """
-    distributed = _distributed()
+    distributed = import_distributed()
     try:
         client = distributed.Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as error:

@@ -17,7 +17,13 @@ from pathlib import Path
 from typing import Any
 
 from ..scenario import run_scenario, scenario_id
-from .cluster import CONNECT_TIMEOUT, _distributed, local_client, remote_client, wait_for_workers
+from .cluster import (
+    CONNECT_TIMEOUT,
+    import_distributed,
+    local_client,
+    remote_client,
+    wait_for_workers,
+)
 from .spec import SweepSpec
 from .table import FINISHED, SweepFile, as_table, cells, header, typed_columns, write_parquet
 
@@ -169,7 +175,7 @@ def _stream(
     """
     if not todo:
         return
-    distributed = _distributed()
+    distributed = import_distributed()
     pending = iter(todo)
     by_key: dict[str, tuple[str, dict[str, Any]]] = {}
 

@@ -33,7 +33,7 @@ from .scene import (
     PayloadSpec,
 )
 from .server import SERVER_TIMEOUT, LiveView, serve
-from .server import _meshcat as _meshcat  # the CLI checks for meshcat before a run
+from .server import import_meshcat as import_meshcat  # the CLI checks for meshcat before a run
 
 __all__ = [
     "DESIRED_PATH_COLOR",

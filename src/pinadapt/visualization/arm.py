@@ -2,7 +2,7 @@
 
 :func:`visual_model` builds Pinocchio's visual ``GeometryModel`` of a :class:`Robot` (meshes
 resolved against ``robot.package_dirs``, e.g. example-robot-data's share folder), cached per
-URDF. ``_Arm`` draws one copy of the arm under a scene node, either from the mesh files (the
+URDF. ``Arm`` draws one copy of the arm under a scene node, either from the mesh files (the
 arm itself) or as a translucent ghost of simplified meshes (the desired trajectory), and turns
 configurations into meshcat animation tracks.
 """
@@ -72,7 +72,7 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
     return geometry.copy()
 
 
-class _Arm:
+class Arm:
     """One copy of the arm's visuals in the viewer, under ``vis[root]`` (private).
 
     The arm itself is drawn by Pinocchio's ``MeshcatVisualizer`` from the mesh files (their
@@ -146,17 +146,20 @@ class _Arm:
             self.indices.append(index)
 
     def placements(self, q: FloatArray) -> list[pin.SE3]:
+        """The world placement of each drawn visual at configuration ``q``."""
         pin.forwardKinematics(self.model, self.data, q)
         pin.updateGeometryPlacements(self.model, self.data, self.geometry, self.geometry_data)
         return [pin.SE3(self.geometry_data.oMg[i]) for i in self.indices]
 
     def set_static(self, q: FloatArray) -> None:
+        """Show the arm still at configuration ``q``."""
         for node, scale, placement in zip(self.nodes, self.scales, self.placements(q), strict=True):
             self.vis[node].set_transform(placement.homogeneous @ np.diag([*scale, 1.0]))
 
     def add_tracks(
         self, animation: Any, keys: list[float], configurations: Sequence[FloatArray], fps: float
     ) -> None:
+        """Add to ``animation`` each visual's pose at ``configurations`` (frames ``keys``)."""
         from meshcat.animation import AnimationClip, AnimationTrack
 
         count = len(self.nodes)

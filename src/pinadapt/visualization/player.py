@@ -25,21 +25,21 @@ from .._validation import FloatArray, as_positive_float, as_vector
 from ..exceptions import DimensionError, InvalidValueError, OutputError, ViewerError
 from ..model.robot import Robot
 from . import server
-from .arm import GHOST_RGBA, _Arm
+from .arm import GHOST_RGBA, Arm
 from .scene import (
-    _MAX_PATH_POINTS,
     DESIRED_PATH_COLOR,
+    MAX_PATH_POINTS,
     PATH_COLOR,
     PayloadSpec,
-    _add_path,
-    _add_payload,
-    _check_result,
-    _frame_rows,
-    _payload_spec,
-    _point_camera,
-    _tip_frame_id,
+    add_path,
+    add_payload,
+    check_result,
+    frame_rows,
+    payload_spec,
+    point_camera,
+    tip_frame_id,
 )
-from .server import _viewer_errors, _visualizer, serve
+from .server import serve, viewer_errors, visualizer
 
 if TYPE_CHECKING:
     from ..simulation.loop import SimulationResult
@@ -73,16 +73,16 @@ def show(
         URDFError: The visual geometry cannot be loaded.
         ViewerError: The viewer failed.
     """
-    server._meshcat()
+    server.import_meshcat()
     configuration = _as_configuration(robot, q)
-    vis, started = _visualizer(viewer)
+    vis, started = visualizer(viewer)
     try:
-        with _viewer_errors():
+        with viewer_errors():
             vis[name].delete()
-            arm = _Arm(robot, vis, f"{name}/arm")
+            arm = Arm(robot, vis, f"{name}/arm")
             arm.set_static(configuration)
             if camera:
-                _point_camera(vis, arm.extent_points([configuration]))
+                point_camera(vis, arm.extent_points([configuration]))
     except BaseException:
         if started is not None:
             started.close()
@@ -142,32 +142,32 @@ def animate(
         URDFError: The visual geometry cannot be loaded.
         ViewerError: The viewer failed.
     """
-    meshcat = server._meshcat()
+    meshcat = server.import_meshcat()
     fps = as_positive_float("fps", fps)
     if not isinstance(repetitions, int) or repetitions < 1:
         raise InvalidValueError("repetitions", f"must be a whole number >= 1, got {repetitions!r}")
-    times, actual, desired = _check_result(robot, result)
-    rows = _frame_rows(times, fps)
+    times, actual, desired = check_result(robot, result)
+    rows = frame_rows(times, fps)
     keys = ((times[rows] - times[0]) * fps).tolist()  # meshcat key times are in frames
     configurations = [robot.configuration(actual[i]) for i in rows]
     targets = [robot.configuration(desired[i]) for i in rows] if ghost else []
-    tip = _tip_frame_id(robot, tip_frame) if path else None
-    attached = _payload_spec(payload, result, robot)
+    tip = tip_frame_id(robot, tip_frame) if path else None
+    attached = payload_spec(payload, result, robot)
 
-    vis, started = _visualizer(viewer)
+    vis, started = visualizer(viewer)
     try:
-        with _viewer_errors():
+        with viewer_errors():
             vis[name].delete()
             animation = meshcat.animation.Animation(default_framerate=fps)
-            arm = _Arm(robot, vis, f"{name}/arm")
+            arm = Arm(robot, vis, f"{name}/arm")
             arm.set_static(configurations[0])
             arm.add_tracks(animation, keys, configurations, fps)
             if ghost:
-                shadow = _Arm(robot, vis, f"{name}/desired", rgba=GHOST_RGBA)
+                shadow = Arm(robot, vis, f"{name}/desired", rgba=GHOST_RGBA)
                 shadow.set_static(targets[0])
                 shadow.add_tracks(animation, keys, targets, fps)
             if attached is not None:
-                _add_payload(
+                add_payload(
                     vis,
                     f"{name}/payload",
                     robot,
@@ -179,11 +179,11 @@ def animate(
                     fps,
                 )
             if tip is not None:
-                stride = max(1, len(times) // _MAX_PATH_POINTS)
+                stride = max(1, len(times) // MAX_PATH_POINTS)
                 dense = np.unique(np.r_[np.arange(0, len(times), stride), len(times) - 1])
-                _add_path(vis, f"{name}/tip_path", robot, tip, actual[dense], PATH_COLOR, 1.0)
+                add_path(vis, f"{name}/tip_path", robot, tip, actual[dense], PATH_COLOR, 1.0)
                 if ghost:
-                    _add_path(
+                    add_path(
                         vis,
                         f"{name}/desired_tip_path",
                         robot,
@@ -193,7 +193,7 @@ def animate(
                         0.6,
                     )
             if camera:
-                _point_camera(vis, arm.extent_points(configurations + targets))
+                point_camera(vis, arm.extent_points(configurations + targets))
             vis.set_animation(animation, play=play, repetitions=repetitions)
     except BaseException:
         if started is not None:
@@ -226,7 +226,7 @@ def export_html(
         OutputError: The file cannot be written.
         ViewerError: The meshcat server failed.
     """
-    server._meshcat()
+    server.import_meshcat()
     if "viewer" in kwargs:
         raise InvalidValueError("viewer", "is not accepted: export_html uses its own server")
     target = Path(path)

@@ -37,13 +37,14 @@ PAYLOAD_COLOR = 0xF2B01E
 PAYLOAD_DENSITY = 300.0
 PAYLOAD_RADIUS_RANGE = (0.02, 0.3)
 
-_MAX_PATH_POINTS = 4000
+MAX_PATH_POINTS = 4000
 _CAMERA_FOV_DEG = 75.0  # meshcat's default camera (vertical field of view)
 _CAMERA_ASPECT = 4.0 / 3.0  # the narrowest window framed for
 _CAMERA_DIRECTION = np.array([0.45, -1.0, 0.45])  # camera seen from the base, world frame
 
 
-def _check_result(robot: Robot, result: SimulationResult) -> tuple[FloatArray, ...]:
+def check_result(robot: Robot, result: SimulationResult) -> tuple[FloatArray, ...]:
+    """``result``'s times, actual and desired angles, its finite rows only, checked."""
     times = np.asarray(result.t, dtype=float).reshape(-1)
     actual = np.asarray(result.q, dtype=float)
     desired = np.asarray(result.q_d, dtype=float)
@@ -63,7 +64,7 @@ def _check_result(robot: Robot, result: SimulationResult) -> tuple[FloatArray, .
     return times, actual, desired
 
 
-def _frame_rows(times: FloatArray, fps: float) -> np.ndarray:
+def frame_rows(times: FloatArray, fps: float) -> np.ndarray:
     """Indices of the rows nearest to ``t0 + k / fps``, without repeats, last row included."""
     if len(times) == 1:
         return np.zeros(1, dtype=int)
@@ -75,7 +76,8 @@ def _frame_rows(times: FloatArray, fps: float) -> np.ndarray:
     return np.unique(np.r_[nearest, len(times) - 1])
 
 
-def _tip_frame_id(robot: Robot, name: str | None) -> int:
+def tip_frame_id(robot: Robot, name: str | None) -> int:
+    """The frame whose path is drawn: ``name``, else ``tip``, else the last frame."""
     model = robot.model
     if name is not None:
         robot.frame_placement(name)  # raises UnknownLinkError with the options
@@ -85,9 +87,10 @@ def _tip_frame_id(robot: Robot, name: str | None) -> int:
     return len(model.frames) - 1
 
 
-def _payload_spec(
+def payload_spec(
     payload: PayloadSpec | None, result: SimulationResult, robot: Robot
 ) -> tuple[Payload, float] | None:
+    """The payload to draw and when it attaches [s], from any form ``animate`` accepts."""
     if payload is None:
         return None
     if isinstance(payload, PayloadEvent):
@@ -105,7 +108,7 @@ def _payload_spec(
     return body, when
 
 
-def _add_payload(
+def add_payload(
     vis: Any,
     node: str,
     robot: Robot,
@@ -116,6 +119,7 @@ def _add_payload(
     configurations: Sequence[FloatArray],
     fps: float,
 ) -> None:
+    """A sphere for the payload, moving with its link and shown from its attach time on."""
     import meshcat.geometry as mg
     from meshcat.animation import AnimationClip, AnimationTrack
 
@@ -147,7 +151,7 @@ def _add_payload(
     animation.clips[target.path] = clip
 
 
-def _add_path(
+def add_path(
     vis: Any,
     node: str,
     robot: Robot,
@@ -156,6 +160,7 @@ def _add_path(
     color: int,
     opacity: float,
 ) -> None:
+    """The path of ``frame`` along ``angles`` as a line of ``color``."""
     import meshcat.geometry as mg
 
     model = robot.model
@@ -169,7 +174,7 @@ def _add_path(
     vis[node].set_object(mg.Line(mg.PointsGeometry(points.astype(np.float32)), material))
 
 
-def _point_camera(vis: Any, points: FloatArray) -> None:
+def point_camera(vis: Any, points: FloatArray) -> None:
     """Place meshcat's default camera so that it sees all ``points`` (world frame).
 
     meshcat 0.3.2's camera always looks at the world origin (the arm's base), so only its

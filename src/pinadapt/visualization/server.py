@@ -4,10 +4,10 @@ meshcat 0.3.2's own server (``meshcat.Visualizer()``) serves HTTP on every inter
 ``listen`` without an address); :func:`serve` starts the same server in a child process with
 its HTTP and ZeroMQ sockets both bound to 127.0.0.1.
 
-``_visualizer`` gives the visualiser a drawing function draws into (starting a server when none
-is given), and ``_viewer_errors`` turns the server's silence into :class:`ViewerError`.
+``visualizer`` gives the visualiser a drawing function draws into (starting a server when none
+is given), and ``viewer_errors`` turns the server's silence into :class:`ViewerError`.
 
-meshcat (the ``viz`` extra) is imported only by ``_meshcat``, which every function of the
+meshcat (the ``viz`` extra) is imported only by ``import_meshcat``, which every function of the
 package calls through this module, at call time.
 """
 
@@ -74,7 +74,7 @@ main()
 """
 
 
-def _meshcat() -> ModuleType:
+def import_meshcat() -> ModuleType:
     """Import meshcat and the submodules used here, or raise MissingDependencyError."""
     from .._interrupts import deferred_sigint
 
@@ -143,7 +143,7 @@ def serve(*, open_browser: bool = False, timeout: float = SERVER_TIMEOUT) -> Liv
         MissingDependencyError: meshcat is not installed.
         ViewerError: The server did not start in time or exited.
     """
-    meshcat = _meshcat()
+    meshcat = import_meshcat()
     import zmq
 
     timeout = as_positive_float("timeout", timeout)
@@ -219,7 +219,7 @@ def _read_server_urls(
     return urls["zmq_url"], urls["web_url"]
 
 
-def _visualizer(viewer: Any) -> tuple[Any, LiveView | None]:
+def visualizer(viewer: Any) -> tuple[Any, LiveView | None]:
     """The meshcat visualiser to draw into, and the server if one was started for it."""
     if viewer is None:
         live = serve()
@@ -234,7 +234,7 @@ def _visualizer(viewer: Any) -> tuple[Any, LiveView | None]:
 
 
 @contextlib.contextmanager
-def _viewer_errors() -> Iterator[None]:
+def viewer_errors() -> Iterator[None]:
     """Turn the viewer's communication errors into :class:`ViewerError`."""
     import zmq
 

@@ -354,11 +354,11 @@ def momentum_form(param: Any, q: FloatArray, qdot: FloatArray) -> tuple[FloatArr
 
     :math:`Y_p \\theta + b_p = M(q) \\dot q` and :math:`Y_r \\theta + b_r = g - C^T \\dot q`:
     the parameterisation's exact ``momentum_regressors`` when it has them, else
-    :func:`_momentum_regressor` and :func:`_rest_regressor`.
+    :func:`momentum_regressor` and :func:`rest_regressor`.
     """
     exact = getattr(param, "momentum_regressors", None)
     if exact is None:
-        return _momentum_regressor(param, q, qdot), _rest_regressor(param, q, qdot)
+        return momentum_regressor(param, q, qdot), rest_regressor(param, q, qdot)
     terms = exact(q, qdot)
     n = terms.momentum.shape[0]
     b_p = np.zeros(n) if terms.momentum_known is None else terms.momentum_known
@@ -374,7 +374,7 @@ def _augmented(param: Any, q: FloatArray, qdot: FloatArray, v: FloatArray, a: Fl
     return np.column_stack((Y, b))
 
 
-def _momentum_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
+def momentum_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
     """:math:`[Y_p \\mid b_p]` with :math:`Y_p \\theta + b_p = M(q) \\dot q`."""
     zero = np.zeros(qdot.shape)
     return np.asarray(
@@ -382,7 +382,7 @@ def _momentum_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArr
     )
 
 
-def _rest_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
+def rest_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
     """:math:`[Y_r \\mid b_r]` with :math:`Y_r \\theta + b_r = g(q) - C^T(q, \\dot q) \\dot q`.
 
     :math:`C^T \\dot q = \\dot M \\dot q - C \\dot q`; :math:`\\dot M \\dot q` is the derivative
@@ -400,6 +400,6 @@ def _rest_regressor(param: Any, q: FloatArray, qdot: FloatArray) -> FloatArray:
     else:
         forward, backward = q + h * qdot, q - h * qdot
     Y_mdot = (
-        _momentum_regressor(param, forward, qdot) - _momentum_regressor(param, backward, qdot)
+        momentum_regressor(param, forward, qdot) - momentum_regressor(param, backward, qdot)
     ) / (2.0 * h)
     return np.asarray(Y_g - (Y_mdot - Y_c))
