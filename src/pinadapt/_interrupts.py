@@ -29,6 +29,14 @@ from typing import Any
 _received = 0
 
 
+def _replaceable(signum: int) -> Any:
+    """The handler of ``signum`` if this thread may replace it and it is not ignored, else None."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    previous = signal.getsignal(signum)
+    return None if previous is signal.SIG_IGN else previous
+
+
 @contextlib.contextmanager
 def deferred_sigint() -> Iterator[None]:
     """Hold SIGINT during the block; deliver it to the previous handler when the block ends.
@@ -36,11 +44,8 @@ def deferred_sigint() -> Iterator[None]:
     Outside the main thread (where Python cannot set handlers), or when SIGINT is ignored,
     the block runs unchanged.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.getsignal(signal.SIGINT)
-    if previous is signal.SIG_IGN or previous is None:
+    previous = _replaceable(signal.SIGINT)
+    if previous is None:
         yield
         return
     held: list[FrameType | None] = []
@@ -109,11 +114,8 @@ def sigterm_exits() -> Iterator[None]:
     then run as on any other exit; 143 = 128 + SIGTERM, the status a shell reports. Outside
     the main thread, or when SIGTERM is ignored, the block runs unchanged.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.getsignal(signal.SIGTERM)
-    if previous is signal.SIG_IGN or previous is None:
+    previous = _replaceable(signal.SIGTERM)
+    if previous is None:
         yield
         return
 

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_spd_matrix
-from .parameterization import Parameterization, check_parameterization
+from .parameterization import Parameterization, check_parameterization, joint_names_of
 
 
 class ArmatureParameterization:
@@ -43,13 +43,9 @@ class ArmatureParameterization:
         check_parameterization(rigid)
         self.rigid = rigid
         self.nq, self.nv = rigid.nq, rigid.nv
-        robot = getattr(rigid, "robot", None)
-        if robot is not None:
-            self.robot = robot
-            joints = tuple(robot.joint_names)
-        else:
-            joints = tuple(f"joint{i + 1}" for i in range(self.nv))
-        self.joint_names = joints
+        if getattr(rigid, "robot", None) is not None:
+            self.robot = rigid.robot  # type: ignore[attr-defined]
+        joints = self.joint_names = joint_names_of(rigid)
         self.names = tuple(rigid.names) + tuple(f"{j}.armature" for j in joints)
         self.n_rigid = len(rigid.names)
         bodies = getattr(rigid, "bodies", None)

@@ -34,7 +34,12 @@ from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float, as_vector
 from ..exceptions import InvalidValueError
-from .parameterization import MomentumRegressors, Parameterization, check_parameterization
+from .parameterization import (
+    MomentumRegressors,
+    Parameterization,
+    check_parameterization,
+    joint_names_of,
+)
 
 #: :math:`v_s` [rad/s, m/s] of the smoothed Coulomb term by default.
 DEFAULT_SMOOTHING = 0.01
@@ -72,13 +77,9 @@ class FrictionParameterization:
         self.rigid = rigid
         self.smoothing = as_positive_float("friction smoothing", smoothing)
         self.nq, self.nv = rigid.nq, rigid.nv
-        robot = getattr(rigid, "robot", None)
-        if robot is not None:
-            self.robot = robot
-            joints = tuple(robot.joint_names)
-        else:
-            joints = tuple(f"joint{i + 1}" for i in range(self.nv))
-        self.joint_names = joints
+        if getattr(rigid, "robot", None) is not None:
+            self.robot = rigid.robot  # type: ignore[attr-defined]
+        joints = self.joint_names = joint_names_of(rigid)
         self.names = (
             tuple(rigid.names)
             + tuple(f"{j}.viscous" for j in joints)

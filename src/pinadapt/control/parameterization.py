@@ -93,6 +93,14 @@ class Parameterization(Protocol):
         ...
 
 
+def joint_names_of(parameterization: Parameterization) -> tuple[str, ...]:
+    """The joint names of ``parameterization``'s robot; ``joint1`` … ``jointN`` without one."""
+    robot = getattr(parameterization, "robot", None)
+    if robot is not None:
+        return tuple(robot.joint_names)
+    return tuple(f"joint{i + 1}" for i in range(int(parameterization.nv)))
+
+
 #: What a parameterisation must have at run time.
 REQUIRED = ("names", "nq", "nv", "__call__")
 

@@ -54,7 +54,7 @@ from ..control.parameterization import Parameterization
 from ..model.payload import Payload, PayloadEvent
 from ..model.robot import Robot
 from .mujoco_model import build_arm, full_mass_matrix, import_mujoco
-from .plant import true_parameters_or_none
+from .plant import segment_at, true_parameters_or_none
 
 #: MuJoCo's warnings that it reset a bad state or refused a bad control (a diverged step).
 _BAD_STATE = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
@@ -170,11 +170,7 @@ class MujocoPlant:
         return self._robots[self._segment(t)]
 
     def _segment(self, t: float) -> int:
-        times = self._times
-        for i in range(len(times) - 1, 0, -1):
-            if t >= times[i]:
-                return i
-        return 0
+        return segment_at(self._times, t)
 
     # ----------------------------------------------------------------- state
     def _views(self) -> None:

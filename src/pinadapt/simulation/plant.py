@@ -12,6 +12,7 @@ lesson's program).
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 import warnings
@@ -139,12 +140,7 @@ class PinocchioPlant:
         return tuple(self._times[1:])
 
     def _segment(self, t: float) -> int:
-        """Index of the payload segment in force at ``t``."""
-        times = self._times
-        for i in range(len(times) - 1, 0, -1):
-            if t >= times[i]:
-                return i
-        return 0
+        return segment_at(self._times, t)
 
     def robot_at(self, t: float) -> Robot:
         """The true robot (with the payloads attached by then) at time ``t``."""
@@ -233,6 +229,14 @@ class PinocchioPlant:
 
 class TruthWarning(PinadaptWarning):
     """A parameterisation that cannot give the true parameters: no θ_true and no V are logged."""
+
+
+def segment_at(times: Sequence[float], t: float) -> int:
+    """Index of the payload segment in force at ``t``: the last ``times[i] <= t`` (0 before all).
+
+    ``times[0]`` is the run's start; segment ``i`` begins when the ``i``-th payload attaches.
+    """
+    return max(0, bisect.bisect_right(times, t, lo=1) - 1)
 
 
 def true_parameters_or_none(
