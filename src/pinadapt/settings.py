@@ -222,7 +222,7 @@ _ROWS: tuple[Setting, ...] = (
     Setting("control_rate", NUMBER, "loop", None, "sampled control at this rate [Hz]", "Hz",
             "control rate", commands=_LAW, flag=Flag(metavar="HZ")),
     Setting("discrete_update", str, "loop", "euler", "discrete estimate update over a period"
-            " (default euler, the lesson's Problem 6)", label="discrete update", commands=_LAW,
+            " (default euler, the forward-Euler step)", label="discrete update", commands=_LAW,
             flag=Flag(str, choices=("euler", "rk4")), check=_one_of("euler", "rk4")),
     Setting("delay", bool, "loop", False, "apply each torque one period late", label="delay",
             commands=_LAW, flag=_SWITCH),

@@ -3,7 +3,7 @@ r"""Actuator torque limits: where they come from and how the controller respects
 The controller saturates its command elementwise,
 :math:`\tau_i = \mathrm{sat}(\tau_{c,i}) = \max(-\bar\tau_i, \min(\bar\tau_i, \tau_{c,i}))`, so
 the arm never receives more than :math:`\bar\tau`. Saturation breaks the exact cancellation
-of the Slotine–Li proof (the lesson's §9): the error dynamics become
+of the Slotine–Li proof (Slotine and Li 1987): the error dynamics become
 :math:`M \dot s + C s + K_D s = Y \tilde\theta + (\tau - \tau_c)`, and plain gradient
 adaptation keeps integrating :math:`-\Gamma Y^T s` while the arm cannot follow, so the
 estimate winds up. The *saturation-aware* rule used here (``saturation_aware=True`` in

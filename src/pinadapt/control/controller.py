@@ -12,7 +12,7 @@ With :math:`e = q \ominus q_d` and :math:`\dot e = \dot q - \dot q_d`,
 with :math:`f` the adaptation law (:mod:`pinadapt.control.adaptation`; by default the gradient
 law :math:`-\Gamma Y^T s` of Slotine and Li 1987). The projection is the law's, onto the
 tangent cone of the box :math:`[\theta_{min}, \theta_{max}]` at the bounds :math:`\hat\theta`
-touches: by default it zeroes each update component that points out (the lesson's operator);
+touches: by default it zeroes each update component that points out;
 a law with a full gain projects in its metric (:meth:`AdaptationLaw.project`). The simulation
 also clips :math:`\hat\theta` to the box after each step. With the
 gradient law and constant true parameters in the box,

@@ -13,7 +13,7 @@ At sample :math:`k` (time :math:`t_k = t_0 + k h`):
 2. :math:`\tau_k = \mathrm{sat}(Y_k \hat\theta_k - K_D s_k)` (:class:`~pinadapt.SlotineLi`);
 3. the estimate advances over the period with the law's inputs held (zero-order hold):
 
-   - ``"euler"`` (default; the lesson's Problem 6 form):
+   - ``"euler"`` (default; the forward-Euler update of a sampled adaptive law):
      :math:`\hat\theta_{k+1} = \hat\theta_k + h\,\mathrm{Proj}(f(Y_k, s_k, \hat\theta_k, z_k))`
      — for the gradient law :math:`\hat\theta_{k+1} = \hat\theta_k - h \Gamma Y_k^T s_k`;
    - ``"rk4"``: classical RK4 of :math:`\dot{\hat\theta} = \mathrm{Proj}(f(Y_k, s_k,
@@ -28,7 +28,9 @@ At sample :math:`k` (time :math:`t_k = t_0 + k h`):
 
 The effective discrete gain is :math:`h\Gamma`: for a fixed :math:`h`, large :math:`\Gamma`
 makes the update overshoot and the loop diverge although the continuous-time
-:math:`\dot V \le 0` (the lesson's Problem 6; ``examples/discrete_gain.py``).
+:math:`\dot V \le 0` (G. C. Goodwin and K. S. Sin, *Adaptive Filtering, Prediction and
+Control*, 1984, ch. 3, on the step size of discrete gradient updates;
+``examples/discrete_gain.py`` shows it).
 """
 
 from __future__ import annotations

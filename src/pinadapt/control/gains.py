@@ -2,8 +2,8 @@ r"""Gains scaled to an arm and to the loop it runs in, for robots without hand-t
 
 The rules (documented so that runs are reproducible):
 
-- :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; the lesson's 5 leaves twice the
-  error for the same :math:`s`).
+- :math:`\Lambda = \lambda I` (default :math:`\lambda = 10` 1/s; :math:`\lambda = 5` leaves
+  twice the error for the same :math:`s`).
 - :math:`K_D` starts at :math:`\kappa\,(M(q^*) + \delta I)` at the trajectory's start
   :math:`q^*` (:math:`\kappa` default 200 1/s; the floor :math:`\delta = 0.1 \max_i
   M_{ii}(q^*)` stiffens light wrist joints), where every mode of the filtered error (the

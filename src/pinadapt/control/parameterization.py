@@ -6,7 +6,6 @@ Three are provided:
 - :class:`BaseParameterization`: the Pinocchio base regressor :math:`Y_b` (identifiable,
   minimal; the usual choice),
 - :class:`StandardParameterization`: the full standard regressor (10 per body; redundant),
-- :class:`LessonParameterization`: the lesson's closed-form 5-column 2R regressor,
 - :class:`UserBasisParameterization`: the base regressor in a user's own basis
   :math:`\theta_u = T \theta_b` (e.g. the published :math:`a_1 \dots a_4` of a 2-link arm).
 

@@ -1,7 +1,9 @@
 r"""Joint velocity from measured positions: a filtered differentiator.
 
 Raw finite differences of encoder readings amplify quantisation and noise by :math:`1/h` and
-can destabilise a high-gain adaptive loop (the lesson's §9). The estimate here is the backward
+can destabilise a high-gain adaptive loop (C. E. Rohrs, L. Valavani, M. Athans and G. Stein,
+"Robustness of continuous-time adaptive control algorithms in the presence of unmodeled
+dynamics", IEEE Trans. Automatic Control 30(9), 1985). The estimate here is the backward
 difference passed through a Butterworth low-pass of order 1 or 2 with cut-off :math:`f_c`:
 
 .. math::

@@ -1,6 +1,7 @@
 r"""Which base parameters a motion excites: the information matrix, its spectrum and windows.
 
-Tracking does not imply :math:`\hat\theta \to \theta` (lesson §8.3, Problem 3): estimates
+Tracking does not imply :math:`\hat\theta \to \theta` (persistent excitation: K. S.
+Narendra and A. M. Annaswamy, *Stable Adaptive Systems*, 1989, ch. 6): estimates
 converge only along the directions the motion excites, those where
 :math:`W = \int Y_b^T Y_b\, dt` is large. This module measures that, from a desired trajectory
 before a run (:func:`trajectory_excitation`) or from the logged motion after it

@@ -51,7 +51,7 @@ class PayloadEvent:
     """A payload attached at a given time.
 
     The true parameters switch for every dynamics evaluation at a time ``t >= time``
-    (continuous time, as the lesson's program: inside an RK4 step, a stage at or after
+    (continuous time: inside an RK4 step, a stage at or after
     ``time`` already sees the payload).
 
     Attributes:

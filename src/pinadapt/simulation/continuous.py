@@ -1,7 +1,7 @@
 r"""Continuous-time control, one of the loop's two ways to close the loop (the other: sampled).
 
 The controller and its adaptation law are evaluated inside every RK4 stage (continuous-time
-adaptation, as the lesson): the estimate :math:`\hat\theta` and the law's internal state
+adaptation): the estimate :math:`\hat\theta` and the law's internal state
 :math:`z` (filters, a gain matrix) are integrated with the arm's state, ``x = [q, qdot,
 theta_hat, z]``. After each step :math:`\hat\theta` is clipped to its box (the controller's
 :meth:`~pinadapt.SlotineLi.clip`), the law's constraint restored, and a law that integrates

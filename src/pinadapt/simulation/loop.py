@@ -6,7 +6,7 @@ what it keeps after a step. The control is one of two components:
 
 - :class:`~pinadapt.simulation.continuous.ContinuousControl` (the default): the controller and
   its adaptation law in every RK4 stage, the estimate and the law's state integrated with the
-  arm (continuous-time adaptation, as the lesson);
+  arm (continuous-time adaptation);
 - :class:`~pinadapt.simulation.sampled.SampledControl` (``sampling=``): the deployable
   :class:`~pinadapt.control.digital.DigitalController` at its control instants on the sensors'
   readings, its torque held in between (zero-order hold), the estimate advancing inside it.

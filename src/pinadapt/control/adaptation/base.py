@@ -106,9 +106,10 @@ class AdaptationLaw(ABC):
 
         ``at_lower`` and ``at_upper`` mark the components at their lower and upper bounds
         (bool arrays); the controller calls this only when some of them point out of the box.
-        The default zeroes those, the projection of the lesson's §8.1, which is the tangent
-        cone's projection in :math:`\\Gamma^{-1}`'s metric for a diagonal gain and keeps
-        :math:`\\dot V \\le 0` there. Laws with a full gain matrix :math:`G` override it with
+        The default zeroes those (the gradient projection of Ioannou and Sun, *Robust Adaptive
+        Control*, 1996, §4.4), the tangent cone's projection in :math:`\\Gamma^{-1}`'s metric
+        for a diagonal gain, which keeps :math:`\\dot V \\le 0` there. Laws with a full gain
+        matrix :math:`G` override it with
         :func:`~pinadapt.control.adaptation.projection.tangent_cone_projection` in
         :math:`G^{-1}`'s metric.
         """

@@ -5,7 +5,8 @@ r"""The gradient law of Slotine and Li.
 
 so that with :math:`V = \tfrac12 s^T M s + V_\theta`, :math:`\dot V = -s^T K_D s \le 0`
 (J.-J. E. Slotine and W. Li, "On the adaptive control of robot manipulators", Int. J. Robotics
-Research 6(3), 1987). The controller's box projection keeps this inequality (the lesson's §8.1).
+Research 6(3), 1987). The controller's box projection keeps this inequality (P. A. Ioannou
+and J. Sun, *Robust Adaptive Control*, 1996, §4.4).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 r"""Robust modifications usable with any law: :math:`\sigma`-leakage and a dead zone.
 
 Both trade the exact convergence of the ideal law for boundedness under disturbances,
-noise and unmodelled dynamics (the lesson's §8.2; P. A. Ioannou and J. Sun, *Robust Adaptive
+noise and unmodelled dynamics (P. A. Ioannou and J. Sun, *Robust Adaptive
 Control*, Prentice Hall, 1996, §8.4 (leakage, σ-modification) and §8.5 (dead zone)).
 
 - :class:`Leakage`: :math:`\dot{\hat\theta} = f(\cdot) - \sigma\, G\,(\hat\theta - \theta_0)`,
