@@ -100,7 +100,7 @@ def test_example_arms_ship_their_designs() -> None:
     ``python benchmarks/designs.py`` and commit the files.
     """
     from pinadapt.excitation.cache import SHIPPED, design_file_name
-    from pinadapt.model.robot import EXAMPLES
+    from pinadapt.model.examples import EXAMPLES
 
     for name in sorted(EXAMPLES):
         robot = Robot.from_example(name)

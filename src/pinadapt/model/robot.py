@@ -22,7 +22,7 @@ from ..exceptions import (
     URDFError,
 )
 from .chain import end_of_chain
-from .examples import EXAMPLES as EXAMPLES  # re-exported: the names' old home
+from .examples import EXAMPLES as EXAMPLES  # also importable from here, beside Robot.from_example
 from .examples import example_robot_data_share as example_robot_data_share
 from .examples import example_source
 from .examples import robots_dir as robots_dir
