@@ -70,9 +70,16 @@ def test_every_exception_is_a_documented_pinadapt_error():
     assert undocumented == []
 
 
+def _importable() -> list[str]:
+    """Every name that imports from ``pinadapt`` (its stub's, beyond the documented __all__)."""
+    from pinadapt._lazy import stub_names
+
+    return list(stub_names("pinadapt", pinadapt.__file__ or "")[0])
+
+
 def test_exported_errors_and_warnings():
-    """Every exception class is exported as a PinadaptError; exported warnings are UserWarnings."""
-    exported = {name: getattr(pinadapt, name) for name in pinadapt.__all__}
+    """Every exception class imports from pinadapt as a PinadaptError; warnings are UserWarnings."""
+    exported = {name: getattr(pinadapt, name) for name in _importable()}
     classes = {name: v for name, v in exported.items() if inspect.isclass(v)}
     errors = {
         n for n, v in classes.items() if issubclass(v, BaseException) and not issubclass(v, Warning)
@@ -158,7 +165,7 @@ def test_every_warning_is_a_pinadapt_warning() -> None:
     """Every warning class pinadapt exports derives from PinadaptWarning and UserWarning."""
     import pinadapt
 
-    names = [n for n in pinadapt.__all__ if n.endswith("Warning")]
+    names = [n for n in _importable() if n.endswith("Warning")]
     assert len(names) >= 5
     for name in names:
         cls = getattr(pinadapt, name)

@@ -30,7 +30,10 @@ TINY = {"robot": "planar_2r", "t_final": 0.3}
         ),
         (
             {"zzz": 1},
-            ["unknown key 'zzz'", "keys are: adapt, adapt_friction, adaptation_rate, amplitude"],
+            [
+                "unknown key 'zzz'",
+                "keys are: adapt, adapt_armature, adapt_friction, adaptation_rate",
+            ],
         ),
         ({"t_final": "long"}, ["'t_final' must be a number"]),
         ({"harmonics": 2.5}, ["'harmonics' must be a whole number"]),
