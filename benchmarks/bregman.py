@@ -36,6 +36,9 @@ from _harness import Target, main, table
 
 import pinadapt
 from pinadapt import Payload, PayloadEvent, PinocchioPlant, consistent_fraction
+from pinadapt.control.adaptation.options import LawOptions
+from pinadapt.control.gains import GainOptions
+from pinadapt.simulation.options import PayloadOptions
 
 LINK = "panda_link8"
 MASS = 1.0
@@ -75,18 +78,12 @@ def _experiment(law: str, adapt: str, inertia: float, t_final: float) -> Any:
     ex = pinadapt.arm_experiment(
         robot,
         t_final=t_final,
-        payload_mass=MASS,
-        payload_link=LINK,
-        payload_com=COM,
-        payload_time=0.0,
-        law=law,
-        adapt=adapt,
-        # Pinned (see the module docs): sum of sines, nominal prior, λ = 5, κ = 20, ρ = 1.
         trajectory="sines",
         prior="true",
-        bandwidth=5.0,
-        damping_rate=20.0,
-        adaptation_rate=1.0,
+        payload=PayloadOptions(mass=MASS, link=LINK, com=COM, time=0.0),
+        law=LawOptions(law=law, adapt=adapt),
+        # Pinned (see the module docs): sum of sines, nominal prior, λ = 5, κ = 20, ρ = 1.
+        gains=GainOptions(bandwidth=5.0, damping_rate=20.0, adaptation_rate=1.0),
     )
     if inertia:
         payload = Payload(mass=MASS, link=LINK, com=np.array(COM), inertia=inertia * np.eye(3))

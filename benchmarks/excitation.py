@@ -143,7 +143,7 @@ def default_run(robot: Any, mass: float, t_final: float) -> dict[str, Any]:
     """``arm_experiment`` with every default and a payload: tracking and boundedness."""
     start = time.perf_counter()
     try:
-        result = pinadapt.arm_experiment(robot, t_final=t_final, payload_mass=mass).run(log_every=5)
+        result = pinadapt.arm_experiment(robot, t_final=t_final, payload=mass).run(log_every=5)
     except pinadapt.DivergenceError as error:  # a diverged run is a result here
         return {"bounded": False, "error": str(error)}
     s = result.summary

@@ -2,7 +2,7 @@
 
 The ``panda`` case runs the experiment of ``pinadapt run panda --payload-mass 1`` (10 s,
 payload at 4 s; ``--quick``: 5 s) twice, built as ``run`` builds it (``arm_experiment`` given
-the loop's sampling, so that the gains keep their margin in it, then ``with_loop``):
+the loop, so that the gains keep their margin in it):
 
 - ``ideal``: the continuous loop;
 - ``hardware``: the controller at 1 kHz with 1e-4 rad position noise, a 50 Hz second-order
@@ -49,10 +49,7 @@ def run(robot: Any, t_final: float, options: Any) -> dict[str, Any]:
     """One run's figures, as ``pinadapt run`` builds the experiment (``diverged`` if it blew up)."""
     from pinadapt.control.actuators import effort_limits
 
-    experiment = pinadapt.arm_experiment(
-        robot, t_final=t_final, payload_mass=1.0, sampling=options.sampling()
-    )
-    experiment = pinadapt.with_loop(experiment, options)
+    experiment = pinadapt.arm_experiment(robot, t_final=t_final, payload=1.0, loop=options)
     start = time.perf_counter()
     try:
         s = experiment.run(lyapunov=False).summary

@@ -23,6 +23,7 @@ import numpy as np
 from _harness import Target, main, table
 
 import pinadapt
+from pinadapt.simulation.options import PriorOptions
 
 TARGETS = (
     Target(
@@ -81,7 +82,9 @@ def replay_physical(quick: bool) -> dict[str, Any]:
 def panda(quick: bool) -> dict[str, Any]:
     robot = pinadapt.Robot.from_example("panda")
     t_final = 5.0 if quick else 20.0
-    experiment = pinadapt.arm_experiment(robot, t_final=t_final, law="composite", initial_scale=0.7)
+    experiment = pinadapt.arm_experiment(
+        robot, t_final=t_final, law="composite", prior=PriorOptions(initial_scale=0.7)
+    )
     result = experiment.run(lyapunov=False, log_every=100)
     truth, estimate = result.theta_true[-1], result.theta_hat[-1]
     relative = np.abs(estimate - truth) / np.maximum(np.abs(truth), 1e-9)

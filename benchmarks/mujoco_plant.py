@@ -37,8 +37,8 @@ import numpy as np
 
 from pinadapt import PayloadEvent, PinocchioPlant, Robot, arm_experiment, point_mass
 from pinadapt.control.digital import DigitalController, Sampling
-from pinadapt.simulation.hardware import LoopOptions, with_loop
 from pinadapt.simulation.mujoco_plant import MujocoPlant
+from pinadapt.simulation.options import LoopOptions, PayloadOptions
 
 #: CPU time of this process [s]: on a shared machine it leaves out the time others take.
 _clock = time.process_time
@@ -72,15 +72,18 @@ def _controller(model: Robot, seconds: float) -> tuple[DigitalController, Any]:
     """The deployable controller of ``benchmarks/hardware_loop.py``'s stable configuration.
 
     ``arm_experiment``'s sum of sines, gains limited to what a 50 Hz velocity filter carries
-    and the URDF's torque limits (``with_loop``, as ``pinadapt run --control-rate 1000
+    and the URDF's torque limits (as ``pinadapt run --control-rate 1000
     --velocity-filter 50 --torque-limits urdf``).
     """
     options = LoopOptions(control_rate=1.0 / DT, velocity_filter=50.0, torque_limits="urdf")
-    experiment = arm_experiment(  # its payload sizes the box; the plant carries its own
-        model, t_final=seconds, trajectory="sines", rate_limit=options.rate_limit(DT),
-        payload_mass=1.0, payload_time=4.0,
-    )  # fmt: skip
-    experiment = with_loop(experiment, options)
+    experiment = arm_experiment(
+        model,
+        t_final=seconds,
+        dt=DT,
+        trajectory="sines",
+        payload=PayloadOptions(mass=1.0, time=4.0),
+        loop=options,
+    )
     sampling = Sampling(rate=1.0 / DT, velocity_filter=50.0)
     digital = DigitalController(
         experiment.controller,
