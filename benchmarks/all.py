@@ -32,6 +32,7 @@ SUITE = (
     "sweep",
     "identification",
     "mujoco_plant",
+    "plant",
 )
 
 

@@ -97,3 +97,35 @@ def test_mujoco_engine_runs_the_controller_sampled(panda: Robot) -> None:
     assert ex.sampling.rate == pytest.approx(1000.0)
     result = ex.run(log_every=10)
     assert np.all(np.isfinite(result.q))
+
+
+def _tail_rms(settings: dict[str, object]) -> float:
+    """The worst joint's RMS error over the last second of a scenario, as benchmarks/plant.py."""
+    from pinadapt.scenario import run_scenario
+    from pinadapt.simulation.statistics import window_statistics
+
+    outcome = run_scenario(settings)
+    assert outcome.status == "ok", outcome.message
+    assert outcome.result is not None
+    (window,) = window_statistics(outcome.result)
+    return float(np.max(window.rms))
+
+
+@pytest.mark.slow  # three 3 s runs of the 1 kHz Python controller on the Panda (12-20 s)
+def test_the_readme_plant_example_on_a_short_horizon() -> None:
+    """benchmarks/plant.py's ordering holds on 3 s: none worst, armature and friction best."""
+    base = {  # benchmarks/plant.py's BASE, on 3 s with the payload at 1 s
+        "robot": "panda",
+        "plant": str(Path(__file__).resolve().parents[1] / "robots" / "panda_plant.xml"),
+        "control_rate": 1000.0,
+        "position_noise": 1e-4,
+        "velocity_filter": 50.0,
+        "payload_mass": 1.0,
+        "t_final": 3.0,
+        "payload_time": 1.0,
+    }
+    adaptive = _tail_rms(base)
+    none = _tail_rms({**base, "law": "none"})
+    extended = _tail_rms({**base, "adapt_armature": True, "adapt_friction": True})
+    assert none > 2.0 * adaptive
+    assert extended < adaptive
