@@ -123,7 +123,8 @@ def test_compare_files_and_columns_are_kept(tmp_path: Path) -> None:
 
 
 def test_sweep_columns_are_kept() -> None:
-    """sweep.csv's columns (the table's order) are kept."""
+    """sweep.csv's columns are kept, each in its place (new columns follow them)."""
     from pinadapt.sweeps.table import header
 
-    assert header(["payload_mass"]) == PINNED["csv_sweep"]
+    pinned = PINNED["csv_sweep"]
+    assert header(["payload_mass"])[: len(pinned)] == pinned

@@ -101,6 +101,29 @@ def test_ok_scenario_figures_come_from_its_summary() -> None:
     assert figures(outcome.result) | {"wall_time_s": 0} == dict(f) | {"wall_time_s": 0}
 
 
+def test_limit_and_consistency_figures_come_from_the_run_and_its_setup() -> None:
+    """The torque limit ratio is peak |τ| over τ̄, the consistent share the pseudo-inertia's."""
+    from pinadapt.model.pseudo_inertia import consistent_fraction
+
+    limited = run_scenario({**TINY, "torque_limits": 5.0, "control_rate": 500.0})
+    assert limited.result is not None
+    s = limited.result.summary
+    f = limited.figures
+    assert f["torque_limit_ratio"] == float(np.max(s.peak_tau)) / 5.0
+    assert f["torque_limit_ratio"] <= 1.0
+    assert s.saturated_fraction is not None
+    assert f["saturated_fraction"] == s.saturated_fraction > 0.0
+    assert math.isnan(f["consistent_fraction"])  # base parameters are not whole bodies
+    bodies = run_scenario({**TINY, "payload_mass": 0.5, "adapt": "payload", "law": "bregman"})
+    assert bodies.result is not None
+    assert bodies.scenario is not None
+    parameterization = bodies.scenario.experiment.controller.parameterization
+    expected = consistent_fraction(bodies.result.theta_hat, parameterization.bodies)
+    assert bodies.figures["consistent_fraction"] == expected == 1.0
+    assert math.isnan(bodies.figures["torque_limit_ratio"])  # no limits
+    assert math.isnan(bodies.figures["saturated_fraction"])
+
+
 def test_diverging_scenario_is_diverged_with_its_partial_figures() -> None:
     """A huge adaptation rate blows up: status diverged, figures of the partial run."""
     outcome = run_scenario({**TINY, "adaptation_rate": 1e6})

@@ -12,6 +12,7 @@ import contextlib
 import csv
 import io
 import json
+import math
 import os
 import signal
 import socket
@@ -120,7 +121,10 @@ def test_grid_rows_equal_pinadapt_run(grid_sweep: tuple[Path, Path], tmp_path: P
         summary = json.loads((run_out / "summary.json").read_text(encoding="utf-8"))
         for name in FIGURES:
             if name != TIMED:
-                assert float(row[name]) == summary["figures"][name], name
+                value = float(row[name]) if row[name] else math.nan  # unknown: an empty cell
+                expected = summary["figures"][name]  # unknown: null
+                expected = math.nan if expected is None else expected
+                assert value == expected or (math.isnan(value) and math.isnan(expected)), name
         kept = out / "runs" / row["id"]
         assert (kept / "results.csv").read_bytes() == (run_out / "results.csv").read_bytes()
         kept_summary = json.loads((kept / "summary.json").read_text(encoding="utf-8"))

@@ -43,6 +43,9 @@ FIGURES: dict[str, tuple[str, str]] = {
     "consistency": ("largest Lyapunov rise", "J"),
     "t_end": ("simulated time", "s"),
     "wall_time_s": ("wall time", "s"),
+    "saturated_fraction": ("share of control periods saturated", ""),
+    "torque_limit_ratio": ("peak torque over its limit", ""),
+    "consistent_fraction": ("share of physically consistent estimates", ""),
 }
 
 Status = Literal["ok", "diverged", "error", "interrupted"]
@@ -127,7 +130,7 @@ class Scenario:
         data = summary_dict(
             self.experiment, result, robot=robot_spec(settings["robot"]), windows=windows
         )
-        data["figures"] = figures(result)
+        data["figures"] = figures(result, self.experiment)
         data["base_parameter_names"] = list(result.parameter_names)
         data["package_dirs"] = [str(Path(d).resolve()) for d in settings.get("package_dir") or ()]
         data["locked_joints"] = parse_locked(settings.get("lock_joint") or ())
@@ -241,13 +244,19 @@ def physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
     return out
 
 
-def figures(result: SimulationResult | None) -> dict[str, float]:
+def figures(result: SimulationResult | None, setup: Any = None) -> dict[str, float]:
     r"""The scalar :data:`FIGURES` of a (possibly partial) run; NaN where unknown.
 
     RMS figures are :math:`\sqrt{\sum_i \mathrm{rms}_i^2}` (the RMS of :math:`\|e\|`), the
     parameter error is :math:`\|\hat\theta - \theta\| / \|\theta\|` at the end, and
     ``consistency`` is the largest rise of the Lyapunov function :math:`V` while the true
     parameters are constant (<= 0 up to integration error; Slotine & Li 1987).
+    ``saturated_fraction`` is the summary's share of saturated control periods. With the run's
+    ``setup`` (its :class:`~pinadapt.simulation.experiment.Experiment`),
+    ``torque_limit_ratio`` is :math:`\max_i \max_t |\tau_i| / \bar\tau_i` over the joints
+    with a torque limit (<= 1: within the limits), and ``consistent_fraction`` the share of
+    logged rows at which every adapted body's pseudo-inertia is positive definite (where the
+    parameters are whole bodies; Wensing et al. 2017).
     """
     nan = math.nan
     if result is None:
@@ -267,7 +276,25 @@ def figures(result: SimulationResult | None) -> dict[str, float]:
         "consistency": nan if s.lyapunov_max_rise is None else float(s.lyapunov_max_rise),
         "t_end": float(s.t_final),
         "wall_time_s": float(s.wall_time_s),
+        "saturated_fraction": nan if s.saturated_fraction is None else s.saturated_fraction,
+        **_setup_figures(result, setup),
     }
+
+
+def _setup_figures(result: SimulationResult, setup: Any) -> dict[str, float]:
+    """``torque_limit_ratio`` and ``consistent_fraction`` of ``result`` (NaN where unknown)."""
+    nan = math.nan
+    out = {"torque_limit_ratio": nan, "consistent_fraction": nan}
+    if setup is None:
+        return out
+    limits = setup.controller.torque_limits
+    peak = result.summary.peak_tau
+    if limits is not None and peak.size and np.isfinite(limits).any():
+        limited = np.isfinite(limits)
+        out["torque_limit_ratio"] = float(np.max(peak[limited] / limits[limited]))
+    keys = physical_keys(setup.controller.parameterization, result)
+    out["consistent_fraction"] = keys.get("physically_consistent_fraction", nan)
+    return out
 
 
 @dataclass(frozen=True)
@@ -342,7 +369,7 @@ def run_scenario(
         settings=dict(settings),
         status=status,
         message="; ".join(notes),
-        figures=figures(result),
+        figures=figures(result, None if scenario is None else scenario.experiment),
         result=result,
         scenario=scenario,
         error=failure,

@@ -1,8 +1,9 @@
 """The table of a sweep: ``sweep.csv`` appended a whole row at a time, read back typed.
 
-Columns: ``id``, ``status``, ``message``, the swept settings, the scenario figures
-(:data:`pinadapt.scenario.FIGURES`) and ``settings`` (the scenario's settings as JSON, enough
-to rerun it with ``pinadapt run``). Unknown figures are empty cells.
+Columns: ``id``, ``status``, ``message``, the swept settings, the scenario figures of
+:data:`LEADING` and ``settings`` (the scenario's settings as JSON, enough to rerun it with
+``pinadapt run``), then the other figures of :data:`pinadapt.scenario.FIGURES`. Unknown
+figures are empty cells.
 
 Each row is one ``write`` on a file opened with ``O_APPEND``, then ``fsync``; a last line cut
 short by a crash (no newline) is dropped when the sweep is opened again, so the file never
@@ -29,10 +30,24 @@ from ..scenario import FIGURES, KEYS, NUMBER
 #: Statuses of scenarios that a rerun skips (``interrupted`` ones run again).
 FINISHED: tuple[str, ...] = ("ok", "diverged", "error")
 
+#: The figures before ``settings``; the others follow it, so that a figure added to
+#: :data:`~pinadapt.scenario.FIGURES` moves no column a reader finds by position.
+LEADING: tuple[str, ...] = (
+    "rms_before",
+    "rms_after",
+    "final_error",
+    "peak_tau",
+    "parameter_error",
+    "consistency",
+    "t_end",
+    "wall_time_s",
+)
+
 
 def header(swept: Sequence[str]) -> list[str]:
     """The columns of a sweep over ``swept``."""
-    return ["id", "status", "message", *swept, *FIGURES, "settings"]
+    trailing = [name for name in FIGURES if name not in LEADING]
+    return ["id", "status", "message", *swept, *LEADING, "settings", *trailing]
 
 
 def cells(
