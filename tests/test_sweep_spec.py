@@ -63,6 +63,50 @@ def test_random_seed_setting_is_a_distribution_when_a_table() -> None:
     assert spec.swept == ("seed",)
 
 
+def test_variants_combine_named_settings_with_the_grid() -> None:
+    """Each grid point takes one variant of each dimension, the last dimension fastest."""
+    data = {
+        **BASE,
+        "grid": {"seed": [1, 2]},
+        "variants": {
+            "law": {"gradient": {}, "bregman": {"law": "bregman", "adapt": "standard"}},
+            "loop": {"ideal": {}, "sampled": {"control_rate": 500, "velocity_filter": 40}},
+        },
+    }
+    spec = SweepSpec.from_mapping(data)
+    labelled = spec.labelled()
+    assert len(spec) == len(labelled) == 8
+    assert [names for names, _ in labelled[:4]] == [
+        {"law": law, "loop": loop}
+        for law in ("gradient", "bregman")
+        for loop in ("ideal", "sampled")
+    ]
+    names, settings = labelled[3]
+    assert names == {"law": "bregman", "loop": "sampled"}
+    assert settings == {
+        **BASE,
+        "seed": 1,
+        "law": "bregman",
+        "adapt": "standard",
+        "control_rate": 500.0,
+        "velocity_filter": 40.0,
+    }
+    assert labelled[0][1] == {**BASE, "seed": 1}  # the empty variants: the base's settings
+    assert spec.scenarios() == [s for _, s in labelled]
+    assert spec.swept == ("seed", "law", "adapt", "control_rate", "velocity_filter")
+    assert len(set(spec.ids())) == 8
+
+
+def test_a_sweep_without_variants_keeps_its_scenarios() -> None:
+    """Grid and draws alone give the scenarios in the same order, each with no variant names."""
+    spec = SweepSpec.from_mapping(
+        {**BASE, "grid": {"dt": [0.001, 0.002]}, "random": {"count": 2, "seed": {"choice": [4]}}}
+    )
+    assert spec.labelled() == [
+        ({}, {**BASE, "dt": dt, "seed": 4}) for dt in (0.001, 0.001, 0.002, 0.002)
+    ]
+
+
 def test_ids_are_the_scenario_ids() -> None:
     """Each id is the hash of the resolved settings."""
     spec = SweepSpec.from_mapping({**BASE, "grid": {"dt": [0.001, 0.002]}})
@@ -120,6 +164,27 @@ def test_file_reads_like_the_mapping(tmp_path: Path) -> None:
             ["'count' must be >= 1"],
         ),
         ({**BASE, "random": {"count": 3}}, ["no distribution"]),
+        ({**BASE, "variants": {"law": {}}}, ["[variants.law]", "is empty"]),
+        ({**BASE, "variants": {"law": {"a": {"lw": "none"}}}}, ["did you mean 'law'"]),
+        ({**BASE, "variants": {"law": {"a": {"law": "nope"}}}}, ["'law' must be one of"]),
+        ({**BASE, "variants": {"loop": {"a": {"t_final": 1.0}}}}, ["fixed in the base"]),
+        (
+            {**BASE, "grid": {"dt": [0.001]}, "variants": {"loop": {"a": {"dt": 0.002}}}},
+            ["'dt' is in [grid] too"],
+        ),
+        (
+            {**BASE, "variants": {"a": {"x": {"dt": 0.002}}, "b": {"y": {"dt": 0.001}}}},
+            ["[variants.b]", "'dt' is in [variants.a] too"],
+        ),
+        (
+            {
+                **BASE,
+                "variants": {"a": {"x": {"dt": 0.002}}},
+                "random": {"count": 2, "dt": {"uniform": [0, 1]}},
+            },
+            ["'dt' is in [variants] too"],
+        ),
+        ({**BASE, "variants": {"law": {"a": 3}}}, ["must be a table"]),
         (
             {**BASE, "grid": {"dt": [0.001]}, "random": {"count": 2, "dt": {"uniform": [0, 1]}}},
             ["in [grid] too"],

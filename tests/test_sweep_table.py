@@ -41,6 +41,17 @@ def test_rows_survive_a_reopen_and_floats_round_trip(tmp_path: Path) -> None:
     assert columns["message"][1] == 'a, "quoted" note'
 
 
+def test_a_whole_number_setting_some_rows_leave_out_reads_as_nan() -> None:
+    """A variant that does not set a whole-number setting leaves an empty cell: NaN."""
+    swept = ("encoder_counts",)
+    given = cells("a", {"robot": "planar_2r", "encoder_counts": 4096}, "ok", "", {}, swept)
+    left_out = cells("b", {"robot": "planar_2r"}, "ok", "", {}, swept)
+    column = typed_columns([given, left_out], header(swept))["encoder_counts"]
+    assert column[0] == 4096
+    assert math.isnan(column[1])
+    assert typed_columns([given], header(swept))["encoder_counts"].dtype == np.int64
+
+
 def test_a_half_written_last_row_is_dropped(tmp_path: Path) -> None:
     """A last line without newline (a crash mid-write) is cut off when reopened."""
     store = SweepFile(tmp_path, header(SWEPT))

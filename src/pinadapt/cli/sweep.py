@@ -134,6 +134,8 @@ def _dry_run(spec: Any, out: Path, scenario_id: Any) -> None:
     scenarios = spec.scenarios()
     shape = " × ".join(str(len(v)) for v in spec.grid.values())
     parts = [f"grid {shape}"] if spec.grid else []
+    for dimension, named in spec.variants.items():
+        parts.append(f"{len(named)} {dimension} variants")
     if spec.random:
         parts.append(f"{spec.count} random draws (seed {spec.seed})")
     distinct = len({scenario_id(s) for s in scenarios})

@@ -20,6 +20,23 @@ In ``[random]``, plain whole numbers ``seed`` and ``count`` set the sampler; a t
 distribution of that setting (so ``seed = { choice = [0, 1] }`` draws trajectory seeds).
 Draws come from ``numpy.random.default_rng(seed)``, one setting after another in sorted
 order, so they do not depend on the order of the file.
+
+Settings that only vary together (a loop is a control rate *and* a filter, a law may need
+its parameterisation) are ``[variants]``: named groups of settings in dimensions, one group
+of each dimension per scenario, combined with every grid point and draw:
+
+.. code-block:: toml
+
+    [variants.law]               # a dimension: name = { its settings }
+    gradient = { law = "gradient" }
+    bregman = { law = "bregman", adapt = "standard" }
+
+    [variants.loop]
+    ideal = {}                   # the base scenario's (the defaults)
+    sampled = { control_rate = 1000.0, velocity_filter = 50.0 }
+
+A setting belongs to one dimension (its variants may leave it out: the base's value, or the
+default) and is not in the base scenario, ``[grid]`` or ``[random]``.
 """
 
 from __future__ import annotations
@@ -83,6 +100,7 @@ class SweepSpec:
         seed: Seed of the draws.
         count: Draws per grid point (0 without ``[random]``).
         source: Where it came from, for messages.
+        variants: Dimension → variant name → its settings, in file order.
     """
 
     base: Mapping[str, Any]
@@ -91,6 +109,7 @@ class SweepSpec:
     seed: int = 0
     count: int = 0
     source: str = "sweep"
+    variants: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(default_factory=dict)
 
     @classmethod
     def from_file(cls, path: str | Path) -> SweepSpec:
@@ -107,12 +126,14 @@ class SweepSpec:
 
         Raises:
             ConfigError: Unknown keys (with the valid ones), an empty or non-list grid entry, a
-                setting both fixed and swept, a bad distribution or bounds, no ``count``,
-                no robot, or any swept value of the wrong type.
+                setting both fixed and swept (or in two variant dimensions), an empty
+                dimension, a bad distribution or bounds, no ``count``, no robot, or any
+                swept value of the wrong type.
         """
         data = dict(data)
         grid_table = _table(data.pop("grid", {}), f"{source} [grid]")
         random_table = _table(data.pop("random", {}), f"{source} [random]")
+        variant_table = _table(data.pop("variants", {}), f"{source} [variants]")
         base = check_settings(data, source)
         grid: dict[str, tuple[Any, ...]] = {}
         for key, values in grid_table.items():
@@ -123,6 +144,7 @@ class SweepSpec:
             if not values:
                 raise ConfigError(where, f"'{key}' is empty: give at least one value")
             grid[key] = tuple(check_value(where, key, value) for value in values)
+        variants = _variants(variant_table, base, grid, source)
         where = f"{source} [random]"
         seed, count, random = 0, None, {}
         for key, value in random_table.items():
@@ -135,8 +157,9 @@ class SweepSpec:
                     count = value
                 continue
             _swept_key(where, key, base)
-            if key in grid:
-                raise ConfigError(where, f"'{key}' is in [grid] too: sweep it in one of them")
+            if key in grid or key in _varied(variants):
+                other = "[grid]" if key in grid else "[variants]"
+                raise ConfigError(where, f"'{key}' is in {other} too: sweep it in one of them")
             random[key] = _distribution(where, key, value)
         if random and count is None:
             raise ConfigError(where, "needs count = the number of draws")
@@ -146,30 +169,46 @@ class SweepSpec:
             raise ConfigError(where, "has a count but no distribution to draw from")
         if "robot" not in base and "robot" not in grid:
             raise ConfigError(source, "no robot: give robot = an example name or a URDF path")
-        return cls(base, grid, random, seed, count or 0, source)
+        return cls(base, grid, random, seed, count or 0, source, variants)
 
     @property
     def swept(self) -> tuple[str, ...]:
-        """The swept settings: grid ones in file order, then random ones sorted."""
-        return (*self.grid, *sorted(self.random))
+        """The swept settings: grid ones in file order, the variants', then random ones sorted."""
+        return (*self.grid, *_varied(self.variants), *sorted(self.random))
 
     def __len__(self) -> int:
         points = math.prod(len(values) for values in self.grid.values())
-        return points * max(self.count, 1)
+        combinations = math.prod(len(named) for named in self.variants.values())
+        return points * combinations * max(self.count, 1)
 
-    def scenarios(self) -> list[dict[str, Any]]:
-        """Every scenario's settings: base, grid point and draw (the draw varying fastest)."""
+    def labelled(self) -> list[tuple[dict[str, str], dict[str, Any]]]:
+        """Every scenario as (the variant it takes of each dimension, its settings).
+
+        The settings are the base's, the grid point's, the variants' and the draw's; the
+        grid point varies slowest, then the variants (the last dimension fastest), then
+        the draw.
+        """
         rng = np.random.default_rng(self.seed)
         columns = {key: self.random[key].draw(rng, self.count) for key in sorted(self.random)}
         draws = [
             {key: check_value(self.source, key, values[i]) for key, values in columns.items()}
             for i in range(self.count)
         ] or [{}]
+        combinations = list(itertools.product(*(named.items() for named in self.variants.values())))
         out = []
         for point in itertools.product(*self.grid.values()):
-            for draw in draws:
-                out.append({**self.base, **dict(zip(self.grid, point, strict=True)), **draw})
+            fixed = {**self.base, **dict(zip(self.grid, point, strict=True))}
+            for combination in combinations:
+                names = {
+                    dim: name for dim, (name, _) in zip(self.variants, combination, strict=True)
+                }
+                chosen = {key: v for _, settings in combination for key, v in settings.items()}
+                out += [(names, {**fixed, **chosen, **draw}) for draw in draws]
         return out
+
+    def scenarios(self) -> list[dict[str, Any]]:
+        """Every scenario's settings (see :meth:`labelled`)."""
+        return [settings for _, settings in self.labelled()]
 
     def ids(self) -> list[str]:
         """:func:`~pinadapt.scenario.scenario_id` of each scenario, in order."""
@@ -180,6 +219,37 @@ def _table(value: Any, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ConfigError(where, f"must be a table of settings, got {value!r}")
     return value
+
+
+def _varied(variants: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> tuple[str, ...]:
+    """The settings the variants set, in the order they first appear."""
+    keys = (key for named in variants.values() for v in named.values() for key in v)
+    return tuple(dict.fromkeys(keys))
+
+
+def _variants(
+    table: Mapping[str, Any], base: Mapping[str, Any], grid: Mapping[str, Any], source: str
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """``[variants]`` checked: dimensions of named settings, each setting in one dimension."""
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    owner: dict[str, str] = {}
+    for dimension, named in table.items():
+        where = f"{source} [variants.{dimension}]"
+        named = _table(named, where)
+        if not named:
+            raise ConfigError(where, "is empty: give variants such as name = { law = 'none' }")
+        out[dimension] = {}
+        for name, settings in named.items():
+            for key in _table(settings, f"{where} {name}"):
+                _swept_key(where, key, base)
+                if key in grid:
+                    raise ConfigError(where, f"'{key}' is in [grid] too: vary it in one of them")
+                if owner.setdefault(key, dimension) != dimension:
+                    raise ConfigError(
+                        where, f"'{key}' is in [variants.{owner[key]}] too: vary it in one of them"
+                    )
+            out[dimension][name] = check_settings(settings, f"{where} {name}")
+    return out
 
 
 def _swept_key(where: str, key: str, base: Mapping[str, Any]) -> None:

@@ -140,8 +140,10 @@ def typed_columns(rows: Sequence[Mapping[str, str]], columns: Sequence[str]) -> 
         key = KEYS.get(name)
         if name in FIGURES or (key is not None and key.kind == NUMBER):
             out[name] = np.array([float(t) if t else math.nan for t in texts], dtype=float)
-        elif key is not None and key.kind is int:
+        elif key is not None and key.kind is int and all(texts):
             out[name] = np.array([int(t) for t in texts], dtype=np.int64)
+        elif key is not None and key.kind is int:  # not set by every variant: NaN where not
+            out[name] = np.array([float(t) if t else math.nan for t in texts], dtype=float)
         elif key is not None and key.kind is bool:
             out[name] = np.array([t == "true" for t in texts], dtype=bool)
         else:
