@@ -93,6 +93,9 @@ def test_variants_combine_named_settings_with_the_grid() -> None:
     }
     assert labelled[0][1] == {**BASE, "seed": 1}  # the empty variants: the base's settings
     assert spec.scenarios() == [s for _, s in labelled]
+    arms = {"a": {"robot": "ur5"}, "b": {"robot": "panda", "payload_mass": 0.5}}
+    by_arm = SweepSpec.from_mapping({"t_final": 0.3, "variants": {"arm": arms}}).scenarios()
+    assert by_arm == [{"t_final": 0.3, "robot": "ur5"}, {"t_final": 0.3, **arms["b"]}]
     assert spec.swept == ("seed", "law", "adapt", "control_rate", "velocity_filter")
     assert len(set(spec.ids())) == 8
 
@@ -185,6 +188,7 @@ def test_file_reads_like_the_mapping(tmp_path: Path) -> None:
             ["'dt' is in [variants] too"],
         ),
         ({**BASE, "variants": {"law": {"a": 3}}}, ["must be a table"]),
+        ({"variants": {"arm": {"a": {"robot": "ur5"}, "b": {"dt": 0.002}}}}, ["no robot"]),
         (
             {**BASE, "grid": {"dt": [0.001]}, "random": {"count": 2, "dt": {"uniform": [0, 1]}}},
             ["in [grid] too"],

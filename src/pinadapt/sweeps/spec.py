@@ -167,7 +167,8 @@ class SweepSpec:
             raise ConfigError(where, f"'count' must be >= 1, got {count}")
         if count is not None and not random:
             raise ConfigError(where, "has a count but no distribution to draw from")
-        if "robot" not in base and "robot" not in grid:
+        every = (all("robot" in v for v in named.values()) for named in variants.values())
+        if "robot" not in base and "robot" not in grid and not any(every):
             raise ConfigError(source, "no robot: give robot = an example name or a URDF path")
         return cls(base, grid, random, seed, count or 0, source, variants)
 
