@@ -98,6 +98,12 @@ def test_modifications_are_the_wrapped_law_but_for_its_rates(
     np.testing.assert_array_equal(law.constrain(theta, z.copy()), inner.constrain(theta, z.copy()))
     rate = rng.normal(size=z.size)
     assert law.follow(theta, z, update, rate) is rate
+    for got, want in zip(
+        law.period_step(theta, z, update, rate, 1e-3),
+        inner.period_step(theta, z, update, rate, 1e-3),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(got, want)
     assert law.estimate(theta, z) is theta
     assert (law.name, law.owns_estimate, law.kappa) == ("composite", False, inner.kappa)
     np.testing.assert_array_equal(copy.deepcopy(law).gain(theta, z), inner.gain(theta, z))

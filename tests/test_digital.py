@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pinadapt import lesson_experiment
+from pinadapt import Robot, lesson_experiment
 from pinadapt.control.adaptation import Composite
 from pinadapt.control.controller import SlotineLi
 from pinadapt.control.digital import DigitalController, Sampling
@@ -55,6 +55,41 @@ def test_rk4_differs_for_composite_least_squares() -> None:
         for d in ds:
             d.step(0.02 * k, np.array([0.1, 0.4 + 0.01 * k]), np.array([0.2, -0.1]))
     assert not np.allclose(ds[0].theta_hat, ds[1].theta_hat, rtol=1e-9, atol=0)
+
+
+def test_a_period_of_least_squares_never_overshoots_the_prediction_fit(planar_2r: Robot) -> None:
+    """With a wide-open gain one period moves θ̂ toward the fit of the filtered torques, not past.
+
+    The state of just after a restart (P large, the filters full): with s = 0 the update is the
+    prediction term alone, and V_θ in the gain after the period must not rise.
+    """
+    from pinadapt import BaseParameterization, SumOfSines
+    from pinadapt.control.adaptation.composite import momentum_form
+
+    param = BaseParameterization(planar_2r)
+    law = Composite(1e4, kappa=100.0)
+    controller = SlotineLi(param, Lambda=10.0, K_D=5.0, law=law)
+    trajectory = SumOfSines.exciting([0.3, 0.4], 0.3)
+    digital = DigitalController(
+        controller, trajectory, theta_hat0=np.zeros(len(param.names)), sampling=Sampling(1000.0)
+    )
+    point = trajectory(0.3)
+    q, qdot = point.q, point.qdot  # on the trajectory: s = 0
+    rng = np.random.default_rng(3)
+    truth = param.true_parameters(planar_2r)
+    theta0 = truth + 0.2 * np.abs(truth) * rng.standard_normal(truth.size)
+    state = law.initial_state(theta0, q, qdot, param)
+    filt_p, filt_r, tau_f, _, _ = law._split(state)
+    filt_r[:, :-1] = 20.0 * rng.standard_normal(filt_r[:, :-1].shape)  # filters full
+    Y_p, _ = momentum_form(param, q, qdot)
+    Y_f = law.filter_rate * (Y_p - filt_p) + filt_r
+    tau_f[:] = Y_f[:, :-1] @ truth + Y_f[:, -1]  # the filtered torques of the true arm
+    digital.theta_hat, digital.law_state = theta0.copy(), state
+    digital.step(0.3, q, qdot)
+    R_after = law._split(digital.law_state)[3]
+    before, after = theta0 - truth, digital.theta_hat - truth
+    assert after @ R_after @ after <= before @ R_after @ before
+    assert np.linalg.norm(after) < np.linalg.norm(before)
 
 
 def test_delay_applies_the_previous_command() -> None:

@@ -16,6 +16,8 @@ At sample :math:`k` (time :math:`t_k = t_0 + k h`):
    - ``"euler"`` (default; the lesson's Problem 6 form):
      :math:`\hat\theta_{k+1} = \hat\theta_k + h\,\mathrm{Proj}(f(Y_k, s_k, \hat\theta_k, z_k))`
      — for the gradient law :math:`\hat\theta_{k+1} = \hat\theta_k - h \Gamma Y_k^T s_k`;
+     the law's :meth:`~pinadapt.control.adaptation.base.AdaptationLaw.period_step` takes the
+     step (composite least squares with the gain after it, the recursive least-squares form);
    - ``"rk4"``: classical RK4 of :math:`\dot{\hat\theta} = \mathrm{Proj}(f(Y_k, s_k,
      \hat\theta, z))`, :math:`\dot z = \dots` over :math:`[t_k, t_k + h]` (equal to Euler for
      the gradient law, whose rate does not depend on :math:`\hat\theta`; differs for laws
@@ -190,8 +192,9 @@ class DigitalController:
         self.sample_state, self.sample_applied = state, applied_now
         h = self.period
         if self.sampling.update == "euler" or out.law_input is None:
-            theta_next = theta + h * out.theta_hat_dot
-            state_next = state + h * out.law_state_dot if state.size else state
+            theta_next, state_next = controller.law.period_step(
+                theta, state, out.theta_hat_dot, out.law_state_dot, h
+            )
         else:
             theta_next, state_next = self._rk4(out, theta, state, h)
         if controller.bounded:  # in place (np.clip costs more on this hot path)

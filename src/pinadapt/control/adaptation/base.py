@@ -116,6 +116,23 @@ class AdaptationLaw(ABC):
         update[(at_lower & (update < 0.0)) | (at_upper & (update > 0.0))] = 0.0
         return update
 
+    def period_step(
+        self,
+        theta_hat: FloatArray,
+        state: FloatArray,
+        update: FloatArray,
+        state_rate: FloatArray,
+        h: float,
+    ) -> tuple[FloatArray, FloatArray]:
+        """The estimate and the state one control period ``h`` [s] on, the rates held.
+
+        What :class:`~pinadapt.control.digital.DigitalController` steps with its ``"euler"``
+        update; ``update`` is the projected :math:`\\dot{\\hat\\theta}`. The default is
+        explicit Euler, :math:`\\hat\\theta + h \\dot{\\hat\\theta}`, :math:`z + h \\dot z`; a
+        law whose explicit step can overshoot takes its own discrete form.
+        """
+        return theta_hat + h * update, (state + h * state_rate if state.size else state)
+
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The internal state after a step, with any constraint restored (default: as is)."""
         del theta_hat

@@ -262,6 +262,35 @@ class Composite(AdaptationLaw):
         parts.append(self._monitor_rate(monitor, statistic, self._floor(tau_f)))
         return update, np.concatenate(parts)
 
+    def period_step(
+        self,
+        theta_hat: FloatArray,
+        state: FloatArray,
+        update: FloatArray,
+        state_rate: FloatArray,
+        h: float,
+    ) -> tuple[FloatArray, FloatArray]:
+        r"""One control period of least squares in the a-posteriori form (else explicit Euler).
+
+        The state steps by explicit Euler, :math:`R_{k+1} = (1 - h\lambda) R_k + h\kappa Y_f^T
+        Y_f`, and the estimate with the gain after the step,
+        :math:`\hat	heta_{k+1} = \hat	heta_k + h\,P_{k+1} R_k \dot{\hat	heta}_k`
+        (:math:`= \hat	heta_k - h P_{k+1} g_k`, :math:`g_k` the gradient of
+        :meth:`rates`): the discrete recursive least squares whose gain includes the sample
+        it is computed from (G. C. Goodwin and K. S. Sin, *Adaptive Filtering, Prediction and
+        Control*, 1984, §3.3). Its prediction term contracts for any :math:`P_k`: the
+        eigenvalues of :math:`h\kappa P_{k+1} Y_f^T Y_f` lie in :math:`[0, 1]` while
+        :math:`h\lambda < 1`. With the gain before the step they are unbounded, and just
+        after a restart opens :math:`P` they reach hundreds on the Panda at 1 kHz, which
+        throws the estimate far from the arm.
+        """
+        state_next = state + h * state_rate
+        if not self.least_squares:
+            return theta_hat + h * update, state_next
+        R_now, R_next = self._split(state)[3], self._split(state_next)[3]
+        step = np.linalg.solve(0.5 * (R_next + R_next.T), R_now @ update)
+        return theta_hat + h * step, state_next
+
     def _forgetting(self, R: FloatArray) -> float:
         """Bounded-gain forgetting :math:`\\lambda = \\lambda_0 (1 - \\|P\\|/k_0)^+` at ``R``."""
         smallest = float(np.linalg.eigvalsh(R)[0])  # ‖P‖ = 1 / λ_min(R)

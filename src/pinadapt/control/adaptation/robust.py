@@ -62,6 +62,17 @@ class _Modified(AdaptationLaw):
         """The inner law's (a full-gain law projects in its own metric)."""
         return self.law.project(update, at_lower, at_upper, state)
 
+    def period_step(
+        self,
+        theta_hat: FloatArray,
+        state: FloatArray,
+        update: FloatArray,
+        state_rate: FloatArray,
+        h: float,
+    ) -> tuple[FloatArray, FloatArray]:
+        """The inner law's (with the modified update)."""
+        return self.law.period_step(theta_hat, state, update, state_rate, h)
+
     def constrain(self, theta_hat: FloatArray, state: FloatArray) -> FloatArray:
         """The inner law's."""
         return self.law.constrain(theta_hat, state)
