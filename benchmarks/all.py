@@ -26,6 +26,7 @@ SUITE = (
     "replay",
     "reference",
     "hardware_loop",
+    "matrix",
     "laws",
     "bregman",
     "excitation",

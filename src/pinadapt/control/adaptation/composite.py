@@ -274,8 +274,8 @@ class Composite(AdaptationLaw):
 
         The state steps by explicit Euler, :math:`R_{k+1} = (1 - h\lambda) R_k + h\kappa Y_f^T
         Y_f`, and the estimate with the gain after the step,
-        :math:`\hat	heta_{k+1} = \hat	heta_k + h\,P_{k+1} R_k \dot{\hat	heta}_k`
-        (:math:`= \hat	heta_k - h P_{k+1} g_k`, :math:`g_k` the gradient of
+        :math:`\hat\theta_{k+1} = \hat\theta_k + h\,P_{k+1} R_k \dot{\hat\theta}_k`
+        (:math:`= \hat\theta_k - h P_{k+1} g_k`, :math:`g_k` the gradient of
         :meth:`rates`): the discrete recursive least squares whose gain includes the sample
         it is computed from (G. C. Goodwin and K. S. Sin, *Adaptive Filtering, Prediction and
         Control*, 1984, §3.3). Its prediction term contracts for any :math:`P_k`: the
