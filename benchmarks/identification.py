@@ -1,18 +1,18 @@
-"""Issue 23: identification from logs: round-trip accuracy, a realistic stand-in, speed.
+"""Identification from logs: the simulated round trip, a realistic stand-in, speed, a real log.
 
-Sections (``--sections``, default all but ``real``):
+Cases (all by default; name some to run only those):
 
 - ``accuracy``: the simulated round trip. A Panda (example-robot-data, fingers locked) with
   viscous 0.5 N·m·s/rad and Coulomb 0.3 N·m friction and a 0.05 kg·m² armature on every
   joint follows its shipped exciting trajectory (``cached_design``, 10 s period); torques by
   inverse dynamics (``pin.rnea`` with ``model.armature``, plus the friction), position noise
   1e-4 rad, torque noise 0.05 N·m, timestamps jittered ±30 % around 1 ms, no velocities logged.
-  Fitted on one log, validated on another (same motion, other noise, later times). Reported:
-  the largest base-parameter error along an excited direction (scale-aware, as a share of the
-  sizes) and the largest of those errors in standard deviations, friction and armature
-  errors, held-out torque RMS against the injected noise, the physically consistent estimate
-  (every body physical, held-out RMS against the unconstrained one) and the online composite
-  estimator against the batch estimate.
+  Fitted on one log, validated on another (same motion, other noise, later times), for logs
+  of 20 s and 60 s (``--quick``: 10 s). Reported: the largest base-parameter error along an
+  excited direction (scale-aware, as a share of the sizes) and the largest of those errors in
+  standard deviations, friction and armature errors, held-out torque RMS against the injected
+  noise, the physically consistent estimate (every body physical, held-out RMS against the
+  unconstrained one) and the online composite estimator against the batch estimate.
 - ``standin``: a realistic stand-in for a real Panda log. The arm's inertials and its
   sigmoid friction are those published by Gaz, Cognetti, Oliva, Robuffo Giordano and De Luca
   ("Dynamic identification of the Franka Emika Panda robot with retrieval of feasible
@@ -20,25 +20,32 @@ Sections (``--sections``, default all but ``real``):
   supplementary material and its friction constants, as the authors' repository
   marcocognetti/FrankaEmikaPandaDynModel states them); torque-sensor offsets; positions
   quantised to 1e-4 rad, velocities logged with noise; steps of 0.7-1.3 ms with dropped
-  samples up to 8.8 ms. First half fitted, second half held out; the held-out relative error
-  per joint of the URDF's nominal model, of least squares with friction and offset, and of the
-  physically consistent estimate.
+  samples up to 8.8 ms; 40 s (``--quick``: 20 s). First half fitted, second half held out;
+  the held-out relative error per joint of the URDF's nominal model, of least squares with
+  friction and offset, and of the physically consistent estimate.
 - ``speed``: 20 s of 1 kHz data of the 7-joint Panda (least squares; physical), each in a
-  fresh process (wall time and peak resident memory), and how the least-squares time grows
-  with the log's length and the joint count.
-- ``real`` (``--real DIR``): a recorded log of a real Panda in the format of the authors'
-  repository above (``DIR`` holding ``exciting_traj_{time,positions,velocity,torques}.txt``,
-  seven values per sample): second half held out; the same table with the published model.
+  fresh process (wall time of the first ``identify`` with its imports and of a second one,
+  and the peak resident memory), and how the least-squares time grows with the log's length
+  and the joint count.
+- ``real``: a recorded log of a real Panda in the format of the authors' repository above:
+  the folder named by the environment variable ``PINADAPT_REAL_LOG``, holding
+  ``exciting_traj_{time,positions,velocity,torques}.txt`` (seven values per sample; not
+  shipped). Second half held out; the held-out relative error per joint of the URDF's model,
+  of least squares (base parameters only; with friction and offset; physical) and of the
+  published model. Without the variable the case is ``n/a``.
 
-Usage: ``python benchmarks/identification.py [--quick] [--sections accuracy,standin,speed]
-[--real DIR] [--out benchmarks/results/identification.json]``. Timings are under whatever
-load the machine has (its load average is recorded); the workers run with one BLAS thread
-unless ``OPENBLAS_NUM_THREADS`` is set (the speed section also times the default once).
+Usage::
+
+    python benchmarks/identification.py [--quick] [accuracy|standin|speed|real ...]
+    PINADAPT_REAL_LOG=DIR python benchmarks/identification.py
+
+Timings are under whatever load the machine has (its load average is recorded); the workers
+run with one BLAS thread unless ``OPENBLAS_NUM_THREADS`` is set (the speed case also times
+the default once, not with ``--quick``).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -53,8 +60,8 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
+from _harness import ROOT, NotAvailable, Target, fmt, main, table
 
-REPO = Path(__file__).resolve().parents[1]
 NOISE = {"position_noise": 1e-4, "torque_noise": 0.05, "jitter": 0.3}
 TERMS = {"viscous": 0.5, "coulomb": 0.3, "armature": 0.05}
 
@@ -85,6 +92,73 @@ GAZ_PHI2 = [5.1181, 9.0657, 10.136, 5.5903, 8.3469, 17.133, 10.336]
 GAZ_PHI3 = [0.039533, 0.025882, -0.04607, 0.036194, 0.026226, -0.021047, 0.0035526]
 #: Torque-sensor offsets of the stand-in [N·m].
 OFFSETS = [0.3, -0.5, 0.2, 0.4, -0.1, 0.05, -0.02]
+
+_RT = "round trip, 20 s"
+_SPEED = "20 s of 1 kHz data, 7 joints, fresh process"
+TARGETS = (
+    Target(
+        f"{_RT}: base parameters, largest error along an excited direction",
+        "accuracy.20s.percent.excited_error_max",
+        "<=",
+        2.0,
+        "%",
+    ),
+    Target(f"{_RT}: viscous friction, largest error", "accuracy.20s.percent.viscous", "<=", 5, "%"),
+    Target(f"{_RT}: Coulomb friction, largest error", "accuracy.20s.percent.coulomb", "<=", 5, "%"),
+    Target(f"{_RT}: armature, largest error", "accuracy.20s.percent.armature", "<=", 5.0, "%"),
+    Target(
+        f"{_RT}: held-out torque RMS / injected noise, worst joint",
+        "accuracy.20s.held_out_unfiltered_rms_over_noise_max",
+        "<=",
+        1.2,
+        "×",
+    ),
+    Target(
+        f"{_RT}: physical estimate physical on every body (1 = yes)",
+        "accuracy.20s.physical_every_body",
+        ">=",
+        1,
+        "",
+    ),
+    Target(
+        f"{_RT}: physical / unconstrained held-out RMS, worst joint",
+        "accuracy.20s.physical_over_unconstrained_max",
+        "<=",
+        1.1,
+        "×",
+    ),
+    Target(
+        f"{_RT}: online composite vs batch, largest excited error",
+        "accuracy.20s.percent.online_vs_batch",
+        "<=",
+        5.0,
+        "%",
+    ),
+    Target(
+        "stand-in log: physical / unconstrained held-out error, worst joint",
+        "standin.physical_over_least_squares_max",
+        "<=",
+        1.2,
+        "×",
+    ),
+    Target(
+        "real Panda log: least squares + friction + offset / published model, worst joint",
+        "real.least_squares_over_published_max",
+        "<=",
+        1.0,
+        "×",
+    ),
+    Target(
+        "real Panda log: physical / unconstrained held-out error, worst joint",
+        "real.physical_over_least_squares_max",
+        "<=",
+        1.2,
+        "×",
+    ),
+    Target(f"{_SPEED}: least squares", "speed.panda_20s.least_squares.seconds", "<=", 10.0, "s"),
+    Target(f"{_SPEED}: physical", "speed.panda_20s.physical.seconds", "<=", 60.0, "s"),
+    Target(f"{_SPEED}: peak memory", "speed.panda_20s_peak_mb", "<=", 1000.0, "MB"),
+)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -149,55 +223,65 @@ def gaz_friction(qdot: np.ndarray) -> np.ndarray:
     return phi1 / (1 + np.exp(-phi2 * (qdot + phi3))) - phi1 / (1 + np.exp(-phi2 * phi3))
 
 
-def load_average() -> float:
-    return float(os.getloadavg()[0])
-
-
 # --------------------------------------------------------------------------- accuracy
-def accuracy(durations: list[float]) -> list[dict[str, Any]]:
+def accuracy(quick: bool) -> dict[str, Any]:
+    """The simulated round trip per log duration, keyed ``"20s"`` (``--quick``: 10 s only)."""
+    return {f"{d:g}s": round_trip(d) for d in ((10.0,) if quick else (20.0, 60.0))}
+
+
+def round_trip(duration: float) -> dict[str, Any]:
+    """Fit ``duration`` seconds, validate on as many later ones: the accuracy figures."""
     from pinadapt.identification import identify, online
 
-    out = []
-    for duration in durations:
-        robot, fit, held = round_trip_logs(duration)
-        start = time.perf_counter()
-        ident = identify(robot, fit, friction="both", armature=True, physical=True)
-        elapsed = time.perf_counter() - start
-        ls = ident.unconstrained
-        reference = truth(ls, robot)
-        b = ls.model.n_base
-        errors = _direction_errors(ls, reference)
-        terms = {
-            kind: float(np.max(np.abs(ls.term(kind)[mask] / value - 1.0)))
-            for kind, value in TERMS.items()
-            for mask in [ls.term(kind) != 0.0]
-        }
-        held_ls, held_phys = ls.validate(held), ident.validate(held)
-        start = time.perf_counter()
-        estimate = online(ls, fit)
-        online_time = time.perf_counter() - start
-        out.append(
-            {
-                "duration_s": duration,
-                "excited_directions": int(errors["count"]),
-                "base_parameters": b,
-                "excited_error_max": errors["max"],
-                "excited_error_max_sigmas": errors["max_sigmas"],
-                "excited_error_by_eigenvalue": errors["by_eigenvalue"],
-                "term_error_max": terms,
-                "absorbed": list(ls.model.absorbed),
-                "held_out_unfiltered_rms_over_noise": (held_ls.unfiltered_rms / 0.05).tolist(),
-                "held_out_filtered_rms": held_ls.rms.tolist(),
-                "physical_every_body": bool(ident.physical),
-                "physical_over_unconstrained": (held_phys.rms / held_ls.rms).tolist(),
-                "least_squares_physical": ls.physical,
-                "online_excited_error_vs_batch": ls.excited_error(estimate.final),
-                "online_s": online_time,
-                "identify_with_physical_s": elapsed,
-            }
-        )
-        print_accuracy(out[-1])
-    return out
+    robot, fit, held = round_trip_logs(duration)
+    start = time.perf_counter()
+    ident = identify(robot, fit, friction="both", armature=True, physical=True)
+    elapsed = time.perf_counter() - start
+    ls = ident.unconstrained
+    errors = _direction_errors(ls, truth(ls, robot))
+    terms = _term_errors(ls)
+    held_ls, held_phys = ls.validate(held), ident.validate(held)
+    start = time.perf_counter()
+    estimate = online(ls, fit)
+    online_time = time.perf_counter() - start
+    over_noise = held_ls.unfiltered_rms / NOISE["torque_noise"]
+    over_unconstrained = held_phys.rms / held_ls.rms
+    online_error = ls.excited_error(estimate.final)
+    return {
+        "duration_s": duration,
+        "excited_directions": int(errors["count"]),
+        "base_parameters": ls.model.n_base,
+        "excited_error_max": errors["max"],
+        "excited_error_max_sigmas": errors["max_sigmas"],
+        "excited_error_by_eigenvalue": errors["by_eigenvalue"],
+        "term_error_max": terms,
+        "absorbed": list(ls.model.absorbed),
+        "held_out_unfiltered_rms_over_noise": over_noise.tolist(),
+        "held_out_unfiltered_rms_over_noise_max": float(np.max(over_noise)),
+        "held_out_filtered_rms": held_ls.rms.tolist(),
+        "physical_every_body": bool(ident.physical),
+        "physical_over_unconstrained": over_unconstrained.tolist(),
+        "physical_over_unconstrained_max": float(np.max(over_unconstrained)),
+        "least_squares_physical": ls.physical,
+        "online_excited_error_vs_batch": online_error,
+        "online_s": online_time,
+        "identify_with_physical_s": elapsed,
+        # The same errors in percent, for the targets.
+        "percent": {
+            "excited_error_max": 100 * errors["max"],
+            **{kind: 100 * value for kind, value in terms.items()},
+            "online_vs_batch": 100 * online_error,
+        },
+    }
+
+
+def _term_errors(identification: Any) -> dict[str, float]:
+    """The largest relative error of each friction and armature term (absorbed ones left out)."""
+    return {
+        kind: float(np.max(np.abs(identification.term(kind)[mask] / value - 1.0)))
+        for kind, value in TERMS.items()
+        for mask in [identification.term(kind) != 0.0]
+    }
 
 
 def _direction_errors(identification: Any, reference: np.ndarray) -> dict[str, Any]:
@@ -224,33 +308,6 @@ def _direction_errors(identification: Any, reference: np.ndarray) -> dict[str, A
     }
 
 
-def print_accuracy(row: dict[str, Any]) -> None:
-    print(f"\n## Round trip, {row['duration_s']:g} s fitted, {row['duration_s']:g} s held out")
-    print(f"excited directions {row['excited_directions']} of {row['base_parameters']}")
-    print(
-        f"largest error along an excited direction {100 * row['excited_error_max']:.2f} % "
-        f"({row['excited_error_max_sigmas']:.2f} sigma); by eigenvalue band: "
-        + ", ".join(f"{k} {100 * v:.2f} %" for k, v in row["excited_error_by_eigenvalue"].items())
-    )
-    print(
-        "friction / armature largest relative error: "
-        + ", ".join(f"{k} {100 * v:.2f} %" for k, v in row["term_error_max"].items())
-        + f" (absorbed: {', '.join(row['absorbed'])})"
-    )
-    ratio = np.array(row["held_out_unfiltered_rms_over_noise"])
-    print(f"held-out RMS / injected noise: max {ratio.max():.3f} (per joint {np.round(ratio, 3)})")
-    phys = np.array(row["physical_over_unconstrained"])
-    print(
-        f"physical: every body {row['physical_every_body']}; held-out RMS physical / "
-        f"unconstrained max {phys.max():.3f}; least squares was physical: "
-        f"{row['least_squares_physical']}"
-    )
-    print(
-        f"online composite vs batch, largest excited error "
-        f"{100 * row['online_excited_error_vs_batch']:.2f} % ({row['online_s']:.1f} s)"
-    )
-
-
 # --------------------------------------------------------------------------- stand-in
 def standin_log(robot: Any, duration: float, seed: int = 3) -> Any:
     from pinadapt.identification import Log
@@ -273,11 +330,13 @@ def standin_log(robot: Any, duration: float, seed: int = 3) -> Any:
     return Log(t, quantised, tau, measured_qdot, robot.joint_names, ((0, t.size),), "stand-in")
 
 
-def standin(duration: float) -> dict[str, Any]:
+def standin(quick: bool) -> dict[str, Any]:
+    """The stand-in log (40 s, ``--quick``: 20 s): held-out errors of three models."""
     from dataclasses import replace
 
     from pinadapt.identification import identify
 
+    duration = 20.0 if quick else 40.0
     robot = gaz_robot()
     fit, held = standin_log(robot, duration).split(0.5)
     nominal_robot = panda()
@@ -288,25 +347,17 @@ def standin(duration: float) -> dict[str, Any]:
     phys = identify(nominal_robot, fit, friction="both", offset=True, physical=True)
     phys_time = time.perf_counter() - start
     nominal = replace(ls, theta=ls.model.true_parameters(nominal_robot))
-    row = {
+    ls_relative, phys_relative = ls.validate(held).relative, phys.validate(held).relative
+    return {
         "duration_s": duration,
         "nominal_relative": nominal.validate(held).relative.tolist(),
-        "least_squares_relative": ls.validate(held).relative.tolist(),
-        "physical_relative": phys.validate(held).relative.tolist(),
+        "least_squares_relative": ls_relative.tolist(),
+        "physical_relative": phys_relative.tolist(),
+        "physical_over_least_squares_max": float(np.max(phys_relative / ls_relative)),
         "physical_every_body": bool(phys.physical),
         "least_squares_s": ls_time,
         "physical_s": phys_time,
     }
-    print(f"\n## Stand-in (Gaz et al. 2019 inertials and sigmoid friction), {duration:g} s")
-    print("held-out relative error per joint [%]:")
-    for key in ("nominal_relative", "least_squares_relative", "physical_relative"):
-        print(f"  {key:24s}", " ".join(f"{100 * v:6.2f}" for v in row[key]))
-    ratio = np.array(row["physical_relative"]) / np.array(row["least_squares_relative"])
-    print(
-        f"physical / least squares max {ratio.max():.3f}; every body physical "
-        f"{row['physical_every_body']}"
-    )
-    return row
 
 
 # --------------------------------------------------------------------------- speed
@@ -331,16 +382,18 @@ warm = time.perf_counter() - start
 status = open("/proc/self/status").read().split("VmHWM:")[1].split()
 peak = float(status[0]) / 1024
 print(json.dumps({{"seconds": elapsed, "warm_seconds": warm, "peak_mb": peak,
-                   "samples": log.samples, "parameters": len(ident.names)}}))
+                   "samples": log.samples, "parameters": len(ident.names),
+                   "joints": robot.model.nv}}))
 """
 
 
 def worker(arm: str, duration: float, physical: bool, threads: str | None = "1") -> dict[str, Any]:
+    """One timed identification of a synthetic log of ``arm`` in a fresh process."""
     code = WORKER.format(
         bench=str(Path(__file__).parent), arm=arm, duration=duration, physical=physical
     )
     env = dict(os.environ)
-    env.setdefault("PYTHONPATH", str(REPO / "src"))
+    env.setdefault("PYTHONPATH", str(ROOT / "src"))
     if threads is not None:
         env.setdefault("OPENBLAS_NUM_THREADS", threads)
     else:
@@ -354,45 +407,59 @@ def worker(arm: str, duration: float, physical: bool, threads: str | None = "1")
 
 
 def speed(quick: bool) -> dict[str, Any]:
-    print(
-        "\n## Speed (fresh process each; wall time of the first identify() with its imports, "
-        "of a second one, and the peak resident memory)"
-    )
-    rows = [worker("panda", 20.0, False), worker("panda", 20.0, True)]
+    """20 s of the Panda (least squares, physical) and the growth with log length and joints."""
+    panda_20s = {
+        "least_squares": worker("panda", 20.0, False),
+        "physical": worker("panda", 20.0, True),
+    }
     if not quick:
-        rows.append(worker("panda", 20.0, False, threads=None))
+        panda_20s["least_squares_default_blas"] = worker("panda", 20.0, False, threads=None)
     lengths = [worker("panda", d, False) for d in ((5.0, 10.0) if quick else (5.0, 10.0, 40.0))]
     joints = [worker(arm, 20.0, False) for arm in ("planar_2r", "ur5")]
-    for row in [*rows, *lengths, *joints]:
-        print(
-            f"  {row['arm']:10s} {row['duration_s']:5.0f} s  physical={row['physical']!s:5s} "
-            f"BLAS threads={row['threads'] or 'default':7s} {row['seconds']:7.2f} s "
-            f"(again: {row['warm_seconds']:5.2f} s)  "
-            f"{row['peak_mb']:7.0f} MB  ({row['parameters']} parameters)"
-        )
-    return {"panda_20s": rows, "length": lengths, "joints": joints}
+    return {
+        "panda_20s": panda_20s,
+        "panda_20s_peak_mb": max(row["peak_mb"] for row in panda_20s.values()),
+        "length": lengths,
+        "joints": joints,
+    }
 
 
 # --------------------------------------------------------------------------- real log
-def real(folder: Path) -> dict[str, Any]:
-    from dataclasses import replace
+#: The files of a real log in the format of Gaz et al.'s repository, seven values per sample.
+REAL_FILES = tuple(f"exciting_traj_{n}.txt" for n in ("time", "positions", "velocity", "torques"))
 
-    from pinadapt.identification import Log, identify
-    from pinadapt.identification.rows import filtered_prediction
-    from pinadapt.identification.signals import lowpass, segments
+
+def real(quick: bool) -> dict[str, Any]:
+    """The real log in ``$PINADAPT_REAL_LOG``: held-out errors per joint of five models."""
+    folder = os.environ.get("PINADAPT_REAL_LOG")
+    if not folder:
+        raise NotAvailable(
+            "no real log: set PINADAPT_REAL_LOG to a folder holding " + ", ".join(REAL_FILES)
+        )
+    return _real(Path(folder))
+
+
+def read_real_log(folder: Path, robot: Any) -> Any:
+    """The log in ``folder`` (:data:`REAL_FILES`) for the joints of ``robot``."""
+    from pinadapt.identification import Log
+
+    missing = [name for name in REAL_FILES if not (folder / name).is_file()]
+    if missing:
+        raise FileNotFoundError(f"PINADAPT_REAL_LOG={folder} lacks {', '.join(missing)}")
 
     def read(name: str) -> np.ndarray:
         return np.loadtxt(folder / f"exciting_traj_{name}.txt")
 
     t = read("time")
     q, qdot, tau = (read(n).reshape(-1, 7) for n in ("positions", "velocity", "torques"))
-    robot = panda()
-    log = Log(t, q, tau, qdot, robot.joint_names, ((0, t.size),), str(folder))
-    fit, held = log.split(0.5)
-    base = identify(robot, fit)
-    ls = identify(robot, fit, friction="both", offset=True)
-    phys = identify(robot, fit, friction="both", offset=True, physical=True)
-    nominal = replace(base, theta=base.model.true_parameters(robot))
+    return Log(t, q, tau, qdot, robot.joint_names, ((0, t.size),), str(folder))
+
+
+def published_relative(ls: Any, held: Any) -> np.ndarray:
+    """The held-out relative error per joint of Gaz et al.'s model, filtered as ``ls``'s."""
+    from pinadapt.identification.rows import filtered_prediction
+    from pinadapt.identification.signals import lowpass, segments
+
     published = ls.model.true_parameters(gaz_robot())
     published[ls.model.n_base :] = 0.0
     error2, measured2 = np.zeros(7), np.zeros(7)
@@ -402,43 +469,198 @@ def real(folder: Path) -> dict[str, Any]:
         predicted += lowpass(gaz_friction(segment.qdot), ls.cutoff, segment.step)
         error2 += np.sum((segment.tau[inner] - predicted[inner]) ** 2, axis=0)
         measured2 += np.sum(segment.tau[inner] ** 2, axis=0)
-    table = {
+    return np.sqrt(error2 / measured2)
+
+
+def _real(folder: Path) -> dict[str, Any]:
+    from dataclasses import replace
+
+    from pinadapt.identification import identify
+
+    robot = panda()
+    log = read_real_log(folder, robot)
+    fit, held = log.split(0.5)
+    base = identify(robot, fit)
+    ls = identify(robot, fit, friction="both", offset=True)
+    phys = identify(robot, fit, friction="both", offset=True, physical=True)
+    nominal = replace(base, theta=base.model.true_parameters(robot))
+    published = published_relative(ls, held)
+    ls_relative, phys_relative = ls.validate(held).relative, phys.validate(held).relative
+    relative = {
         "URDF nominal": nominal.validate(held).relative.tolist(),
         "least squares, base only": base.validate(held).relative.tolist(),
-        "published (Gaz et al. 2019)": np.sqrt(error2 / measured2).tolist(),
-        "least squares + friction + offset": ls.validate(held).relative.tolist(),
-        "physical + friction + offset": phys.validate(held).relative.tolist(),
+        "published (Gaz et al. 2019)": published.tolist(),
+        "least squares + friction + offset": ls_relative.tolist(),
+        "physical + friction + offset": phys_relative.tolist(),
     }
-    print(f"\n## Real Panda log {folder} ({log.samples} samples), second half held out [%]")
-    for key, values in table.items():
-        print(f"  {key:34s}", " ".join(f"{100 * v:6.2f}" for v in values))
-    return {"source": str(folder), "relative": table, "least_squares_physical": ls.physical}
+    return {
+        "source": str(folder),
+        "samples": log.samples,
+        "relative": relative,
+        "least_squares_over_published_max": float(np.max(ls_relative / published)),
+        "physical_over_least_squares_max": float(np.max(phys_relative / ls_relative)),
+        "least_squares_physical": ls.physical,
+        "physical_every_body": bool(phys.physical),
+    }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="shorter logs, fewer timings")
-    parser.add_argument("--sections", default="accuracy,standin,speed")
-    parser.add_argument("--real", type=Path, help="folder of a real Panda log (see docstring)")
-    parser.add_argument("--out", type=Path, default=REPO / "benchmarks/results/identification.json")
-    args = parser.parse_args()
-    sections = set(args.sections.split(","))
-    # Sections not run keep their earlier results in the file.
-    earlier = json.loads(args.out.read_text(encoding="utf-8")) if args.out.is_file() else {}
-    results: dict[str, Any] = {**earlier, "load_average_start": load_average()}
-    if "accuracy" in sections:
-        results["accuracy"] = accuracy([10.0] if args.quick else [20.0, 60.0])
-    if "standin" in sections:
-        results["standin"] = standin(20.0 if args.quick else 40.0)
-    if "speed" in sections:
-        results["speed"] = speed(args.quick)
-    if args.real is not None:
-        results["real"] = real(args.real)
-    results["load_average_end"] = load_average()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
-    print(f"\nWrote {args.out}")
+CASES = {"accuracy": accuracy, "standin": standin, "speed": speed, "real": real}
+
+
+# --------------------------------------------------------------------------- tables
+TERM_LABELS = {"viscous": "viscous friction", "coulomb": "Coulomb friction", "armature": "armature"}
+
+
+def _accuracy_column(r: dict[str, Any]) -> dict[str, Any]:
+    """One log duration's cells of the accuracy table, by row label."""
+    directions = f"{r['excited_directions']} / {r['base_parameters']}"
+    column: dict[str, Any] = {
+        "excited directions / base parameters": directions,
+        "base parameters: largest error along an excited direction [%]": (
+            100 * r["excited_error_max"]
+        ),
+        "… the same in standard deviations": r["excited_error_max_sigmas"],
+    }
+    for band, value in r["excited_error_by_eigenvalue"].items():
+        column[f"… along directions of normalised eigenvalue in {band} [%]"] = 100 * value
+    for kind, value in r["term_error_max"].items():
+        column[f"{TERM_LABELS.get(kind, kind)}: largest error [%]"] = 100 * value
+    noise = r["held_out_unfiltered_rms_over_noise_max"]
+    column["held-out torque RMS / injected noise, worst joint"] = noise
+    column["least squares already physical"] = r["least_squares_physical"]
+    column["physical estimate: every body physical"] = r["physical_every_body"]
+    ratio = f"{r['physical_over_unconstrained_max']:.4f}"  # near 1: four decimals
+    column["physical / unconstrained held-out RMS, worst joint"] = ratio
+    online = 100 * r["online_excited_error_vs_batch"]
+    column["online composite vs batch: largest excited error [%]"] = online
+    column["`identify` with friction, armature, physical [s]"] = r["identify_with_physical_s"]
+    column["online estimator along the log [s]"] = r["online_s"]
+    return column
+
+
+def render_accuracy(accuracy: dict[str, Any]) -> str:
+    """The round trip: one column per log duration, then the held-out error per joint."""
+    runs = list(accuracy.values())
+    columns = [_accuracy_column(r) for r in runs]
+    durations = [f"{r['duration_s']:g} s" for r in runs]
+    rows = [[label, *(c.get(label, "n/a") for c in columns)] for label in columns[0]]
+    text = table(["round trip, Panda (fitted = held out)", *durations], rows)
+    joints = range(len(runs[0]["held_out_unfiltered_rms_over_noise"]))
+    per_joint = [
+        [j + 1, *(r["held_out_unfiltered_rms_over_noise"][j] for r in runs)]
+        + [r["held_out_filtered_rms"][j] for r in runs]
+        for j in joints
+    ]
+    header = ["joint"] + [f"held-out RMS / noise, {d}" for d in durations]
+    header += [f"held-out filtered RMS [N·m], {d}" for d in durations]
+    absorbed = sorted({name for r in runs for name in r["absorbed"]})
+    note = (
+        "Errors along the excited directions are scale-aware, as a share of the parameters' "
+        "sizes. Absorbed into the base parameters (left out of the term errors): "
+        + (", ".join(f"`{name}`" for name in absorbed) or "none")
+        + "."
+    )
+    return f"{text}\n\n{table(header, per_joint)}\n\n{note}"
+
+
+def render_standin(c: dict[str, Any]) -> str:
+    """The stand-in log: the held-out relative error per joint of each model."""
+    models = {
+        "URDF nominal [%]": c["nominal_relative"],
+        "least squares + friction + offset [%]": c["least_squares_relative"],
+        "physical + friction + offset [%]": c["physical_relative"],
+    }
+    rows = [
+        [j + 1, *(100 * values[j] for values in models.values())]
+        for j in range(len(c["nominal_relative"]))
+    ]
+    half = c["duration_s"] / 2
+    return table(["stand-in log, joint", *models], rows) + (
+        f"\n\nStand-in for a real Panda log (Gaz et al. 2019 inertials and sigmoid friction), "
+        f"{c['duration_s']:g} s: {half:g} s fitted, {half:g} s held out. Physical estimate "
+        f"physical on every body: {fmt(c['physical_every_body'])}; physical / least squares, "
+        f"worst joint: {fmt(c['physical_over_least_squares_max'])}; least squares "
+        f"{fmt(c['least_squares_s'])} s, physical {fmt(c['physical_s'])} s."
+    )
+
+
+def render_speed(c: dict[str, Any]) -> str:
+    """The Panda's 20 s log by estimate, then the growth with log length and joint count."""
+    labels = {
+        "least_squares": "least squares",
+        "physical": "physical",
+        "least_squares_default_blas": "least squares",
+    }
+    rows = [
+        [
+            labels.get(key, key),
+            r["threads"] or "default",
+            r["seconds"],
+            r["warm_seconds"],
+            r["peak_mb"],
+        ]
+        for key, r in c["panda_20s"].items()
+    ]
+    header = ["Panda, 20 s of 1 kHz data", "BLAS threads", "first `identify` [s]"]
+    first = table([*header, "second [s]", "peak memory [MB]"], rows)
+    growth = sorted(
+        [*c["length"], c["panda_20s"]["least_squares"]], key=lambda r: r["duration_s"]
+    ) + sorted(c["joints"], key=lambda r: r["parameters"])
+    rows = [
+        [
+            r["arm"],
+            r.get("joints", "n/a"),
+            r["duration_s"],
+            r["samples"],
+            r["parameters"],
+            r["seconds"],
+            r["warm_seconds"],
+            1e3 * r["warm_seconds"] / r["samples"] * 1e3,
+            r["peak_mb"],
+        ]
+        for r in growth
+    ]
+    header = ["least squares, one BLAS thread", "joints", "log [s]", "samples", "parameters"]
+    header += ["first `identify` [s]", "second [s]", "second per 1000 samples [ms]"]
+    second = table([*header, "peak memory [MB]"], rows)
+    note = (
+        "Each run in a fresh process: the first `identify` includes the imports, the second "
+        "is the work alone; peak memory is the process's resident peak."
+    )
+    return f"{first}\n\n{second}\n\n{note}"
+
+
+def render_real(c: dict[str, Any]) -> str:
+    """The real log: the held-out relative error per joint of each model."""
+    models = list(c["relative"])
+    rows = [
+        [j + 1, *(100 * c["relative"][m][j] for m in models)]
+        for j in range(len(c["relative"][models[0]]))
+    ]
+    text = table(["real Panda log, joint", *(f"{m} [%]" for m in models)], rows)
+    return text + (
+        f"\n\n`{c['source']}` ({c.get('samples', 'n/a')} samples): first half fitted, second "
+        "half held out; the published model as rebuilt in Pinocchio from the paper's tables "
+        "(its authors' own code may differ slightly). Least squares + friction + offset / "
+        "published model, worst joint: "
+        f"{fmt(c['least_squares_over_published_max'])}; physical / least squares, worst joint: "
+        f"{fmt(c['physical_over_least_squares_max'])}; least squares already physical: "
+        f"{fmt(c['least_squares_physical'])}."
+    )
+
+
+RENDERERS = {
+    "accuracy": render_accuracy,
+    "standin": render_standin,
+    "speed": render_speed,
+    "real": render_real,
+}
+
+
+def render(cases: dict[str, Any]) -> str:
+    """The tables of the cases that ran, in the order of :data:`CASES`."""
+    return "\n\n".join(RENDERERS[name](cases[name]) for name in CASES if name in cases)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
