@@ -21,7 +21,7 @@ from .._validation import FloatArray, as_vector
 from ..exceptions import DimensionError, InvalidValueError, NotIdentifiableError
 from .robot import Robot
 
-#: Relative tolerance on |R_ii| / |R_00| below which a pivot counts as zero.
+#: Relative tolerance on ``|R_ii| / |R_00|`` below which a pivot counts as zero.
 DEFAULT_TOLERANCE = 1e-8
 #: Entries of R1⁻¹R2 below this (absolute) are round-off and set to zero.
 _CLEAN = 1e-10

@@ -12,7 +12,7 @@ import numpy as np
 from .._validation import FloatArray
 from .result import RunLog
 
-#: |τ| [N·m] or |q̇| [rad/s] beyond which a run counts as diverged.
+#: ``|τ|`` [N·m] or ``|q̇|`` [rad/s] beyond which a run counts as diverged.
 DIVERGENCE_LIMIT = 1e8
 
 
