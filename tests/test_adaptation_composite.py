@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from _replays import physical_replay, run_watching_restarts
 from pinadapt import Robot
 from pinadapt.control.adaptation import Composite, LawInput
 from pinadapt.control.adaptation.composite import (
@@ -16,7 +17,6 @@ from pinadapt.control.adaptation.composite import (
 from pinadapt.control.adaptation.projection import tangent_cone_projection
 from pinadapt.control.parameterization import StandardParameterization
 from pinadapt.exceptions import DimensionError, InvalidValueError
-from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.result import SimulationResult
 
 
@@ -384,24 +384,6 @@ def test_a_restart_never_raises_v(planar_2r: Robot) -> None:
     assert law._split(kept)[4][2] == 0.0
 
 
-def _run_watching_restarts(experiment: Experiment) -> tuple[SimulationResult, list[float]]:
-    """Run ``experiment`` (its law a Composite) and give when its law restarted [s]."""
-    law = experiment.controller.law
-    assert isinstance(law, Composite)
-    constrain, times, steps = law.constrain, [], [0]
-
-    def watched(theta: np.ndarray, state: np.ndarray) -> np.ndarray:
-        steps[0] += 1  # called after each step
-        before = law._split(state)[4][2]
-        out = constrain(theta, state)
-        if law._split(out)[4][2] == 1.0 and before != 1.0:
-            times.append(steps[0] * experiment.dt)
-        return out
-
-    law.constrain = watched  # type: ignore[method-assign]
-    return experiment.run(), times
-
-
 def _parameter_error(result: SimulationResult) -> float:
     summary = result.summary
     assert summary.theta_true_final is not None
@@ -414,11 +396,9 @@ def test_physical_replay_beats_gradient_after_the_payload() -> None:
     The law restarts once, within 20 ms of the payload at 3 s, never before (no false alarm
     on the start-up transient); after-payload RMS of the largest joint.
     """
-    from pinadapt.lesson.experiment import physical_lesson_experiment
-
-    composite, restarts = _run_watching_restarts(physical_lesson_experiment(law="composite"))
-    gradient = physical_lesson_experiment().run(lyapunov=False)
-    identity = physical_lesson_experiment(law_options={"Gamma": 1.0}).run(lyapunov=False)
+    composite, restarts = physical_replay("composite")
+    gradient, _ = physical_replay()
+    identity, _ = physical_replay(gamma=1.0)
     assert len(restarts) == 1
     assert 3.0 < restarts[0] <= 3.02
     error = _parameter_error(composite)
@@ -441,7 +421,7 @@ def test_panda_composite_beats_gradient_after_a_payload(panda: Robot) -> None:
     """
     from pinadapt.simulation.experiment import arm_experiment
 
-    composite, restarts = _run_watching_restarts(
+    composite, restarts = run_watching_restarts(
         arm_experiment(panda, law="composite", payload=1.0, t_final=4.0)
     )
     gradient = arm_experiment(panda, payload=1.0, t_final=4.0).run(lyapunov=False)

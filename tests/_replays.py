@@ -1,0 +1,51 @@
+"""The lesson's physical replay under each law, run once per test session.
+
+Several test files check these runs (the composite law's convergence, the README's table);
+running each once keeps the suite short. Runs are cached by their arguments: a test must not
+modify a result it gets.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from pinadapt.control.adaptation import Composite
+from pinadapt.lesson.experiment import physical_lesson_experiment
+from pinadapt.simulation.experiment import Experiment
+from pinadapt.simulation.result import SimulationResult
+
+
+def run_watching_restarts(experiment: Experiment) -> tuple[SimulationResult, list[float]]:
+    """Run ``experiment`` (its law a Composite) and give when its law restarted [s]."""
+    law = experiment.controller.law
+    assert isinstance(law, Composite)
+    constrain, times, steps = law.constrain, [], [0]
+
+    def watched(theta: np.ndarray, state: np.ndarray) -> np.ndarray:
+        steps[0] += 1  # called after each step
+        before = law._split(state)[4][2]
+        out = constrain(theta, state)
+        if law._split(out)[4][2] == 1.0 and before != 1.0:
+            times.append(steps[0] * experiment.dt)
+        return out
+
+    law.constrain = watched  # type: ignore[method-assign]
+    return experiment.run(), times
+
+
+@cache
+def physical_replay(
+    law: str = "gradient", gamma: float | None = None
+) -> tuple[SimulationResult, tuple[float, ...]]:
+    """``pinadapt replay --physical`` under ``law`` (Γ = ``gamma``·I if given).
+
+    Also when a composite law restarted [s] (empty for the other laws).
+    """
+    options = None if gamma is None else {"Gamma": gamma}
+    experiment = physical_lesson_experiment(law=law, law_options=options)
+    if law == "composite":
+        result, restarts = run_watching_restarts(experiment)
+        return result, tuple(restarts)
+    return experiment.run(lyapunov=False), ()
