@@ -35,7 +35,6 @@ def run_watching_restarts(experiment: Experiment) -> tuple[SimulationResult, lis
     return experiment.run(), times
 
 
-@cache
 def physical_replay(
     law: str = "gradient", gamma: float | None = None
 ) -> tuple[SimulationResult, tuple[float, ...]]:
@@ -43,6 +42,11 @@ def physical_replay(
 
     Also when a composite law restarted [s] (empty for the other laws).
     """
+    return _physical_replay(law, gamma)  # one cache key however the arguments are passed
+
+
+@cache
+def _physical_replay(law: str, gamma: float | None) -> tuple[SimulationResult, tuple[float, ...]]:
     options = None if gamma is None else {"Gamma": gamma}
     experiment = physical_lesson_experiment(law=law, law_options=options)
     if law == "composite":
