@@ -10,10 +10,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE / "_ext"))
+from sphinx.util.inspect import TypeAliasForwardRef
 
-import pinadapt  # noqa: E402 - the extensions' folder first
+import pinadapt
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))  # pinadapt_docs
 
 project = "pinadapt"
 author = "pinadapt developers"
@@ -38,7 +40,8 @@ myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
 
 # Google-style docstrings; attributes as fields of the class, not as objects of their own
-# (autodoc documents a dataclass's fields itself).
+# (autodoc documents a dataclass's fields itself), typed by the docstring alone (the classes'
+# annotations would make ambiguous references: two classes are called Sampling).
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False
 napoleon_use_ivar = True
@@ -46,13 +49,16 @@ napoleon_attr_annotations = False
 autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autodoc_typehints_format = "short"
-autodoc_type_aliases = {"FloatArray": "FloatArray"}
+# The array aliases by their names, not their expansions (``ndarray[tuple[Any, ...], ...]``).
+autodoc_type_aliases = {"FloatArray": "FloatArray", "ArrayLike": "ArrayLike"}
+# ... also inside a ``tuple[...]``, where Sphinx shows an alias by its repr.
+TypeAliasForwardRef.__repr__ = lambda self: self.name  # type: ignore[method-assign]
 autodoc_default_options = {"show-inheritance": True}
-autodoc_mock_imports: list[str] = []
 
 smartquotes = False  # "--flag" stays two dashes
+# Unresolved references are not errors: type hints name NumPy, Pinocchio and typing objects,
+# which have no pages here (no intersphinx: the build runs offline).
 nitpicky = False
-suppress_warnings: list[str] = []
 
 html_theme = "furo"
 html_title = f"pinadapt {release}"
