@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import inspect
+import json
 import os
 import pkgutil
 import sys
@@ -395,7 +396,10 @@ def _usage(parser: argparse.ArgumentParser) -> str:
             os.environ["COLUMNS"] = saved
 
 
-def _table(rows: list[list[str]], header: list[str], widths: list[int]) -> nodes.table:
+def _table(
+    rows: list[list[str]], header: list[str], widths: list[int], literal: tuple[int, ...] = (0,)
+) -> nodes.table:
+    """A table of text ``rows`` under ``header``; the ``literal`` columns in code font."""
     table = nodes.table()
     group = nodes.tgroup(cols=len(header))
     table += group
@@ -409,8 +413,10 @@ def _table(rows: list[list[str]], header: list[str], widths: list[int]) -> nodes
             row = nodes.row()
             for i, text in enumerate(cells_row):
                 entry = nodes.entry()
-                entry += nodes.paragraph("", "", nodes.literal(text, text) if i == 0 else
-                                         nodes.Text(text))  # fmt: skip
+                code = i in literal and target is body and text
+                entry += nodes.paragraph(
+                    "", "", nodes.literal(text, text) if code else nodes.Text(text)
+                )
                 row += entry
             target += row
     return table
@@ -466,17 +472,15 @@ class SettingsDirective(SphinxDirective):
 
         rows = []
         for name, row in SETTINGS.items():
-            kinds = row.kind if isinstance(row.kind, tuple) else (row.kind,)
-            kind = KIND_NAMES.get(row.kind) or (
-                "a number" if row.kind == NUMBER else " or ".join(k.__name__ for k in kinds)
-            )
+            kind = KIND_NAMES.get(row.kind) or ("a number" if row.kind == NUMBER else "a value")
             flag = row.option if row.flag is not None and row.commands else ""
-            commands = ", ".join(row.commands)
-            default = "" if row.default is None else repr(row.default)
-            rows.append([name, kind, default, row.unit, f"{flag} ({commands})" if flag else "",
-                         row.help])  # fmt: skip
-        header = ["key", "type", "default", "unit", "flag (commands)", "what it sets"]
-        return [_table(rows, header, [14, 10, 10, 6, 20, 40])]
+            default = "" if row.default is None else json.dumps(row.default, ensure_ascii=False)
+            if default and row.unit:
+                default += f" {row.unit}"
+            where = f"; flag of {', '.join(row.commands)}" if flag else ""
+            rows.append([name, flag, default, f"{row.help} ({kind}{where})"])
+        header = ["key", "flag", "default", "what it sets"]
+        return [_table(rows, header, [18, 18, 12, 52], literal=(0, 1, 2))]
 
 
 class LawsDirective(SphinxDirective):
