@@ -87,6 +87,26 @@ class ArmatureParameterization:
         inner = self._inner_known(q, qdot, v, a)  # type: ignore[misc]
         return np.asarray(inner - self._inner_armature * a)
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Any]:
+        """The compiled form: the rigid part's, with the armature columns.
+
+        Without a compiled momentum form: the composite law takes this parameterisation's
+        momentum regressors by a central difference (not compiled).
+        """
+        from .compiled import not_compiled
+
+        reason = not_compiled("parameterization", self.rigid)
+        if reason is not None:
+            raise NotImplementedError(reason)
+        key, values, build = self.rigid.symbolic()
+        own_known = getattr(self, "known_torque", None) is not None
+        inner = self._inner_armature.copy()
+
+        def make(P: Any) -> Any:
+            return _SymbolicArmature(build(P), self.n_rigid, own_known, inner)
+
+        return ("armature", key, self.n_rigid, own_known, inner.tobytes()), values, make
+
     def true_parameters(self, robot: Any) -> FloatArray:
         """The rigid part of ``robot`` and its armature (``robot.armature``)."""
         rigid = np.asarray(self.rigid.true_parameters(robot), dtype=float)
@@ -116,3 +136,33 @@ def armature_gains(accelerations: ArrayLike, K_D: ArrayLike) -> FloatArray:
     K_D_inv = np.diag(np.linalg.inv(as_spd_matrix("K_D", K_D, n)))
     excitation = np.mean(samples * samples, axis=0) * K_D_inv
     return np.asarray(1.0 / np.maximum(excitation, 1e-2 * float(np.max(excitation)) + 1e-300))
+
+
+class _SymbolicArmature:
+    """:math:`[Y\\ \\mathrm{diag}(a)]` as CasADi expressions."""
+
+    def __init__(self, rigid: Any, n_rigid: int, known: bool, inner: FloatArray) -> None:
+        self.rigid, self.n_rigid, self.inner = rigid, n_rigid, inner
+        self.continuous = getattr(rigid, "continuous", False)
+        for name in ("error", "difference"):
+            if hasattr(rigid, name):
+                setattr(self, name, getattr(rigid, name))
+        if known:
+            self.known_torque = self._known_torque
+
+    def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
+        """The rigid products plus :math:`a_m \\odot a` (:math:`\\theta`'s armature part)."""
+        import casadi as ca
+
+        from .compiled import form_products
+
+        k = self.n_rigid
+        tau, gradient = form_products(self.rigid, q, x, y, a, theta[:k], s)
+        return tau + theta[k:] * a, ca.vertcat(gradient, s * a)
+
+    def _known_torque(self, q: Any, qdot: Any, v: Any, a: Any) -> Any:
+        """The rigid part's known torque without the model's armature."""
+        import casadi as ca
+
+        inner = self.rigid.known_torque(q, qdot, v, a)
+        return inner - ca.vertcat(*[float(m) * a[i] for i, m in enumerate(self.inner)])

@@ -22,8 +22,6 @@ gradient law and constant true parameters in the box,
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from types import SimpleNamespace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -285,103 +283,29 @@ class SlotineLi:
             return theta_hat
         return np.clip(theta_hat, self.lower, self.upper)
 
-    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
-        """The compiled form of :meth:`__call__` (see :mod:`pinadapt.simulation.compiled`).
+    def symbolic(self) -> Any:
+        """The compiled form (:mod:`pinadapt.control.compiled`): switches and values.
 
-        Returns ``(key, values, build)``: :math:`\\Lambda`, :math:`K_D`, the law's gains and
-        the bounds are runtime ``values``; only their structure (diagonal or full, which law,
-        bounded or not) is in ``key``. ``build(P)`` maps their CasADi symbols to an object with
-        ``control(q, qdot, desired, theta_hat, regressor)`` giving ``(tau, theta_hat_dot, e,
-        s)``, the same equations in the same order as :meth:`__call__` (``regressor`` is the
-        parameterisation's compiled form), and ``clip(theta_hat)``, the box clip the
-        simulation applies after each step.
-
-        Raises:
-            NotImplementedError: The law has no compiled form or an internal state, or the
-                parameterisation is affine (``known_torque``) without compiling its known
-                torque (``compiles_known_torque``: the model's armature does).
+        The gains (diagonals when diagonal), the box (:math:`\\pm\\infty` where unbounded)
+        and the torque limits (:math:`\\infty` where none) are runtime values; the engine's
+        ``controller.c`` runs :meth:`__call__`'s equations in the same order.
         """
-        import casadi as ca
+        from .compiled import ControllerForm
 
-        if self._known is not None and not getattr(
-            self.parameterization, "compiles_known_torque", False
-        ):
-            raise NotImplementedError("an affine parameterisation (known_torque) is not compiled")
-        law_form = getattr(self.law, "symbolic", None)
-        if law_form is None or self.law.state_size() != 0:
-            raise NotImplementedError(f"the adaptation law '{self.law.name}' is not compiled")
-        law_key, law_values, law_build = law_form()
         n, p = self.parameterization.nv, self.n_params
-        gains = ((self._lambda_diagonal, self.Lambda), (self._k_d_diagonal, self.K_D))
-        diagonal = tuple(d is not None for d, _ in gains)
-        values = [d if d is not None else full.ravel() for d, full in gains]
-        values.append(np.asarray(law_values, dtype=float).ravel())
-        if self._bounded:
-            values += [self.lower, self.upper]
-        sizes = [(n if diag else n * n) for diag in diagonal] + [values[2].size]
-        sizes += [p, p] if self._bounded else []
-        key = ("slotine_li", n, p, diagonal, law_key, self._bounded)
-
-        def build(P: Any) -> Any:
-            parts, start = [], 0
-            for size in sizes:
-                parts.append(P[start : start + size])
-                start += size
-            law = law_build(parts[2])
-
-            def apply(index: int, vector: Any) -> Any:
-                if diagonal[index]:
-                    return parts[index] * vector
-                return ca.mtimes(ca.reshape(parts[index], n, n).T, vector)
-
-            def control(q: Any, qdot: Any, desired: Any, theta: Any, regressor: Any) -> Any:
-                q_d, qdot_d, qddot_d = desired
-                e = regressor.error(q, q_d)
-                edot = qdot - qdot_d
-                qdot_r = qdot_d - apply(0, e)
-                qddot_r = qddot_d - apply(0, edot)
-                s = qdot - qdot_r
-                products = getattr(regressor, "products", None)
-                if products is not None and getattr(law, "rates_from", None) is not None:
-                    # Y θ and Yᵀ s in O(n) (the same sums as with Y, in another order)
-                    y = 0.5 * s
-                    torque, gradient = products(q, qdot - y, y, qddot_r, theta, s)
-                    tau = torque - apply(1, s)
-                    update = law.rates_from(gradient, theta)
-                else:
-                    if getattr(regressor, "split", None) is not None:
-                        y = 0.5 * s
-                        Y = regressor.split(q, qdot - y, y, qddot_r)
-                    else:
-                        Y = regressor(q, qdot, qdot_r, qddot_r)
-                    tau = ca.mtimes(Y, theta) - apply(1, s)
-                    update = law.rates(Y, s, theta)
-                known = getattr(regressor, "known_torque", None)
-                if known is not None:  # the parameterisation's compiled affine term
-                    tau = tau + known(q, qdot, qdot_r, qddot_r)
-                if self._bounded:
-                    lower, upper = parts[3], parts[4]
-                    out = ca.logic_or(
-                        ca.logic_and(theta <= lower, update < 0.0),
-                        ca.logic_and(theta >= upper, update > 0.0),
-                    )
-                    update = ca.if_else(out, 0.0, update)
-                return tau, update, e, s
-
-            def clip(theta: Any) -> Any:
-                if not self._bounded:
-                    return theta
-                theta = ca.if_else(theta < parts[3], parts[3], theta)  # np.maximum: NaN stays
-                return ca.if_else(theta > parts[4], parts[4], theta)
-
-            def lyapunov(theta: Any, truth: Any) -> Any:
-                """The law's :math:`V_\\theta` (``None``: the law has no compiled form of it)."""
-                term = getattr(law, "lyapunov", None)
-                return None if term is None else term(theta, truth)
-
-            return SimpleNamespace(control=control, clip=clip, lyapunov=lyapunov)
-
-        return key, np.concatenate([np.ravel(v) for v in values]), build
+        gains = {"lambda": (self._lambda_diagonal, self.Lambda), "kd": (self._k_d_diagonal, self.K_D)}
+        limits = np.full(n, np.inf) if self.torque_limits is None else self.torque_limits
+        switches = {
+            "LAMBDA_FULL": int(self._lambda_diagonal is None),
+            "KD_FULL": int(self._k_d_diagonal is None),
+            "BOUNDED": int(self._bounded),
+            "LIMITED": int(self.torque_limits is not None),
+            "SAT_AWARE": int(self.saturation_aware),
+        }
+        blocks = {name: (d if d is not None else full) for name, (d, full) in gains.items()}
+        blocks |= {"lower": self.lower, "upper": self.upper, "limits": limits}
+        del p
+        return ControllerForm(switches, {k: np.asarray(v, dtype=float) for k, v in blocks.items()})
 
     def lyapunov(
         self,

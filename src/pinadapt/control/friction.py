@@ -129,6 +129,23 @@ class FrictionParameterization:
             rigid.rest_known,
         )
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Any]:
+        """The compiled form: the rigid part's, with the friction columns (:math:`v_s` a value)."""
+        from .compiled import not_compiled
+
+        reason = not_compiled("parameterization", self.rigid)
+        if reason is not None:
+            raise NotImplementedError(reason)
+        key, values, build = self.rigid.symbolic()
+        size = np.asarray(values).size
+        momentum = getattr(self.rigid, "momentum_regressors", None) is not None
+
+        def make(P: Any) -> Any:
+            return _SymbolicFriction(build(P[:size]), P[size], self.n_rigid, self.nv, momentum)
+
+        key = ("friction", key, self.n_rigid, momentum)
+        return key, np.concatenate((np.asarray(values, dtype=float), [self.smoothing])), make
+
     def true_parameters(
         self, robot: Any, friction: tuple[ArrayLike, ArrayLike] | None = None
     ) -> Any:
@@ -149,4 +166,46 @@ class FrictionParameterization:
                 as_friction(viscous, self.nv, "viscous"),
                 as_friction(coulomb, self.nv, "coulomb"),
             )
+        )
+
+
+class _SymbolicFriction:
+    """:math:`[Y\\ \\mathrm{diag}(v)\\ \\mathrm{diag}(\\tanh(v/v_s))]` as CasADi expressions."""
+
+    def __init__(self, rigid: Any, smoothing: Any, n_rigid: int, n: int, momentum: bool) -> None:
+        self.rigid, self.smoothing, self.n_rigid, self.n = rigid, smoothing, n_rigid, n
+        self.continuous = getattr(rigid, "continuous", False)
+        known = getattr(rigid, "known_torque", None)
+        if known is not None:
+            self.known_torque = known
+        for name in ("error", "difference"):
+            if hasattr(rigid, name):
+                setattr(self, name, getattr(rigid, name))
+        if momentum:
+            self.momentum = self._momentum
+
+    def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
+        """The rigid products plus :math:`F_v \\odot v + F_c \\odot \\tanh(v/v_s)` (:math:`v = x - y`)."""
+        import casadi as ca
+
+        from .compiled import form_products
+
+        k, n = self.n_rigid, self.n
+        tau, gradient = form_products(self.rigid, q, x, y, a, theta[:k], s)
+        v = x - y
+        smooth = ca.tanh(v / self.smoothing)
+        tau = tau + theta[k : k + n] * v + theta[k + n :] * smooth
+        return tau, ca.vertcat(gradient, s * v, s * smooth)
+
+    def _momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
+        """The rigid part's, with the friction at :math:`\\dot q` in :math:`Y_r` (none in :math:`Y_p`)."""
+        import casadi as ca
+
+        Y_p, Y_r = self.rigid.momentum(q, qdot)
+        n, k = self.n, self.n_rigid
+        zeros = ca.SX.zeros(n, 2 * n)
+        friction = ca.horzcat(ca.diag(qdot), ca.diag(ca.tanh(qdot / self.smoothing)))
+        return (
+            ca.horzcat(Y_p[:, :k], zeros, Y_p[:, k]),
+            ca.horzcat(Y_r[:, :k], friction, Y_r[:, k]),
         )

@@ -245,7 +245,7 @@ class BaseParameterization(_KnownArmature):
 
 
 class _SymbolicRegressor:
-    """The regressor's columns ``columns`` as CasADi expressions (compiled backend).
+    """The regressor's columns ``columns`` as CasADi expressions (compiled forms).
 
     With the model's armature it has ``known_torque`` (:math:`a_m \\odot a`), as the numeric
     parameterisation.
@@ -256,6 +256,7 @@ class _SymbolicRegressor:
 
         self.arm = symbolic_arm(robot)
         self.columns = list(columns)
+        self.continuous = self.arm.continuous
         armature = robot.armature
         if np.any(armature):
             self.known_torque = lambda q, qdot, v, a: _times(armature, a)
@@ -282,11 +283,45 @@ class _SymbolicRegressor:
         tau, gradient = self.arm.regressor_products(q, x, y, a, pi, s)
         return tau, gradient[self.columns]
 
+    def momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
+        """:math:`[Y_p \\mid 0]` and :math:`[Y_g - Y_T \\mid 0]` of :meth:`momentum_regressors`."""
+        import casadi as ca
+
+        Y_p, Y_r = standard_momentum(self.arm, q, qdot)
+        zero = ca.SX.zeros(qdot.shape[0], 1)
+        return ca.horzcat(Y_p[:, self.columns], zero), ca.horzcat(Y_r[:, self.columns], zero)
+
     def error(self, q: Any, q_d: Any) -> Any:
         """:math:`q \\ominus q_d` (as the controller: ``pin.difference`` for continuous joints)."""
         if not self.arm.continuous:
             return q - q_d
         return self.arm.difference(self.arm.configuration(q_d), q)
+
+    def difference(self, q0: Any, q1: Any) -> Any:
+        """``pin.difference(q0, q1)`` (the velocity filter's displacement)."""
+        return self.arm.difference(q0, q1)
+
+
+def standard_momentum(arm: Any, q: Any, qdot: Any) -> tuple[Any, Any]:
+    """:math:`(Y_p, Y_g - Y_T)` of the standard parameters, symbolically (``nv`` x ``10·nb``).
+
+    :math:`Y_p\\pi = \\partial T/\\partial \\dot q`, :math:`Y_T\\pi = \\partial T/\\partial q`
+    (along each joint's tangent, through ``integrate``) of :math:`T = \\tfrac12 \\dot q^T
+    M \\dot q` without the armature, and :math:`Y_g\\pi` the torque at rest
+    (:mod:`pinadapt.model.momentum`): exact derivatives of expressions linear in :math:`\\pi`.
+    """
+    import casadi as ca
+
+    SX = ca.SX
+    n, nb = arm.nv, arm.nb
+    pi, delta, u = SX.sym("pi", 10 * nb), SX.sym("delta", n), SX.sym("u", n)
+    zeros = [0.0] * n
+    energy = arm.kinetic_energy(arm.integrate(q, delta), u, pi, zeros)
+    Y_p = ca.jacobian(ca.gradient(energy, u), pi)
+    Y_T = ca.jacobian(ca.gradient(energy, delta), pi)
+    Y_g = ca.jacobian(arm.rnea(q, SX.zeros(n), SX.zeros(n), pi, armature=zeros), pi)
+    Y_p, Y_T = ca.substitute([Y_p, Y_T], [u, delta], [qdot, SX.zeros(n)])
+    return Y_p, Y_g - Y_T
 
 
 def _times(values: FloatArray, vector: Any) -> Any:
@@ -410,6 +445,16 @@ class UserBasisParameterization:
         """:math:`\\theta_u = T \\theta_b` of ``robot``."""
         return self.T @ self.base.true_parameters(robot)
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
+        """The compiled form: the base regressor's, with :math:`T^{-1}` as values."""
+        key, values, build = self.base.symbolic()
+        size, rank = np.asarray(values).size, len(self.names)
+
+        def make(P: Any) -> Any:
+            return _SymbolicUserBasis(build(P[:size]), P[size:], rank)
+
+        return ("user_basis", key, rank), np.concatenate((values, self.T_inv.ravel())), make
+
     def from_base(self, theta_b: ArrayLike) -> FloatArray:
         """User parameters of base parameters: :math:`T \\theta_b`."""
         return self.T @ np.asarray(theta_b, dtype=float)
@@ -431,3 +476,36 @@ def _basis_matrix(base: BaseParameters, function: Callable[[FloatArray], ArrayLi
     if value.shape != L.shape[:1] or float(np.linalg.norm(value - L @ probe)) > 1e-9 * scale:
         raise InvalidValueError("basis function", "must be linear in the standard parameters")
     return base.express(L)
+
+
+class _SymbolicUserBasis:
+    """:math:`Y_b T^{-1}` as CasADi expressions: the base form's products, mapped."""
+
+    def __init__(self, base: Any, T_inv: Any, rank: int) -> None:
+        import casadi as ca
+
+        self.base, self.continuous = base, base.continuous
+        self.T_inv = ca.reshape(T_inv, rank, rank).T  # row-major values
+        known = getattr(base, "known_torque", None)
+        if known is not None:
+            self.known_torque = known
+        self.error, self.difference = base.error, base.difference
+
+    def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
+        """:math:`(Y_b T^{-1}\\theta, T^{-T} Y_b^T s)`."""
+        import casadi as ca
+
+        tau, gradient = self.base.products(q, x, y, a, ca.mtimes(self.T_inv, theta), s)
+        return tau, ca.mtimes(self.T_inv.T, gradient)
+
+    def momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
+        """The base form's, times :math:`T^{-1}` (no known part)."""
+        import casadi as ca
+
+        Y_p, Y_r = self.base.momentum(q, qdot)
+        rank = self.T_inv.shape[0]
+        zero = ca.SX.zeros(qdot.shape[0], 1)
+        return (
+            ca.horzcat(ca.mtimes(Y_p[:, :rank], self.T_inv), zero),
+            ca.horzcat(ca.mtimes(Y_r[:, :rank], self.T_inv), zero),
+        )

@@ -16,7 +16,7 @@ they add to the joint's body. So the dynamics are affine in :math:`\theta`:
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -124,6 +124,20 @@ class PayloadParameterization:
             full.rest @ nominal,
         )
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Any]:
+        """The compiled form: the joint's columns of the symbolic regressor times :math:`A`.
+
+        :math:`A` and the nominal arm's parameters are runtime values (one compiled form per
+        arm and joint); the known torque is the nominal arm's symbolic RNEA, twice, as
+        :meth:`known_torque`.
+        """
+        from ..model.symbolic import symbolic_arm
+
+        arm = symbolic_arm(self.robot)
+        values = np.concatenate((self.A.ravel(), self._nominal))
+        key = ("payload", arm.key(), self._columns.start // 10)
+        return key, values, lambda P: _SymbolicPayload(self.robot, self._columns.start // 10, P)
+
     def to_joint(self, theta: ArrayLike) -> FloatArray:
         """The payload's parameters in its joint's coordinates, :math:`A \\theta`."""
         return np.asarray(self.A @ as_vector("payload parameters", theta, 10))
@@ -186,3 +200,59 @@ def sphere(mass: float, radius: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> F
     inertia = 0.4 * m * r * r * np.eye(3) + m * (float(c @ c) * np.eye(3) - np.outer(c, c))
     rows, cols = (0, 0, 1, 0, 1, 2), (0, 1, 1, 2, 2, 2)
     return np.array([m, *(m * c), *inertia[rows, cols]])
+
+
+class _SymbolicPayload:
+    """:math:`Y_j A` and the nominal arm's torque as CasADi expressions."""
+
+    def __init__(self, robot: Robot, body: int, P: Any) -> None:
+        import casadi as ca
+
+        from ..model.symbolic import symbolic_arm
+
+        self.arm = symbolic_arm(robot)
+        self.body, self.continuous = body, self.arm.continuous
+        self.A = ca.reshape(P[:100], 10, 10).T  # row-major values
+        self.nominal = P[100:]
+
+    def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
+        """:math:`(Y_j A\\theta, A^T Y_j^T s)`."""
+        import casadi as ca
+
+        pi = ca.SX.zeros(10 * self.arm.nb)
+        pi[10 * self.body : 10 * self.body + 10] = ca.mtimes(self.A, theta)
+        tau, gradient = self.arm.regressor_products(q, x, y, a, pi, s)
+        return tau, ca.mtimes(self.A.T, gradient[10 * self.body : 10 * self.body + 10])
+
+    def known_torque(self, q: Any, qdot: Any, v: Any, a: Any) -> Any:
+        """The nominal arm's :math:`M a + C v + g` (two RNEA passes, armature included)."""
+        import casadi as ca
+
+        x, y = 0.5 * (qdot + v), 0.5 * (qdot - v)
+        zero = ca.SX.zeros(qdot.shape[0])
+        return self.arm.rnea(q, x, a, self.nominal) - self.arm.rnea(
+            q, y, zero, self.nominal, gravity=False
+        )
+
+    def momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
+        """:math:`[Y_{p,j} A \\mid Y_p \\pi_{arm}]` and :math:`[Y_{r,j} A \\mid Y_r \\pi_{arm}]`."""
+        import casadi as ca
+
+        from .parameterization import standard_momentum
+
+        Y_p, Y_r = standard_momentum(self.arm, q, qdot)
+        cut = slice(10 * self.body, 10 * self.body + 10)
+        return (
+            ca.horzcat(ca.mtimes(Y_p[:, cut], self.A), ca.mtimes(Y_p, self.nominal)),
+            ca.horzcat(ca.mtimes(Y_r[:, cut], self.A), ca.mtimes(Y_r, self.nominal)),
+        )
+
+    def error(self, q: Any, q_d: Any) -> Any:
+        """:math:`q \\ominus q_d`."""
+        if not self.arm.continuous:
+            return q - q_d
+        return self.arm.difference(self.arm.configuration(q_d), q)
+
+    def difference(self, q0: Any, q1: Any) -> Any:
+        """``pin.difference(q0, q1)``."""
+        return self.arm.difference(q0, q1)

@@ -52,13 +52,29 @@ class LessonParameterization:
 
 
 class _SymbolicLessonRegressor:
-    """The lesson's regressor as CasADi expressions (compiled backend)."""
+    """The lesson's regressor as CasADi expressions (compiled forms)."""
+
+    continuous = False
 
     def __call__(self, q: Any, qdot: Any, v: Any, a: Any) -> Any:
         import casadi as ca
 
         rows = lesson.regressor_entries(q, qdot, v, a, sin=ca.sin, cos=ca.cos)
         return ca.vertcat(*(ca.horzcat(*row) for row in rows))
+
+    def momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
+        """:meth:`LessonParameterization.momentum_regressors`' closed forms, a zero known column."""
+        import casadi as ca
+
+        c2, s2 = ca.cos(q[1]), ca.sin(q[1])
+        c1, c12 = ca.cos(q[0]), ca.cos(q[0] + q[1])
+        v1, v2 = qdot[0], qdot[1]
+        momentum = [[v1, c2 * (2.0 * v1 + v2), v2, 0.0, 0.0, 0.0], [0.0, c2 * v1, v1 + v2, 0.0, 0.0, 0.0]]
+        rest = [[0.0, 0.0, 0.0, c1, c12, 0.0], [0.0, s2 * v1 * (v1 + v2), 0.0, 0.0, c12, 0.0]]
+        return (
+            ca.vertcat(*(ca.horzcat(*row) for row in momentum)),
+            ca.vertcat(*(ca.horzcat(*row) for row in rest)),
+        )
 
     def error(self, q: Any, q_d: Any) -> Any:
         """:math:`q - q_d` (revolute joints)."""

@@ -100,8 +100,48 @@ class FrictionPlant:
         damping = np.asarray(getattr(self.plant, "damping", 0.0), dtype=float)
         return np.concatenate((inner, self.viscous + damping, self.coulomb))
 
+    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Any]:
+        """The compiled form (:mod:`pinadapt.simulation.compiled`): the wrapped plant's, the
+        friction torque taken from the torque (its coefficients and :math:`v_s` are values).
+
+        Raises:
+            NotImplementedError: The wrapped plant has no compiled form.
+        """
+        from ..control.compiled import not_compiled
+
+        reason = not_compiled("plant", self.plant)
+        if reason is not None:
+            raise NotImplementedError(reason)
+        key, values, build = self.plant.symbolic()  # type: ignore[attr-defined]
+        size, n = np.asarray(values).size, self.nv
+        extra = np.concatenate((self.viscous, self.coulomb, [self.smoothing]))
+
+        def make(P: Any) -> Any:
+            return _SymbolicFrictionPlant(
+                build(P[:size]), P[size : size + n], P[size + n : size + 2 * n], P[size + 2 * n]
+            )
+
+        return ("friction_plant", key), np.concatenate((np.asarray(values, dtype=float), extra)), make
+
     def __getattr__(self, name: str) -> Any:  # robot, robot_at, ... of the wrapped plant
         # Not the wrapped plant's own integrator (a MuJoCo plant's step): it has no friction.
         if name in ("plant", "step"):
             raise AttributeError(name)
         return getattr(self.plant, name)
+
+
+class _SymbolicFrictionPlant:
+    """A :class:`FrictionPlant` as CasADi expressions: the wrapped form, friction subtracted."""
+
+    def __init__(self, inner: Any, viscous: Any, coulomb: Any, smoothing: Any) -> None:
+        self.inner, self.viscous, self.coulomb, self.smoothing = inner, viscous, coulomb, smoothing
+        for name in ("kinetic_energy", "integrate", "angles", "configuration"):
+            if hasattr(inner, name):
+                setattr(self, name, getattr(inner, name))
+
+    def acceleration(self, t: Any, q: Any, qdot: Any, tau: Any) -> Any:
+        """The wrapped plant's under :math:`\\tau - F_v \\dot q - F_c \\tanh(\\dot q / v_s)`."""
+        import casadi as ca
+
+        friction = self.viscous * qdot + self.coulomb * ca.tanh(qdot / self.smoothing)
+        return self.inner.acceleration(t, q, qdot, tau - friction)

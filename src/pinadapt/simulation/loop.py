@@ -321,7 +321,7 @@ class _Engine:
 
         self.plan, self.fallback = compiled.prepare(
             self.plant, self.controller, self.trajectory, dt=self.dt,
-            lyapunov=self.options.lyapunov, options=_loop_options(self.control),
+            lyapunov=self.options.lyapunov, control=self.control,
         )  # fmt: skip
         if self.plan is None and self.backend == "compiled":
             raise BackendError(self.fallback or "unavailable")
@@ -335,7 +335,7 @@ class _Engine:
             compiled.run(
                 self.plan, self.record, self.plant, self.controller, steps=self.steps,
                 dt=self.dt, log_every=log_every, progress=self.options.progress,
-                status=self.status, limit=DIVERGENCE_LIMIT,
+                status=self.status, limit=DIVERGENCE_LIMIT, control=self.control,
             )  # fmt: skip
         except compiled.CompileError as error:
             if self.backend == "compiled":
@@ -477,17 +477,6 @@ def _advance_function(
         return out
 
     return advance
-
-
-def _loop_options(control: ContinuousControl | SampledControl) -> dict[str, object]:
-    """The loop options a run uses beyond the continuous loop (the compiled loop has none)."""
-    options: dict[str, object] = {}
-    if isinstance(control, SampledControl):
-        options["control_rate"] = 1.0 / control.digital.period
-    limits = control.limits
-    if limits is not None:
-        options["torque_limits"] = limits.tolist()
-    return options
 
 
 def _backend(backend: str | None) -> str:

@@ -322,3 +322,7 @@ class _SymbolicPlant:
     def angles(self, q: Any) -> Any:
         """Joint coordinates of a configuration."""
         return self.arm.angles(q)
+
+    def configuration(self, angles: Any) -> Any:
+        """The configuration of joint coordinates."""
+        return self.arm.configuration(angles)

@@ -220,3 +220,40 @@ class Bregman(AdaptationLaw):
         divergence = float(np.sum(log_det_hat - log_det_true + trace - 4.0)) / self.gamma
         tilde = self.estimate(theta_hat, state) - theta_true
         return divergence + 0.5 * float(tilde @ self.Gamma_inv @ tilde)
+
+    def symbolic(self) -> Any:
+        """The compiled form (:mod:`pinadapt.control.compiled`; the engine's ``bregman.c``).
+
+        Values: :math:`\\gamma`, :math:`\\Gamma^{-1}` (zero without the Euclidean term), the
+        bodies' parameter indices and the pseudo-inertia basis with its left inverse. The
+        terms of :math:`V_\\theta` that depend on the truth alone (each true body's
+        :math:`J`, :math:`\\log\\det J`, whether it is degenerate) are computed here, per
+        payload segment (:meth:`truth_terms`).
+        """
+        from ...model.pseudo_inertia import _FLAT_BASIS, _FLAT_INVERSE
+        from ..compiled import LawForm
+
+        values = np.concatenate(
+            [
+                np.array([self.gamma, 0.0, 0.0, 0.0]),
+                np.asarray(self.Gamma_inv, dtype=float).ravel(),
+                self._index.astype(float).ravel(),
+                _FLAT_BASIS.ravel(),
+                _FLAT_INVERSE.ravel(),
+            ]
+        )
+        nb = len(self.bodies)
+        return LawForm(
+            "bregman", values, {"NBODIES": nb}, self.state_size(),
+            extras=self.truth_terms, n_extras=18 * nb,
+        )  # fmt: skip
+
+    def truth_terms(self, theta_true: FloatArray) -> FloatArray:
+        """Per body: :math:`J(\\theta)` (16), :math:`\\log\\det J(\\theta)`, degenerate (0/1)."""
+        J_true = pseudo_inertia(np.asarray(theta_true, dtype=float)[self._index])
+        eigenvalues = np.linalg.eigvalsh(J_true)
+        degenerate = eigenvalues[:, 0] <= _DEGENERATE * eigenvalues[:, -1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            log_det = np.sum(np.log(eigenvalues), axis=-1)
+        rows = [np.concatenate((J.ravel(), [d, float(bad)])) for J, d, bad in zip(J_true, log_det, degenerate, strict=True)]
+        return np.concatenate(rows)

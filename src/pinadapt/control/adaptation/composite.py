@@ -349,6 +349,29 @@ class Composite(AdaptationLaw):
         monitor[3] = self._hold()
 
 
+    def symbolic(self) -> Any:
+        """The compiled form (:mod:`pinadapt.control.compiled`; the engine's ``composite.c``).
+
+        Values: :math:`\\kappa, \\lambda_f, \\lambda_0, k_0`, the change threshold, the hold
+        [s], :math:`\\lambda(0)` at :math:`\\Gamma^{-1}`, then :math:`\\Gamma`,
+        :math:`\\Gamma^{-1}` and :math:`\\Gamma + \\rho_0 I`. The momentum regressors come
+        from the parameterisation's compiled form.
+        """
+        from ..compiled import LawForm
+
+        forgetting0 = self._forgetting(self.Gamma_inv) if self.least_squares else 0.0
+        head = [
+            self.kappa, self.filter_rate, self.forgetting, float(self.max_gain or 0.0),
+            self.change_threshold, self._hold(), forgetting0, 0.0,
+        ]  # fmt: skip
+        values = np.concatenate(
+            [np.array(head), self.Gamma.ravel(), self.Gamma_inv.ravel(), self._reset.ravel()]
+        )
+        return LawForm(
+            "composite", values, {"LEAST_SQUARES": int(self.least_squares)}, self.state_size()
+        )
+
+
 def momentum_form(param: Any, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
     """:math:`[Y_p \\mid b_p]` and :math:`[Y_r \\mid b_r]` (known torques as a last column).
 

@@ -10,8 +10,6 @@ Research 6(3), 1987). The controller's box projection keeps this inequality (the
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from types import SimpleNamespace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -83,44 +81,18 @@ class Gradient(AdaptationLaw):
             return np.asarray(0.5 * (tilde * tilde / -minus).sum(axis=1))
         return np.asarray(0.5 * ((tilde @ self.Gamma_inv) * tilde).sum(axis=1))
 
-    def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Callable[[Any], Any]]:
-        """The compiled form (see :mod:`pinadapt.simulation.compiled`).
+    def symbolic(self) -> Any:
+        """The compiled form (:mod:`pinadapt.control.compiled`; the engine's ``gradient.c``).
 
-        The values are :math:`-\\Gamma` then :math:`\\Gamma^{-1}` (diagonals when
-        :math:`\\Gamma` is diagonal). ``build(P)`` gives an object whose
-        ``rates(Y, s, theta_hat)`` is :meth:`rates`'s :math:`-\\Gamma Y^T s` (and
-        ``rates_from(Y^T s, theta_hat)`` the same from the product), and whose
-        ``lyapunov(theta_hat, theta_true)`` is :meth:`lyapunov`, as CasADi expressions.
+        The values are :math:`-\\Gamma`, :math:`\\Gamma^{-1}` and :math:`\\Gamma` (their
+        diagonals when :math:`\\Gamma` is diagonal).
         """
+        from ..compiled import LawForm
+
         minus = self._minus_diagonal
-        diagonal = minus is not None
-        p = self.Gamma.shape[0]
         if minus is not None:
-            values = np.concatenate((minus, np.diag(self.Gamma_inv)))
+            values = [minus, np.diag(self.Gamma_inv), np.diag(self.Gamma)]
         else:
-            values = np.concatenate((self._minus_gamma.ravel(), self.Gamma_inv.ravel()))
-        size = p if diagonal else p * p
-
-        def build(P: Any) -> Any:
-            import casadi as ca
-
-            gain, inverse = P[:size], P[size:]
-
-            def rates_from(gradient: Any, theta_hat: Any) -> Any:
-                """:math:`-\\Gamma g` from :math:`g = Y^T s`."""
-                if diagonal:
-                    return gain * gradient
-                return ca.mtimes(ca.reshape(gain, p, p).T, gradient)
-
-            def rates(Y: Any, s: Any, theta_hat: Any) -> Any:
-                return rates_from(ca.mtimes(Y.T, s), theta_hat)
-
-            def lyapunov(theta_hat: Any, theta_true: Any) -> Any:
-                tilde = theta_hat - theta_true
-                if diagonal:
-                    return 0.5 * ca.dot(tilde, inverse * tilde)
-                return 0.5 * ca.dot(tilde, ca.mtimes(ca.reshape(inverse, p, p).T, tilde))
-
-            return SimpleNamespace(rates=rates, rates_from=rates_from, lyapunov=lyapunov)
-
-        return ("gradient", diagonal, 2), np.array(values, dtype=float), build
+            values = [self._minus_gamma, self.Gamma_inv, self.Gamma]
+        array = np.concatenate([np.ravel(v) for v in values])
+        return LawForm("gradient", array, {"GAMMA_FULL": int(minus is None)})

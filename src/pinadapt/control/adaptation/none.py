@@ -11,7 +11,7 @@ bounded but does not vanish, and :math:`V` may rise (its parameter term is zero)
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -37,3 +37,9 @@ class NoAdaptation(AdaptationLaw):
     def lyapunov(self, theta_hat: FloatArray, theta_true: FloatArray, state: FloatArray) -> float:
         """Zero: the estimate does not move."""
         return 0.0
+
+    def symbolic(self) -> Any:
+        """The compiled form (:mod:`pinadapt.control.compiled`): the engine's zero update."""
+        from ..compiled import LawForm
+
+        return LawForm("none", np.zeros(0), {})

@@ -114,6 +114,24 @@ class Leakage(_Modified):
             update = update - self.sigma * (self.law.gain(theta_hat, state) @ (theta_hat - prior))
         return update, state_rate
 
+    def symbolic(self) -> Any:
+        """The compiled form: the inner law's, with the leakage (the engine's ``laws.c``).
+
+        Raises:
+            NotImplementedError: The inner law has no compiled form.
+        """
+        from ..compiled import law_form
+
+        inner = law_form(self.law)
+        prior = None if self.prior is None else np.array(self.prior, dtype=float)
+        if inner.prior is not None and prior is not None and not np.array_equal(inner.prior, prior):
+            raise NotImplementedError("two leakages with different priors are not compiled")
+        return inner._replace(
+            mods=(*inner.mods, ("leakage", np.array([self.sigma]))),
+            prior=prior if prior is not None else inner.prior,
+            key=(*inner.key, "leakage", prior is None),
+        )
+
     def settings(self) -> dict[str, Any]:
         """The inner law's settings and ``leakage``."""
         return {**self.law.settings(), "leakage": self.sigma}
@@ -139,6 +157,20 @@ class DeadZone(_Modified):
         if float(np.linalg.norm(inputs.s)) <= self.width:
             update = np.zeros(update.shape)
         return update, state_rate
+
+    def symbolic(self) -> Any:
+        """The compiled form: the inner law's, with the dead zone (the engine's ``laws.c``).
+
+        Raises:
+            NotImplementedError: The inner law has no compiled form.
+        """
+        from ..compiled import law_form
+
+        inner = law_form(self.law)
+        return inner._replace(
+            mods=(*inner.mods, ("dead_zone", np.array([self.width]))),
+            key=(*inner.key, "dead_zone"),
+        )
 
     def settings(self) -> dict[str, Any]:
         """The inner law's settings and ``dead_zone``."""

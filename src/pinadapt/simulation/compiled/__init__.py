@@ -1,55 +1,39 @@
 r"""The compiled backend of :func:`~pinadapt.simulation.simulate`: the same loop, in C.
 
-The loop the Python path runs (controller and plant in each RK4 stage, configurations on
-their manifold, :math:`\hat\theta` clipped after each step, every step's error and torque in
-the statistics, logged rows with the Lyapunov function) is written once more as CasADi
-expressions by the components themselves, generated as C, compiled with the system compiler
-and run about 2000 steps per call. The C loop also keeps the statistics, checks divergence
-and writes the logged rows straight into the log; Ctrl-C and progress are handled between
-calls. Results equal the Python path's to round-off.
+The loop the Python path runs is run again by the engine of
+:mod:`pinadapt.control.compiled` (the controller, the laws, the deployable controller's step)
+with ``loop.c`` (RK4, the sampled loop's sensors and held torque, statistics, logged rows,
+divergence), on the components' generated functions:
 
-**The protocol.** A component is compiled when its class offers
+- continuous control: the controller in every RK4 stage, ``x = [q, qdot, theta_hat, z]``,
+  the box, the law's constraint and its estimate restored after each step;
+- sampled control: the deployable controller — the same C as
+  ``DigitalController(backend="compiled")`` and the C export — at its instants, on the
+  sensors' readings (the noise drawn from the sensors' own generator, the encoder's rounding
+  done in C), its torque held while RK4 integrates the plant.
 
-``symbolic() -> (key, values, build)``
+Each part is compiled once per structure and cached (:mod:`pinadapt.codegen`): the trajectory,
+the regressor (and its momentum form for the composite law), the plant, and the engine (once
+for every run). Gains, the law, its options and modifications, bounds, limits, the sampling,
+the payloads and ``dt`` are runtime values: none of them compiles anything. Results equal the
+Python path's to round-off.
 
-- ``key``: a hashable, ``repr``-stable description of everything baked into the code
-  (structure, kinematics, which gains are diagonal...), part of the cache key;
-- ``values``: the runtime numbers (gains, trajectory coefficients, true inertias, event
-  times), changed without recompiling; a plant pads its payload segments to at least
-  :data:`MIN_SEGMENTS` (events at :math:`+\infty`), so that a run without a payload and one
-  with a payload share a loop;
-- ``build(P)``: given the CasADi symbols of ``values``, the compiled form, by role:
-
-  * trajectory: ``desired(t) -> (q_d, qdot_d, qddot_d)``;
-  * parameterisation: ``regressor(q, qdot, v, a)``, optionally ``split(q, x, y, a)`` and
-    ``products(q, x, y, a, theta, s) -> (Y theta, Y^T s)`` (then the controller never forms
-    :math:`Y`), and ``error(q, q_d)``;
-  * plant: ``acceleration(t, q, qdot, tau)``, ``kinetic_energy(t, q, v)``,
-    ``integrate(q, dq)``, ``angles(q)``;
-  * controller: ``control(q, qdot, desired, theta_hat, regressor) -> (tau, theta_hat_dot,
-    e, s)``, ``clip(theta_hat)`` and ``lyapunov(theta_hat, theta_true)`` (the law's term);
-  * law: ``rates(Y, s, theta_hat)``, optionally ``rates_from(Y^T s, theta_hat)``, and
-    ``lyapunov(theta_hat, theta_true)``.
-
-``symbolic()`` raises ``NotImplementedError(reason)`` for a configuration it cannot express.
-A component whose numeric methods are overridden below the class that defines ``symbolic``
-is not compiled (its numbers could differ), nor is any :func:`simulate` option this backend
-does not know: ``backend="auto"`` then runs the Python path and says why.
-
-The step ``dt`` is the first runtime value, and the Lyapunov function is in every logged row
-whose true parameters are known (``lyapunov=False`` only blanks it, at the cost of one
-kinetic energy per step), so neither a new step nor ``lyapunov`` compiles the loop again.
+``symbolic()`` (see :mod:`pinadapt.control.compiled`) raises ``NotImplementedError(reason)``
+for a configuration it cannot express; ``backend="auto"`` then runs the Python path and says
+why. Not compiled: a plant that integrates itself (:class:`~pinadapt.MujocoPlant`), the
+composite law on a parameterisation without exact momentum regressors
+(:class:`~pinadapt.ArmatureParameterization`), and components without a ``symbolic()``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from .cache import CompileError, load
+from ...codegen import CompileError
 
 __all__ = ["CHUNK", "MIN_SEGMENTS", "CompileError", "Plan", "compile_plan", "prepare", "run"]
 
@@ -58,31 +42,24 @@ CHUNK = 2048
 #: Fewest payload segments a compiled loop is built for (the unused ones start at +inf).
 MIN_SEGMENTS = 2
 
-_NUMERIC = {
-    "trajectory": ("__call__",),
-    "parameterization": ("__call__", "split"),
-    "plant": ("acceleration", "kinetic_energy", "integrate", "angles"),
-    "controller": ("__call__", "error", "clip", "_project"),
-    "law": ("rates", "lyapunov", "constrain", "project"),
-}
-
 
 class Plan:
-    """A loop ready to compile: its parts, layout, display name and runtime values.
+    """A loop ready to compile: its parts, layout, display name and runtime values."""
 
-    ``values`` is ``P``: the components' values then, when known, the payload events' times
-    and the true parameters of each segment (``truths``, padded to :data:`MIN_SEGMENTS`), from
-    which the compiled loop evaluates :math:`V` and the log's :math:`\\theta`; ``lyapunov``:
-    whether the log keeps :math:`V`.
-    """
-
-    def __init__(
-        self, parts: Any, layout: Any, name: str, values: np.ndarray,
-        truths: list[np.ndarray] | None, lyapunov: bool = True,
-    ) -> None:  # fmt: skip
-        self.parts, self.layout, self.name = parts, layout, name
-        self.values, self.truths, self.lyapunov = values, truths, lyapunov
+    def __init__(self, **fields: Any) -> None:
+        self.parts = fields["parts"]
+        self.groups: list[Any] = fields["groups"]
+        self.layout = fields["layout"]
+        self.name: str = fields["name"]
+        self.values: np.ndarray = fields["values"]
+        self.ints: dict[str, int] = fields["ints"]
+        self.truths: list[np.ndarray] | None = fields["truths"]
+        self.truth = fields["truth"]
+        self.segments: int = fields["segments"]
+        self.lyapunov: bool = fields["lyapunov"]
+        self.sampled = fields["sampled"]
         self.library: Any = None
+        self.functions: dict[str, Any] = {}
 
 
 def prepare(
@@ -92,106 +69,113 @@ def prepare(
     *,
     dt: float,
     lyapunov: bool,
-    options: Mapping[str, object] | None = None,
+    control: Any = None,
 ) -> tuple[Plan | None, str | None]:
-    """``(plan, None)`` when this backend covers the run, else ``(None, reason)``."""
+    """``(plan, None)`` when this backend covers the run, else ``(None, reason)``.
+
+    ``control`` is the loop's control component (continuous or sampled).
+    """
     try:
         import casadi  # noqa: F401
     except ImportError:
-        return None, "casadi is not installed (pip install 'pinadapt[fast]')"
-    from .cache import CompilerMissingError, compiler
+        return None, "casadi is not installed (pip install casadi)"
+    from ...codegen import CompilerMissingError, compiler
+    from ...control.compiled import controller_parts, not_compiled
+    from .build import Layout, plant_functions, stage_functions, truth_block
 
     try:
         compiler()
     except CompilerMissingError as error:
         return None, str(error)
-    for option, value in (options or {}).items():
-        return None, f"the option {option}={value!r} is not compiled"
-    roles = {
-        "trajectory": trajectory,
-        "parameterization": controller.parameterization,
-        "plant": plant,
-        "controller": controller,
-        "law": controller.law,
-    }
-    for role, component in roles.items():
-        reason = _not_compiled(role, component)
-        if reason is not None:
-            return None, reason
-    from .build import Layout, gather
-
+    sampling = getattr(getattr(control, "digital", None), "sampling", None)
+    if sampling is not None and getattr(plant, "step", None) is not None:
+        return None, f"the plant {type(plant).__name__} integrates itself (its step is not compiled)"
+    reason = not_compiled("plant", plant)
+    if reason is not None:
+        return None, reason
     try:
-        parts = gather(plant, controller, trajectory, dt)
+        parts = controller_parts(controller, trajectory, sampling, products=sampling is not None)
+        group, plant_values = plant_functions(plant, parts.nq, parts.nv, accel=sampling is not None)
+        groups = [*parts.groups, group]
+        if sampling is None:
+            groups.append(
+                stage_functions(plant, controller, parts.ints, parts.nq, parts.nv, parts.p)
+            )
     except NotImplementedError as error:
         return None, str(error)
-    truths = _truths(plant, controller.parameterization)
-    values = parts.values
-    if truths is not None:
-        events = [float(t) for t in plant.event_times]
-        while len(truths) < MIN_SEGMENTS:  # a segment that never starts
-            events.append(math.inf)
-            truths.append(truths[-1])
-        values = np.concatenate((values, np.array(events, dtype=float), *truths))
-    layout = Layout(
-        nq=plant.nq, nv=plant.nv, p=controller.n_params, n_values=values.size,
-        lyapunov=truths is not None, segments=0 if truths is None else len(truths),
-    )  # fmt: skip
+    ints = dict(parts.ints)
+    ints["OFF_PLANT"] = parts.values.add("plant", plant_values)
+    truth, truths, segments = truth_block(plant, controller.parameterization, parts.law)
+    measured = bool(getattr(control, "measuring", False))
+    layout = Layout(parts.nq, parts.nv, parts.p, parts.law.state_size, measured)
     robot = getattr(plant, "robot", None)
-    name = robot.name if robot is not None else type(plant).__name__
-    return Plan(parts, layout, name, values, truths, lyapunov), None
-
-
-def _truths(plant: Any, parameterization: Any) -> list[np.ndarray] | None:
-    """The true parameters of each payload segment (``None`` if the plant cannot say)."""
-    events = sorted(float(t) for t in plant.event_times)
-    if list(plant.event_times) != events:
-        return None  # the truth block assumes sorted events (the plant sorts its own)
-    truths = []
-    for start in (0.0, *events):
-        truth = plant.true_parameters(start, parameterization)
-        if truth is None:
-            return None
-        truths.append(np.asarray(truth, dtype=float).ravel())
-    return truths
-
-
-def _not_compiled(role: str, component: Any) -> str | None:
-    """Why ``component`` cannot be compiled, or ``None``."""
-    cls = type(component)
-    label = f"the {role} {cls.__name__}"
-    if role == "law":
-        label = f"the adaptation law '{getattr(component, 'name', cls.__name__)}'"
-    owner = _owner(cls, "symbolic")
-    if owner is None:
-        return f"{label} has no compiled form"
-    for name in _NUMERIC[role]:
-        if name in getattr(component, "__dict__", {}):
-            return f"{label} has its own {name} on the instance"
-        defined = _owner(cls, name)
-        if defined is not None and defined is not owner and issubclass(defined, owner):
-            return f"{label} overrides {name} without a compiled form"
-    return None
-
-
-def _owner(cls: type, name: str) -> type | None:
-    for klass in cls.__mro__:
-        if name in klass.__dict__:
-            return klass
-    return None
+    plan = Plan(
+        parts=parts, groups=groups, layout=layout,
+        name=robot.name if robot is not None else type(plant).__name__,
+        values=parts.values.array(), ints=ints, truths=truths, truth=truth, segments=segments,
+        lyapunov=lyapunov, sampled=sampling,
+    )  # fmt: skip
+    return plan, None
 
 
 def compile_plan(plan: Plan, status: Callable[[str], None] | None) -> float | None:
-    """Load ``plan``'s compiled loop, compiling it first if no cache holds it.
+    """Load ``plan``'s libraries, compiling what no cache holds.
 
     Returns:
-        The seconds spent generating and compiling the loop, ``None`` when it was loaded
+        The seconds spent generating and compiling, ``None`` when everything was loaded
         (from this process or the cache).
 
     Raises:
-        CompileError: It could not be compiled or loaded.
+        CompileError: Something could not be compiled or loaded.
     """
-    plan.library, seconds = load(plan.parts, plan.layout, name=plan.name, status=status)
-    return seconds
+    import time
+
+    from ... import codegen
+    from ...codegen.functions import load_group
+    from ...control.compiled import load_engine
+
+    start = time.perf_counter()
+    compiled = False
+    functions: dict[str, Any] = {}
+    for group in plan.groups:
+        loaded, seconds = load_group(group, status)
+        compiled |= seconds is not None
+        functions.update(loaded)
+    plan.functions = functions
+    library, seconds = load_engine([codegen.source(__file__, "loop.c")], kind="loop", status=status)
+    compiled |= seconds is not None
+    plan.library = library
+    return time.perf_counter() - start if compiled else None
+
+
+def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np.ndarray]:
+    """The loop's integers and doubles (``loop.c``)."""
+    from ..records import DIVERGENCE_LIMIT
+
+    layout = plan.layout
+    sensors = getattr(control, "sensors", None)
+    noise = sensors is not None and sensors.position_noise > 0.0
+    quantized = sensors is not None and sensors.resolution is not None
+    li = [
+        1 if plan.sampled is not None else 0,
+        getattr(control, "every", 1),
+        int(layout.measured),
+        int(noise),
+        int(quantized),
+        plan.segments,
+        plan.parts.law.n_extras,
+        int(plan.lyapunov),
+        int(plan.truths is not None),
+        layout.nrow,
+    ]
+    ld = [
+        0.0,
+        DIVERGENCE_LIMIT**2,
+        sensors.position_noise if noise else 0.0,
+        sensors.resolution if quantized else 1.0,
+    ]
+    del log_every
+    return np.array(li, dtype=np.int64), np.array(ld, dtype=float)
 
 
 def run(
@@ -206,6 +190,7 @@ def run(
     progress: Callable[[int, int], None] | None,
     status: Callable[[str], None] | None,
     limit: float,
+    control: Any = None,
 ) -> None:
     """Run the loop, feeding ``state`` (the Python path's run record: log, stats, x, step).
 
@@ -217,47 +202,158 @@ def run(
         DivergedError: As the Python loop, at the same step.
         PinadaptError: The compiled step failed.
     """
-    from ...exceptions import PinadaptError
-    from ..records import DivergedError, blown
-
     if plan.library is None:
         compile_plan(plan, status)
-    library, layout = plan.library, plan.layout
-    nq, n = layout.nq, layout.nv
-    x = np.array(state.x, dtype=float)
-    values = np.ascontiguousarray(plan.values, dtype=float)
-    log, stats = state.log, state.stats
-    table = _log_table(log, plan, steps=steps, dt=dt, log_every=log_every)
-    row = np.zeros(layout.nrow)
-    acc = np.zeros(3 * n + 2)
-    event_k = _first_step_at(stats.event, dt, steps)
-    limit_sq = limit * limit
+    runner = _Runner(plan, state, control, steps=steps, dt=dt, log_every=log_every, limit=limit)
     k = 0
     while k <= steps:
-        code, done = library.run(
-            x, values, k, CHUNK, last=steps, limit_sq=limit_sq, every=log_every,
-            event_k=event_k, log=table, row=row, acc=acc,
-        )  # fmt: skip
-        if code < 0:
-            raise PinadaptError(f"the compiled step failed at step {k + done}")
-        last = k + done - 1  # the last step counted
-        stats.sq_before[:], stats.sq_after[:] = acc[:n], acc[n : 2 * n]
-        stats.peak_tau[:] = acc[2 * n : 3 * n]
-        stats.count_before, stats.count_after = int(acc[3 * n]), int(acc[3 * n + 1])
-        log.size = _logged(last, log_every, steps)
-        if code == 1:  # the torque of step k + done diverged: that step is not counted
-            state.step, state.time = k + done, (k + done) * dt
-            raise DivergedError((k + done) * dt, "tau", row[layout.column("tau")].copy())
-        state.x = x.copy()
-        if code == 2:
-            state.step, state.time = last + 1, last * dt
-            raise DivergedError(last * dt + dt, *blown(state.x, nq, n))
-        state.step, state.time = (last if last == steps else last + 1), last * dt
-        k += done
+        k = runner.chunk(k)
         if progress is not None and k <= steps:
             progress(k, steps)
     if progress is not None:
         progress(steps, steps)
+
+
+class _Runner:
+    """One compiled run: the engine's context, the buffers, one chunk at a time."""
+
+    def __init__(
+        self, plan: Plan, state: Any, control: Any, *, steps: int, dt: float, log_every: int,
+        limit: float,
+    ) -> None:  # fmt: skip
+        from ...control.compiled import Engine
+
+        self.plan, self.state, self.control = plan, state, control
+        self.steps, self.dt, self.every = steps, dt, log_every
+        law = plan.parts.law
+        prior = law.prior if law.prior is not None else np.zeros(plan.layout.p)
+        self.engine = Engine(plan.library, plan.ints, plan.functions, plan.values, prior)
+        self.li, self.ld = _loop_ints(plan, control, log_every)
+        self.ld[0] = dt
+        self.ld[1] = limit * limit
+        self.truth = np.ascontiguousarray(plan.truth if plan.truth.size else np.zeros(1))
+        self.x = np.array(state.x, dtype=float)
+        n, p, nz = plan.layout.nv, plan.layout.p, plan.layout.nz
+        self.row = np.zeros(plan.layout.nrow)
+        self.stats = np.zeros(4 * n + 4)
+        self.blown = np.zeros(p)
+        self.held = np.zeros(n + p + nz + n + 1 + 2 * n)
+        self.digital = self._digital(control) if plan.sampled is not None else np.zeros(1)
+        self.table = _log_table(state.log, plan, steps=steps, dt=dt, log_every=log_every)
+        self.event_k = _first_step_at(state.stats.event, dt, steps)
+        self.draws = np.zeros(1)
+        self._function = _entry(plan.library)
+
+    def _digital(self, control: Any) -> np.ndarray:
+        """The deployable controller's memory, reset to its initial estimate."""
+        import ctypes
+
+        library, ctx = self.plan.library, self.engine.ctx
+        at = library.pinadapt_digital_at
+        at.restype = ctypes.c_longlong
+        at.argtypes = [ctypes.c_void_p, ctypes.c_int]
+        size = int(at(ctypes.byref(ctx), 16))
+        memory = np.zeros(size)
+        prior_at = int(at(ctypes.byref(ctx), 15))
+        law = self.plan.parts.law
+        if law.prior is not None:
+            memory[prior_at : prior_at + self.plan.layout.p] = law.prior
+        else:
+            memory[4] = 1.0  # the leakage's prior: the first state's estimate
+        self.engine.point_prior_at(memory[prior_at:])
+        theta0 = np.ascontiguousarray(control.digital._theta0, dtype=float)
+        reset = library.pinadapt_digital_reset
+        reset.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        reset(ctypes.byref(ctx), memory.ctypes.data, theta0.ctypes.data)
+        self._prior_at = prior_at
+        return memory
+
+    def _draws(self, k: int, count: int) -> None:
+        """The standard normal draws of the control instants in steps ``k … k + count - 1``."""
+        if not self.li[3]:
+            return
+        every = int(self.li[1])
+        first = -(-k // every) * every
+        instants = len(range(first, k + count, every))
+        n = self.plan.layout.nv
+        if instants > 0:
+            rng = self.control.sensors._rng
+            self.draws = np.ascontiguousarray(rng.standard_normal((instants, n)))
+
+    def chunk(self, k: int) -> int:
+        """Run up to :data:`CHUNK` steps from ``k``; the next step to run."""
+        import ctypes
+
+        from ...exceptions import PinadaptError
+        from ..records import DivergedError, blown
+
+        plan, state, steps, dt = self.plan, self.state, self.steps, self.dt
+        layout = plan.layout
+        nq, n = layout.nq, layout.nv
+        count = min(CHUNK, steps + 1 - k)
+        self._draws(k, count)
+        done = ctypes.c_longlong(0)
+        code = self._function(
+            ctypes.byref(self.engine.ctx), _ptr(self.li), _ptr(self.ld), _ptr(self.truth),
+            _ptr(self.x), _ptr(self.digital), _ptr(self.draws), _ptr(self.held), k, count,
+            steps, self.every, self.event_k, _ptr(self.table), _ptr(self.row), _ptr(self.stats),
+            _ptr(self.blown), ctypes.byref(done),
+        )  # fmt: skip
+        done = int(done.value)
+        if code < 0:
+            raise PinadaptError(f"the compiled step failed at step {k + done} (code {code})")
+        last = k + done - 1  # the last step counted
+        self._statistics(code in (1, 3))
+        state.log.size = _logged(last, self.every, steps)
+        if code in (1, 3):  # this step's torque or estimate diverged: that step is not counted
+            state.step, state.time = k + done, (k + done) * dt
+            state.x = self.x.copy()
+            if code == 1:
+                raise DivergedError((k + done) * dt, "tau", self.row[layout.column("tau")].copy())
+            raise DivergedError((k + done) * dt, "theta_hat", self.blown.copy())
+        state.x = self.x.copy()
+        if code == 2:
+            state.step, state.time = last + 1, last * dt
+            raise DivergedError(last * dt + dt, *blown(state.x, nq, n))
+        state.step, state.time = (last if last == steps else last + 1), last * dt
+        return k + done
+
+    def _statistics(self, diverged: bool) -> None:
+        """Copy the C statistics into the run record and the control's counters."""
+        del diverged
+        stats, n = self.state.stats, self.plan.layout.nv
+        acc = self.stats
+        stats.sq_before[:], stats.sq_after[:] = acc[:n], acc[n : 2 * n]
+        stats.peak_tau[:] = acc[2 * n : 3 * n]
+        stats.count_before, stats.count_after = int(acc[3 * n]), int(acc[3 * n + 1])
+        control = self.control
+        if control is None:
+            return
+        control.saturated = int(acc[3 * n + 2])
+        if self.plan.sampled is not None:
+            control.samples = int(acc[3 * n + 3])
+            control.noise_sq = acc[3 * n + 4 :].copy()
+            law = control.controller.law
+            if getattr(law, "prior", 0) is None and self.digital[4] == 0.0:
+                prior = self.digital[self._prior_at : self._prior_at + self.plan.layout.p]
+                law.prior = prior.copy()  # as the Python loop's first step sets it
+
+
+def _entry(library: Any) -> Any:
+    import ctypes
+
+    function = library.pinadapt_run
+    if getattr(function, "_pinadapt_typed", False):
+        return function
+    p, long = ctypes.c_void_p, ctypes.c_longlong
+    function.restype = ctypes.c_int
+    function.argtypes = [p, p, p, p, p, p, p, p, long, long, long, long, long, p, p, p, p, p]
+    function._pinadapt_typed = True
+    return function
+
+
+def _ptr(array: np.ndarray) -> int:
+    return int(array.ctypes.data)
 
 
 def _first_step_at(event: float | None, dt: float, steps: int) -> int:
@@ -291,23 +387,17 @@ def _log_table(log: Any, plan: Plan, *, steps: int, dt: float, log_every: int) -
     for name, column in (("q", "angles"), ("q_d", "q_d"), ("e", "e"), ("qdot", "qdot")):
         setattr(log, name, table[:, layout.column(column)])
     log.theta_hat, log.tau = table[:, layout.column("theta")], table[:, layout.column("tau")]
+    if layout.measured:
+        log.q_measured = table[:, layout.column("q_measured")]
+        log.qdot_measured = table[:, layout.column("qdot_measured")]
     log.t = ks * dt
-    if layout.lyapunov and plan.lyapunov:
-        log.lyapunov = table[:, layout.column("V")][:, 0]
-    else:
-        log.lyapunov[:] = math.nan
+    log.lyapunov = table[:, layout.column("V")][:, 0]
     if plan.truths is None:
         log.theta_true[:] = math.nan
     else:
-        edges = np.searchsorted(log.t, _events(plan), side="left")
+        events = plan.truth[: plan.segments - 1]
+        edges = np.searchsorted(log.t, events, side="left")
         bounds = [0, *(int(b) for b in edges), ks.size]
         for segment, truth in enumerate(plan.truths):
             log.theta_true[bounds[segment] : bounds[segment + 1]] = truth
     return table
-
-
-def _events(plan: Plan) -> np.ndarray:
-    """The payload events' times, from the truth block of ``plan.values``."""
-    layout = plan.layout
-    start = layout.n_values - layout.n_truth
-    return plan.values[start : start + layout.segments - 1]

@@ -1,22 +1,15 @@
-r"""One RK4 step of the closed loop as a CasADi function, from the components' compiled forms.
+r"""The compiled loop's parts: the plant's generated functions, the truth block, the layout.
 
-Every component of a run offers ``symbolic() -> (key, values, build)`` (see
-:mod:`pinadapt.simulation.compiled`). The step assembled here is the loop of
-:func:`~pinadapt.simulation.simulate` term by term: stage 1 is the controller and plant at
-:math:`(t_k, x_k)` (also what is logged), stages 2–4 at :math:`t_k + h/2` and
-:math:`t_k + h`, configurations advanced with the plant's ``integrate``, and
-:math:`\hat\theta` clipped to its box after the step.
-
-The stage is one CasADi ``SX`` function called four times from an ``MX`` step, so the
-generated C holds it once (4x less C to compile than an inlined step); the trajectory is
-evaluated once per distinct time (stages 2 and 3 share theirs), as the Python loop does.
+The controller's parts come from :func:`pinadapt.control.compiled.controller_parts` (the
+trajectory, the regressor products, the momentum regressors, the engine's integers and
+values); the loop adds the plant's generated functions (``accel``, ``kinetic``, and for
+continuous joints ``integrate``, ``angles``, ``configuration``) from its ``symbolic()``, the
+true parameters of each payload segment (for :math:`V` and the logged :math:`\theta`) and
+the row's layout.
 """
 
 from __future__ import annotations
 
-import functools
-import hashlib
-import inspect
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,192 +18,180 @@ import numpy as np
 
 from ..._validation import FloatArray
 
-#: Bumped whenever the generated code changes for the same key (the sources of the
-#: components and of the generator are also part of the key, see :func:`gather`).
-CODE_VERSION = 3
+__all__ = ["Layout", "plant_functions", "truth_block"]
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Sizes of the compiled step's vectors.
+    """Sizes of the compiled loop's vectors.
 
-    A logged row is ``angles(q) (nv), qdot (nv), theta_hat (p), q_d (nv), e (nv), tau (nv)``
-    then :math:`V = \\tfrac12 s^T M s + V_\\theta` when the Lyapunov function is logged.
-    ``P`` ends with the true parameters of each of the plant's ``segments`` (the payload
-    events' times, then one :math:`\\theta` per segment) when they are known (``segments``
-    is then at least 1), which :math:`V` needs.
+    A logged row is ``angles(q) (nv), qdot (nv), theta_hat (p), q_d (nv), e (nv), tau (nv),
+    V (1)`` and, when the sampled loop measures, ``q_measured (nv), qdot_measured (nv)``.
     """
 
     nq: int
     nv: int
     p: int
-    n_values: int
-    lyapunov: bool
-    segments: int = 0
-
-    @property
-    def nx(self) -> int:
-        """State size ``nq + nv + p``."""
-        return self.nq + self.nv + self.p
+    nz: int
+    measured: bool = False
 
     @property
     def nrow(self) -> int:
         """Row size."""
-        return 5 * self.nv + self.p + (1 if self.lyapunov else 0)
-
-    @property
-    def n_truth(self) -> int:
-        """Size of the true-parameter block at the end of ``P``."""
-        return (self.segments - 1) + self.segments * self.p if self.segments else 0
+        return 5 * self.nv + self.p + 1 + (2 * self.nv if self.measured else 0)
 
     def column(self, name: str) -> slice:
         """Where ``name`` sits in a row."""
         n, p = self.nv, self.p
         starts = {"angles": (0, n), "qdot": (n, n), "theta": (2 * n, p), "q_d": (2 * n + p, n)}
         starts |= {"e": (3 * n + p, n), "tau": (4 * n + p, n), "V": (5 * n + p, 1)}
+        starts |= {"q_measured": (5 * n + p + 1, n), "qdot_measured": (6 * n + p + 1, n)}
         start, size = starts[name]
         return slice(start, start + size)
 
 
-@dataclass(frozen=True)
-class Parts:
-    """The components' compiled forms: keys, runtime values and builders, in ``P`` order."""
+def plant_functions(plant: Any, nq: int, n: int, *, accel: bool = True) -> tuple[Any, FloatArray]:
+    """The library of the plant's functions, and its values.
 
-    keys: tuple[object, ...]
-    values: FloatArray
-    sizes: tuple[int, ...]
-    builders: tuple[Any, ...]
-    sources: str = ""
-
-    def digest(self, layout: Layout, flags: tuple[str, ...]) -> str:
-        """Cache key: components' structure and code, layout and compiler flags."""
-        text = repr((CODE_VERSION, self.keys, self.sizes, layout, flags, self.sources))
-        return hashlib.sha256(text.encode()).hexdigest()[:24]
-
-
-def gather(plant: Any, controller: Any, trajectory: Any, dt: float) -> Parts:
-    """Collect the compiled forms; ``P = [dt, trajectory, regressor, plant, controller]``.
-
-    Raises:
-        NotImplementedError: A component has no compiled form (its message says which).
+    ``accel(t, q, qdot, tau, P)`` (unless ``accel`` is false: the continuous loop's stage has
+    it) and ``kinetic(t, q, v, P)``, and with continuous joints ``integrate(q, dq)``,
+    ``angles(q)`` and ``configuration(angles)``.
     """
-    keys, values, sizes, builders = [], [np.array([dt])], [1], []
-    components = (
-        ("trajectory", trajectory),
-        ("parameterization", controller.parameterization),
-        ("plant", plant),
-        ("controller", controller),
-    )
-    law = getattr(controller, "law", None)
-    classes: tuple[type, ...] = tuple(type(c) for _, c in (*components, ("law", law)))
-    sources = _sources_digest(_source_files(classes))
-    for role, component in components:
-        key, vals, build = component.symbolic()
-        vals = np.asarray(vals, dtype=float).ravel()
-        keys.append((role, key))
-        values.append(vals)
-        sizes.append(vals.size)
-        builders.append(build)
-    return Parts(tuple(keys), np.concatenate(values), tuple(sizes), tuple(builders), sources)
+    from ...codegen.functions import FunctionGroup, sources_digest
+
+    key, values, build = plant.symbolic()
+    values = np.asarray(values, dtype=float).ravel()
+    size = values.size
+    continuous = nq != n
+
+    def make() -> list[Any]:
+        import casadi as ca
+
+        SX = ca.SX
+        P = SX.sym("P", size)
+        form = build(P)
+        t, q, qdot, tau, v = SX.sym("t"), SX.sym("q", nq), SX.sym("qdot", n), SX.sym("tau", n), SX.sym("v", n)
+        out = [
+            ca.Function("pinadapt_kinetic", [t, q, v, P], [form.kinetic_energy(t, q, v)], {"cse": True})
+        ]
+        if accel:
+            acceleration = form.acceleration(t, q, qdot, tau)
+            out.insert(0, ca.Function("pinadapt_accel", [t, q, qdot, tau, P], [acceleration], {"cse": True}))
+        if continuous:
+            dq, angles = SX.sym("dq", n), SX.sym("angles", n)
+            out += [
+                ca.Function("pinadapt_integrate", [q, dq], [form.integrate(q, dq)], {"cse": True}),
+                ca.Function("pinadapt_angles", [q], [form.angles(q)], {"cse": True}),
+                ca.Function("pinadapt_configuration", [angles], [form.configuration(angles)], {"cse": True}),
+            ]
+        return out
+
+    roles = ("accel",) if accel else ()
+    roles += ("kinetic", "integrate", "angles", "configuration") if continuous else ("kinetic",)
+    files = (Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py")
+    digest = sources_digest([type(plant)] + _inner_classes(plant), files)
+    robot = getattr(plant, "robot", None)
+    what = f"the plant of {robot.name}" if robot is not None else f"the plant {type(plant).__name__}"
+    return FunctionGroup("plant", (key, size, nq, n, accel, digest), roles, make, what), values
 
 
-@functools.lru_cache(maxsize=64)
-def _source_files(classes: tuple[type, ...]) -> tuple[Path, ...]:
-    """The pinadapt source files the compiled code of these components depends on."""
-    here = Path(__file__)
-    files = {here, here.with_name("cache.py"), here.parents[2] / "model" / "symbolic.py"}
-    for cls in classes:
-        for klass in cls.__mro__:
-            source = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
-            if source and "pinadapt" in source:
-                files.add(Path(source))
-    return tuple(sorted(files))
+def stage_functions(plant: Any, controller: Any, switches: dict[str, int], nq: int, n: int, p: int) -> Any:
+    """The library of the continuous loop's stage: controller torque and plant in one call.
+
+    ``stage(t, q, qdot, desired, theta, P_param, P_plant, Lambda, K_D, limits) -> (tau, e, s,
+    s_law, Y^T s_law, qddot)``: :meth:`~pinadapt.SlotineLi.__call__`'s equations up to the
+    law's input (the same as the engine's ``controller.c``), and the plant's acceleration
+    under that torque, so that CasADi shares their kinematics (one :math:`\\sin`,
+    :math:`\\cos` per joint and stage). The law stays the engine's.
+    """
+    from ...codegen.functions import FunctionGroup, sources_digest
+    from ...control.compiled import _products
+
+    param = controller.parameterization
+    param_key, param_values, param_build = param.symbolic()
+    plant_key, plant_values, plant_build = plant.symbolic()
+    sizes = (np.asarray(param_values).size, np.asarray(plant_values).size)
+    full = (switches["LAMBDA_FULL"], switches["KD_FULL"])
+    limited, aware = switches["LIMITED"], switches["SAT_AWARE"]
+    known = getattr(param, "known_torque", None) is not None
+
+    def make() -> list[Any]:
+        import casadi as ca
+
+        SX = ca.SX
+        t, q, qdot, desired = SX.sym("t"), SX.sym("q", nq), SX.sym("qdot", n), SX.sym("desired", 3 * n)
+        theta = SX.sym("theta", p)
+        P_param, P_plant = SX.sym("P_param", sizes[0]), SX.sym("P_plant", sizes[1])
+        gains = [SX.sym(name, n * n if f else n) for name, f in zip(("Lambda", "K_D"), full, strict=True)]
+        limits = SX.sym("limits", n)
+        form, plant_form = param_build(P_param), plant_build(P_plant)
+
+        def apply(k: int, x: Any) -> Any:
+            return ca.mtimes(ca.reshape(gains[k], n, n).T, x) if full[k] else gains[k] * x
+
+        q_d, qdot_d, qddot_d = desired[:n], desired[n : 2 * n], desired[2 * n :]
+        e = form.error(q, q_d) if getattr(form, "continuous", False) else q - q_d
+        qdot_r = qdot_d - apply(0, e)
+        qddot_r = qddot_d - apply(0, qdot - qdot_d)
+        s = qdot - qdot_r
+        torque, b, gradient = _products(form, q, qdot, qdot_r, qddot_r, theta, s)
+        tau = torque - apply(1, s)
+        if known:
+            tau = tau + b
+        if limited:
+            tau = ca.if_else(tau < -limits, -limits, tau)
+            tau = ca.if_else(tau > limits, limits, tau)
+        s_law = s
+        if aware:
+            s_law = ca.if_else(ca.fabs(tau) >= limits, 0.0, s)
+            gradient = _products(form, q, qdot, qdot_r, qddot_r, theta, s_law)[2]
+        qddot = plant_form.acceleration(t, q, qdot, tau)
+        inputs = [t, q, qdot, desired, theta, P_param, P_plant, *gains, limits]
+        outputs = [tau, e, s, s_law, gradient, qddot]
+        return [ca.Function("pinadapt_stage", inputs, outputs, {"cse": True})]
+
+    files = (Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py")
+    classes = [type(plant), type(param), type(controller), *_inner_classes(plant)]
+    digest = sources_digest(classes, files)
+    key = (param_key, plant_key, sizes, nq, n, p, full, limited, aware, known, digest)
+    robot = getattr(plant, "robot", None)
+    what = f"the closed loop of {robot.name}" if robot is not None else "the closed loop"
+    return FunctionGroup("stage", key, ("stage",), make, what)
 
 
-_DIGESTS: dict[tuple[tuple[str, int, int], ...], str] = {}
+def _inner_classes(plant: Any) -> list[type]:
+    """The classes of the plants ``plant`` wraps (their sources shape its form too)."""
+    out: list[type] = []
+    current = getattr(plant, "__dict__", {}).get("plant")
+    while current is not None:
+        out.append(type(current))
+        current = getattr(current, "__dict__", {}).get("plant")
+    return out
 
 
-def _sources_digest(files: tuple[Path, ...]) -> str:
-    """SHA-256 of the files' contents, remembered per (path, mtime, size) in this process."""
-    stamps = []
-    for file in files:
-        info = file.stat()
-        stamps.append((str(file), info.st_mtime_ns, info.st_size))
-    key = tuple(stamps)
-    if key not in _DIGESTS:
-        digest = hashlib.sha256()
-        for file in files:
-            digest.update(file.read_bytes())
-        _DIGESTS[key] = digest.hexdigest()
-    return _DIGESTS[key]
+def truth_block(
+    plant: Any, parameterization: Any, law: Any
+) -> tuple[FloatArray, list[FloatArray] | None, int]:
+    """The truth block of the loop: events, each segment's truth, its law terms.
 
+    Returns:
+        The block (empty without a truth), the truths per segment (``None``: unknown), and
+        the number of segments (padded to :data:`~pinadapt.simulation.compiled.MIN_SEGMENTS`).
+    """
+    from . import MIN_SEGMENTS
 
-def step_function(parts: Parts, layout: Layout) -> Any:
-    """The CasADi function ``step(x, k, P) -> (x_next, row)``."""
-    import casadi as ca
-
-    SX, MX = ca.SX, ca.MX
-    nq, n, p = layout.nq, layout.nv, layout.p
-    P = SX.sym("P", layout.n_values)
-    offsets = np.cumsum((0, *parts.sizes))
-    pieces = [P[int(offsets[i]) : int(offsets[i + 1])] for i in range(len(parts.sizes))]
-    desired_of = parts.builders[0](pieces[1])
-    regressor = parts.builders[1](pieces[2])
-    plant = parts.builders[2](pieces[3])
-    controller = parts.builders[3](pieces[4])
-
-    t = SX.sym("t")
-    trajectory = ca.Function("desired", [t, P], list(desired_of(t)), {"cse": True})
-
-    x = SX.sym("x", layout.nx)
-    desired = (SX.sym("q_d", n), SX.sym("qdot_d", n), SX.sym("qddot_d", n))
-    q, qdot, theta = x[:nq], x[nq : nq + n], x[nq + n :]
-    tau, update, e, s = controller.control(q, qdot, desired, theta, regressor)
-    accel = plant.acceleration(t, q, qdot, tau)
-    stage = ca.Function(
-        "stage", [t, x, P, *desired], [ca.vertcat(qdot, accel, update), tau, e, s], {"cse": True}
-    )
-
-    h, kvec = SX.sym("h"), SX.sym("k", n + n + p)
-    moved = ca.vertcat(plant.integrate(q, h * kvec[:n]), x[nq:] + h * kvec[n:])
-    advance = ca.Function("advance", [x, h, kvec], [moved], {"cse": True})
-
-    row_parts = [plant.angles(q), qdot, theta]
-    sv = SX.sym("s", n)
-    if layout.lyapunov:
-        term = _law_term(controller, theta, t, P, layout)
-        row_parts.append(plant.kinetic_energy(t, q, sv) + term)
-    log_row = ca.Function("log_row", [t, x, P, sv], [ca.vertcat(*row_parts)], {"cse": True})
-    clipped = ca.vertcat(x[: nq + n], controller.clip(theta))
-    clip = ca.Function("clip", [x, P], [clipped])
-
-    xm, km, Pm = MX.sym("x", layout.nx), MX.sym("k"), MX.sym("P", layout.n_values)
-    dt = Pm[0]
-    tm = km * dt
-    h2, h6 = 0.5 * dt, dt / 6.0
-    now, middle, end = (trajectory(time, Pm) for time in (tm, tm + h2, tm + dt))
-    k1, tau1, e1, s1 = stage(tm, xm, Pm, *now)
-    k2 = stage(tm + h2, advance(xm, h2, k1), Pm, *middle)[0]  # stages 2 and 3 share t
-    k3 = stage(tm + h2, advance(xm, h2, k2), Pm, *middle)[0]
-    k4 = stage(tm + dt, advance(xm, dt, k3), Pm, *end)[0]
-    x_next = advance(xm, h6, k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    x_next = clip(x_next, Pm)
-    base = log_row(tm, xm, Pm, s1)
-    row = ca.vertcat(base[: 2 * n + p], now[0], e1, tau1, base[2 * n + p :])
-    return ca.Function("pinadapt_step", [xm, km, Pm], [x_next, row])
-
-
-def _law_term(controller: Any, theta: Any, t: Any, P: Any, layout: Layout) -> Any:
-    """:math:`V_\\theta(\\hat\\theta, \\theta(t))`, the truth of ``t``'s segment from ``P``."""
-    import casadi as ca
-
-    if not layout.segments:
-        return ca.SX(float("nan"))
-    p, start = layout.p, layout.n_values - layout.n_truth
-    events = P[start : start + layout.segments - 1]
-    truths = P[start + layout.segments - 1 : layout.n_values]
-    truth = truths[:p]
-    for j in range(1, layout.segments):  # the last event with t >= its time, as the plant
-        truth = ca.if_else(t >= events[j - 1], truths[j * p : (j + 1) * p], truth)
-    term = controller.lyapunov(theta, truth)
-    return ca.SX(float("nan")) if term is None else term
+    events = sorted(float(t) for t in plant.event_times)
+    if list(plant.event_times) != events:
+        return np.zeros(0), None, 0  # the block assumes sorted events (the plant sorts its own)
+    truths = []
+    for start in (0.0, *events):
+        truth = plant.true_parameters(start, parameterization)
+        if truth is None:
+            return np.zeros(0), None, 0
+        truths.append(np.asarray(truth, dtype=float).ravel())
+    while len(truths) < MIN_SEGMENTS:  # a segment that never starts
+        events.append(np.inf)
+        truths.append(truths[-1])
+    extras = [law.extras(truth) if law.extras is not None else np.zeros(0) for truth in truths]
+    block = np.concatenate((np.array(events, dtype=float), *truths, *extras))
+    return block, truths, len(truths)

@@ -1,0 +1,36 @@
+"""Generated C: CasADi functions and hand-written kernels compiled, cached and loaded safely.
+
+Layer 2 of :mod:`pinadapt` (used by the compiled loop, :mod:`pinadapt.simulation.compiled`,
+and by the deployable controller's compiled form and its C export, :mod:`pinadapt.control`):
+
+- :mod:`~pinadapt.codegen.compiler`: the system C compiler and its flags;
+- :mod:`~pinadapt.codegen.cache`: the private cache folder and trusted loading;
+- :mod:`~pinadapt.codegen.functions`: CasADi functions as C;
+- :mod:`~pinadapt.codegen.names`: names from a robot's file, only in escaped comments;
+- :func:`source`: the hand-written C kept next to the modules (``c/*.c`` and ``*.h``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .cache import cache_dir, load_library, private_folder, untrusted
+from .compiler import CompileError, CompilerMissingError, compiler
+from .names import c_comment
+
+__all__ = [
+    "CompileError",
+    "CompilerMissingError",
+    "c_comment",
+    "cache_dir",
+    "compiler",
+    "load_library",
+    "private_folder",
+    "source",
+    "untrusted",
+]
+
+
+def source(package_file: str, name: str) -> str:
+    """The text of the C file ``c/<name>`` next to the module ``package_file``."""
+    return (Path(package_file).parent / "c" / name).read_text(encoding="utf-8")
