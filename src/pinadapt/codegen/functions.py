@@ -20,6 +20,7 @@ __all__ = [
     "FunctionSizes",
     "LoadedFunction",
     "c_source",
+    "dense_function",
     "load_group",
     "sizes",
     "sources_digest",
@@ -42,6 +43,15 @@ def sizes(function: Any) -> FunctionSizes:
     )
 
 
+def dense_function(name: str, inputs: Sequence[Any], outputs: Sequence[Any]) -> Any:
+    """A CasADi ``Function`` whose outputs are dense (the C then writes every entry, zeros
+    included, where the engine reads them) with common subexpressions eliminated."""
+    import casadi as ca
+
+    dense = [ca.densify(output) for output in outputs]
+    return ca.Function(name, list(inputs), dense, {"cse": True})
+
+
 def c_source(functions: Sequence[Any], *, stem: str = "pinadapt_functions") -> str:
     """The C code of ``functions`` (CasADi ``Function`` s), in one translation unit.
 
@@ -58,7 +68,7 @@ def c_source(functions: Sequence[Any], *, stem: str = "pinadapt_functions") -> s
 
 #: Bumped whenever generated functions change for the same key (the sources of the
 #: components that build them are part of the key too, see :func:`sources_digest`).
-CODE_VERSION = 4
+CODE_VERSION = 5
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_positive_float, as_vector
-from ..exceptions import InvalidValueError
+from ..exceptions import DimensionError, InvalidValueError, UnknownNameError
 from .adaptation.base import NO_STATE
 from .controller import ControlOutput, SlotineLi
 from .trajectory import Trajectory
@@ -97,18 +97,33 @@ class Sampling:
         }
 
 
+#: The backends of :class:`DigitalController`.
+BACKENDS = ("python", "compiled", "auto")
+
+
 class DigitalController:
     """Slotine–Li as a stateful sampled-data controller: ``step(t, q_measured) -> tau``.
+
+    With ``backend="compiled"`` each step runs generated C (:mod:`pinadapt.control.compiled`:
+    the code the compiled sampled loop runs and ``pinadapt export`` writes), with the same
+    results as the Python step to round-off; its state (``theta_hat``, ``law_state``,
+    ``velocity``, ``command``, ``applied``, ``sample_state``, ``sample_applied``) is read from
+    the C memory, and ``last`` is ``None``.
 
     Args:
         controller: The controller (gains, law, box, torque limits).
         trajectory: The desired motion.
         theta_hat0: Initial estimate (clipped into the box).
         sampling: Rate, update, delay and velocity filter.
+        backend: ``"python"`` (default), ``"compiled"`` (needs casadi and a C compiler; the
+            first use compiles, cached), or ``"auto"``: compiled where it covers the
+            controller, else Python (:attr:`backend_reason` says why).
 
     Raises:
         InvalidValueError: Bad sampling settings (see :class:`Sampling`).
         DimensionError: ``theta_hat0`` of the wrong size.
+        UnknownNameError: An unknown backend.
+        BackendError: ``backend="compiled"`` where it is not available (the message says why).
     """
 
     def __init__(
@@ -118,7 +133,10 @@ class DigitalController:
         *,
         theta_hat0: ArrayLike,
         sampling: Sampling,
+        backend: str = "python",
     ) -> None:
+        if backend not in BACKENDS:
+            raise UnknownNameError("backend", backend, BACKENDS)
         self.controller = controller
         self.trajectory = trajectory
         self.sampling = sampling
@@ -134,13 +152,43 @@ class DigitalController:
                 order=sampling.filter_order,
                 difference=difference,
             )
+        #: Why an ``"auto"`` controller runs Python (``None``: it runs compiled, or was asked to).
+        self.backend_reason: str | None = None
+        self._compiled: Any = None
+        if backend != "python":
+            self._compiled = self._compile(backend)
+        self.backend = "python" if self._compiled is None else "compiled"
         self.reset()
+
+    def _compile(self, backend: str) -> Any:
+        """The compiled step, or ``None`` (``auto`` where it is not available)."""
+        from ..exceptions import BackendError
+        from .compiled import CompiledDigital
+
+        try:
+            return CompiledDigital(self.controller, self.trajectory, self.sampling, self._theta0)
+        except BackendError as error:
+            if backend == "compiled":
+                raise
+            self.backend_reason = str(error).removeprefix("the compiled backend is not available: ")
+            return None
+
+    def __getattr__(self, name: str) -> Any:  # the compiled controller's state, from C
+        compiled = self.__dict__.get("_compiled")
+        if compiled is None or name not in _COMPILED_STATE:
+            raise AttributeError(name)
+        return _COMPILED_STATE[name](self, compiled)
 
     def reset(self, theta_hat0: ArrayLike | None = None) -> None:
         """Back to the start: initial estimate, filters at rest, no torque computed yet."""
         if theta_hat0 is not None:
             p = self.controller.n_params
             self._theta0 = self.controller.clip(as_vector("theta_hat0", theta_hat0, p))
+        if self.filter is not None:
+            self.filter.reset()
+        if self._compiled is not None:
+            self._compiled.reset(self._theta0)
+            return
         self.theta_hat: FloatArray = self._theta0.copy()
         self.law_state: FloatArray | None = None  # set from the first reading
         self.velocity: FloatArray = np.zeros(0)
@@ -150,8 +198,6 @@ class DigitalController:
         #: The law state and the applied torque the last step used (``None``: no delay).
         self.sample_state: FloatArray = NO_STATE
         self.sample_applied: FloatArray | None = None
-        if self.filter is not None:
-            self.filter.reset()
 
     def step(
         self, t: float, q_measured: FloatArray, qdot_measured: FloatArray | None = None
@@ -166,6 +212,13 @@ class DigitalController:
         Raises:
             InvalidValueError: A velocity is missing (no filter) or given as well as a filter.
         """
+        compiled = self._compiled
+        if compiled is not None:
+            if compiled._filtered == (qdot_measured is not None):
+                self._velocity_error(qdot_measured)
+            if np.shape(q_measured) != compiled._q.shape:
+                raise DimensionError("q_measured", compiled._q.shape, np.shape(q_measured))
+            return compiled.step(t, q_measured, qdot_measured)
         controller = self.controller
         if self.filter is not None:
             if qdot_measured is not None:
@@ -207,6 +260,15 @@ class DigitalController:
         self.applied = out.tau
         return out.tau
 
+    def _velocity_error(self, qdot_measured: FloatArray | None) -> None:
+        if qdot_measured is not None:
+            raise InvalidValueError(
+                "qdot_measured", "is not used: this controller filters the measured q"
+            )
+        raise InvalidValueError(
+            "qdot_measured", "is needed without a velocity filter (Sampling.velocity_filter)"
+        )
+
     def _rk4(
         self, out: ControlOutput, theta: FloatArray, state: FloatArray, h: float
     ) -> tuple[FloatArray, FloatArray]:
@@ -227,3 +289,36 @@ class DigitalController:
 
 def _moved(state: FloatArray, h: float, rate: FloatArray) -> FloatArray:
     return state + h * rate if state.size else NO_STATE
+
+
+def _law_state(digital: DigitalController, compiled: Any) -> FloatArray | None:
+    return compiled.part("z").copy() if compiled.flags[0] else None
+
+
+def _applied(digital: DigitalController, compiled: Any) -> FloatArray:
+    started = compiled.flags[5] or compiled.flags[2]
+    return compiled.part("applied").copy() if started else np.zeros(0)
+
+
+def _sample_applied(digital: DigitalController, compiled: Any) -> FloatArray | None:
+    return compiled.part("sample_applied").copy() if compiled.flags[3] else None
+
+
+def _started(name: str) -> Any:
+    def read(digital: DigitalController, compiled: Any) -> FloatArray:
+        return compiled.part(name).copy() if compiled.flags[5] else np.zeros(0)
+
+    return read
+
+
+#: How each attribute of the Python step reads from the compiled controller's memory.
+_COMPILED_STATE: dict[str, Any] = {
+    "theta_hat": lambda digital, compiled: compiled.part("theta").copy(),
+    "law_state": _law_state,
+    "velocity": _started("velocity"),
+    "command": _started("command"),
+    "applied": _applied,
+    "sample_state": lambda d, c: c.part("sample_state").copy() if c.flags[5] else NO_STATE,
+    "sample_applied": _sample_applied,
+    "last": lambda digital, compiled: None,
+}

@@ -74,7 +74,10 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         )
         n = controller.K_D.shape[0]
         gains = _friction_gains(experiment, parameterization)
-        old = law.gain(theta0, np.zeros(law.state_size()))
+        # The gain the law starts from (a law with a state, e.g. composite's P(0) = Γ, has no
+        # gain at a zero state).
+        given = getattr(law, "Gamma", None)
+        old = np.asarray(given if given is not None else law.gain(theta0, np.zeros(0)))
         Gamma = np.block(
             [
                 [old, np.zeros((old.shape[0], 2 * n))],

@@ -24,65 +24,73 @@ static void pa_symmetric_times(pa_int n, const double* restrict A, const double*
   }
 }
 
-/* A = L L^T with L lower triangular (row-major, n x n; L may be A). 0: done; 1: A is not
-   positive definite (L is then garbage). Only the lower triangle of A is read. */
-static int pa_cholesky(pa_int n, const double* A, double* L) {
+/* A = R^T R with R upper triangular (row-major, n x n; R may be A), right-looking so that
+   every inner loop runs along a row (vectorisable). 0: done; 1: A is not positive definite.
+   Only the upper triangle of A is read. */
+static int pa_cholesky(pa_int n, const double* A, double* R) {
   pa_int i, j, k;
-  for (i = 0; i < n; ++i) {
-    double* Li = L + i * n;
-    for (j = 0; j <= i; ++j) {
-      const double* Lj = L + j * n;
-      double sum = A[i * n + j];
-      for (k = 0; k < j; ++k) sum -= Li[k] * Lj[k];
-      if (i == j) {
-        if (!(sum > 0.0)) return 1;
-        Li[i] = sqrt(sum);
-      } else {
-        Li[j] = sum / Lj[j];
-      }
+  if (R != A)
+    for (i = 0; i < n; ++i)
+      for (j = i; j < n; ++j) R[i * n + j] = A[i * n + j];
+  for (k = 0; k < n; ++k) {
+    double* Rk = R + k * n;
+    double pivot = Rk[k];
+    if (!(pivot > 0.0)) return 1;
+    pivot = sqrt(pivot);
+    Rk[k] = pivot;
+    for (j = k + 1; j < n; ++j) Rk[j] /= pivot;
+    for (i = k + 1; i < n; ++i) {
+      double* restrict Ri = R + i * n;
+      const double* restrict Rk_ = Rk;
+      const double f = Rk_[i];
+      for (j = i; j < n; ++j) Ri[j] -= f * Rk_[j];
     }
-    for (j = i + 1; j < n; ++j) Li[j] = 0.0;
   }
+  for (i = 0; i < n; ++i)
+    for (j = 0; j < i; ++j) R[i * n + j] = 0.0;
   return 0;
 }
 
-/* Solve L L^T X = B in place (B: n x m, row-major). */
-static void pa_cholesky_solve(pa_int n, const double* L, double* B, pa_int m) {
+/* Solve R^T R X = B in place (R from pa_cholesky; B: n x m, row-major). */
+static void pa_cholesky_solve(pa_int n, const double* R, double* B, pa_int m) {
   pa_int i, k, c;
-  for (i = 0; i < n; ++i) { /* L y = b */
-    double* Bi = B + i * m;
-    for (k = 0; k < i; ++k) {
-      const double l = L[i * n + k];
-      const double* Bk = B + k * m;
-      for (c = 0; c < m; ++c) Bi[c] -= l * Bk[c];
+  for (k = 0; k < n; ++k) { /* R^T y = b */
+    double* restrict Bk = B + k * m;
+    const double d = R[k * n + k];
+    for (c = 0; c < m; ++c) Bk[c] /= d;
+    for (i = k + 1; i < n; ++i) {
+      double* restrict Bi = B + i * m;
+      const double r = R[k * n + i];
+      for (c = 0; c < m; ++c) Bi[c] -= r * Bk[c];
     }
-    for (c = 0; c < m; ++c) Bi[c] /= L[i * n + i];
   }
-  for (i = n - 1; i >= 0; --i) { /* L^T x = y */
-    double* Bi = B + i * m;
-    for (k = i + 1; k < n; ++k) {
-      const double l = L[k * n + i];
-      const double* Bk = B + k * m;
-      for (c = 0; c < m; ++c) Bi[c] -= l * Bk[c];
+  for (k = n - 1; k >= 0; --k) { /* R x = y */
+    double* restrict Bk = B + k * m;
+    const double d = R[k * n + k];
+    for (c = 0; c < m; ++c) Bk[c] /= d;
+    for (i = 0; i < k; ++i) {
+      double* restrict Bi = B + i * m;
+      const double r = R[i * n + k];
+      for (c = 0; c < m; ++c) Bi[c] -= r * Bk[c];
     }
-    for (c = 0; c < m; ++c) Bi[c] /= L[i * n + i];
   }
 }
 
-/* Solve L L^T x = b for one right-hand side (x may be b). */
-static void pa_cholesky_solve1(pa_int n, const double* L, const double* b, double* x) {
+/* Solve R^T R x = b for one right-hand side (x may be b). */
+static void pa_cholesky_solve1(pa_int n, const double* R, const double* b, double* x) {
   pa_int i, k;
   if (x != b) memcpy(x, b, sizeof(double) * (size_t)n);
-  for (i = 0; i < n; ++i) {
-    const double* Li = L + i * n;
-    double sum = x[i];
-    for (k = 0; k < i; ++k) sum -= Li[k] * x[k];
-    x[i] = sum / Li[i];
+  for (k = 0; k < n; ++k) {
+    const double* Rk = R + k * n;
+    const double xk = x[k] / Rk[k];
+    x[k] = xk;
+    for (i = k + 1; i < n; ++i) x[i] -= Rk[i] * xk;
   }
   for (i = n - 1; i >= 0; --i) {
+    const double* Ri = R + i * n;
     double sum = x[i];
-    for (k = i + 1; k < n; ++k) sum -= L[k * n + i] * x[k];
-    x[i] = sum / L[i * n + i];
+    for (k = i + 1; k < n; ++k) sum -= Ri[k] * x[k];
+    x[i] = sum / Ri[i];
   }
 }
 
@@ -145,7 +153,7 @@ static pa_int pa_sturm_count(pa_int n, const double* d, const double* e2, double
   return count;
 }
 
-/* The smallest eigenvalue of the symmetric n x n matrix A (lower triangle read).
+/* The smallest eigenvalue of the symmetric n x n matrix A (upper triangle read).
    work: at least n*n + 4*n doubles. NaN if A is not finite. */
 static double pa_symmetric_min_eigenvalue(pa_int n, const double* A, double* work) {
   double* T = work;          /* n x n, reduced in place */
@@ -156,7 +164,7 @@ static double pa_symmetric_min_eigenvalue(pa_int n, const double* A, double* wor
   pa_int i, j, k;
   double lo, hi, norm = 0.0;
   for (i = 0; i < n; ++i)
-    for (j = 0; j <= i; ++j) T[i * n + j] = T[j * n + i] = A[i * n + j];
+    for (j = 0; j <= i; ++j) T[i * n + j] = T[j * n + i] = A[j * n + i];
   for (i = 0; i < n * n; ++i) {
     if (!isfinite(T[i])) return NAN;
   }
@@ -175,20 +183,24 @@ static double pa_symmetric_min_eigenvalue(pa_int n, const double* A, double* wor
     if (vnorm2 == 0.0) continue;
     beta = 2.0 / vnorm2;
     /* trailing block B <- H B H with H = I - beta v v^T: B - v w^T - w v^T */
-    for (i = k + 1; i < n; ++i) {
-      const double* Ti = T + i * n;
-      double sum = 0.0;
-      for (j = k + 1; j < n; ++j) sum += Ti[j] * v[j];
-      p[i] = beta * sum;
+    for (i = k + 1; i < n; ++i) p[i] = 0.0;
+    for (j = k + 1; j < n; ++j) { /* p = beta B v, B symmetric: by rows of B */
+      const double* restrict Tj = T + j * n;
+      double* restrict pp = p;
+      const double vj = v[j];
+      for (i = k + 1; i < n; ++i) pp[i] += vj * Tj[i];
     }
+    for (i = k + 1; i < n; ++i) p[i] *= beta;
     vp = 0.0;
     for (i = k + 1; i < n; ++i) vp += v[i] * p[i];
     vp *= 0.5 * beta;
     for (i = k + 1; i < n; ++i) p[i] -= vp * v[i];
     for (i = k + 1; i < n; ++i) {
-      double* Ti = T + i * n;
+      double* restrict Ti = T + i * n;
+      const double* restrict pp = p;
+      const double* restrict vv = v;
       const double vi = v[i], pi = p[i];
-      for (j = k + 1; j < n; ++j) Ti[j] -= vi * p[j] + pi * v[j];
+      for (j = k + 1; j < n; ++j) Ti[j] -= vi * pp[j] + pi * vv[j];
     }
   }
   for (i = 0; i < n; ++i) d[i] = T[i * n + i];

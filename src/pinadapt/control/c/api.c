@@ -46,3 +46,24 @@ PA_EXPORT int pinadapt_initial_state(pa_ctx* c, const double* theta, const doubl
 PA_EXPORT double pinadapt_min_eigenvalue(pa_int n, const double* A, double* work) {
   return pa_symmetric_min_eigenvalue(n, A, work);
 }
+
+/* One controller evaluation (SlotineLi.__call__) for tests: tau, e, s, theta_hat_dot, z_dot. */
+PA_EXPORT int pinadapt_control(pa_ctx* c, double t, const double* q, const double* qdot,
+                               const double* desired, const double* theta, const double* z,
+                               const double* applied, double* tau, double* e, double* s,
+                               double* update, double* zdot) {
+  pa_control_out o;
+  int code;
+  c->used = 0;
+  if ((code = pa_control_buffers(c, &o))) return code;
+  code = pa_control(c, t, q, qdot, desired, theta, z, applied, &o, 1);
+  if (!code) {
+    memcpy(tau, o.tau, sizeof(double) * (size_t)NV);
+    memcpy(e, o.e, sizeof(double) * (size_t)NV);
+    memcpy(s, o.s, sizeof(double) * (size_t)NV);
+    memcpy(update, o.update, sizeof(double) * (size_t)NPAR);
+    memcpy(zdot, o.zdot, sizeof(double) * (size_t)NZ);
+  }
+  c->used = 0;
+  return code;
+}

@@ -204,9 +204,9 @@ static int pa_bregman_initial_state(pa_ctx* c, const double* theta, double* z) {
   for (body = 0; body < nb; ++body) {
     for (a = 0; a < 10; ++a) pi[a] = theta[(pa_int)index[10 * body + a]];
     pa_pseudo_inertia(basis, pi, J);
-    if (pa_cholesky(4, J, L)) return PA_E_INERTIA;
+    if (pa_cholesky(4, J, L)) return PA_E_INERTIA; /* J = L L^T with L = R^T */
     for (a = 0; a < 4; ++a) z[10 * body + a] = log(L[a * 4 + a]);
-    for (a = 0; a < 6; ++a) z[10 * body + 4 + a] = L[rows[a] * 4 + cols[a]];
+    for (a = 0; a < 6; ++a) z[10 * body + 4 + a] = L[cols[a] * 4 + rows[a]];
   }
   return PA_OK;
 }

@@ -135,14 +135,21 @@ static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* t
     zdot[w + i] = lam * in->Yr[i] - (lam + restart) * fr[i];
   }
   for (i = 0; i < n; ++i) zdot[2 * w + i] = lam * in->tau[i] - (lam + restart) * tf[i];
-  if (ls) {
-    double* Rdot = zdot + 2 * w + n;
-    for (a = 0; a < p; ++a)
-      for (b = 0; b < p; ++b) {
-        double sum = 0.0;
-        for (i = 0; i < n; ++i) sum += Yf[i * p1 + a] * Yf[i * p1 + b];
-        Rdot[a * p + b] = kappa * sum - monitor[4] * R[a * p + b];
+  if (ls) { /* R_dot = kappa Y_f^T Y_f - lambda(t) R, the sum by rows of Y_f */
+    double* restrict Rdot = zdot + 2 * w + n;
+    const double forgetting = monitor[4];
+    for (a = 0; a < p; ++a) { /* Y_f^T Y_f: its upper triangle row by row, then mirrored */
+      double* restrict out = Rdot + a * p;
+      for (b = a; b < p; ++b) out[b] = 0.0;
+      for (i = 0; i < n; ++i) {
+        const double* restrict row = Yf + i * p1;
+        const double ya = row[a];
+        for (b = a; b < p; ++b) out[b] += ya * row[b];
       }
+    }
+    for (a = 0; a < p; ++a)
+      for (b = 0; b < a; ++b) Rdot[a * p + b] = Rdot[b * p + a];
+    for (a = 0; a < p * p; ++a) Rdot[a] = kappa * Rdot[a] - forgetting * R[a];
   }
   /* statistic: c eps^T (I + c Y_f G Y_f^T)^-1 eps, c = kappa / lambda_f */
   for (i = 0; i < n; ++i)

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from ...codegen.functions import dense_function
+
 from ..._validation import FloatArray
 
 __all__ = ["Layout", "plant_functions", "truth_block"]
@@ -72,17 +74,17 @@ def plant_functions(plant: Any, nq: int, n: int, *, accel: bool = True) -> tuple
         form = build(P)
         t, q, qdot, tau, v = SX.sym("t"), SX.sym("q", nq), SX.sym("qdot", n), SX.sym("tau", n), SX.sym("v", n)
         out = [
-            ca.Function("pinadapt_kinetic", [t, q, v, P], [form.kinetic_energy(t, q, v)], {"cse": True})
+            dense_function("pinadapt_kinetic", [t, q, v, P], [form.kinetic_energy(t, q, v)])
         ]
         if accel:
             acceleration = form.acceleration(t, q, qdot, tau)
-            out.insert(0, ca.Function("pinadapt_accel", [t, q, qdot, tau, P], [acceleration], {"cse": True}))
+            out.insert(0, dense_function("pinadapt_accel", [t, q, qdot, tau, P], [acceleration]))
         if continuous:
             dq, angles = SX.sym("dq", n), SX.sym("angles", n)
             out += [
-                ca.Function("pinadapt_integrate", [q, dq], [form.integrate(q, dq)], {"cse": True}),
-                ca.Function("pinadapt_angles", [q], [form.angles(q)], {"cse": True}),
-                ca.Function("pinadapt_configuration", [angles], [form.configuration(angles)], {"cse": True}),
+                dense_function("pinadapt_integrate", [q, dq], [form.integrate(q, dq)]),
+                dense_function("pinadapt_angles", [q], [form.angles(q)]),
+                dense_function("pinadapt_configuration", [angles], [form.configuration(angles)]),
             ]
         return out
 
@@ -148,7 +150,7 @@ def stage_functions(plant: Any, controller: Any, switches: dict[str, int], nq: i
         qddot = plant_form.acceleration(t, q, qdot, tau)
         inputs = [t, q, qdot, desired, theta, P_param, P_plant, *gains, limits]
         outputs = [tau, e, s, s_law, gradient, qddot]
-        return [ca.Function("pinadapt_stage", inputs, outputs, {"cse": True})]
+        return [dense_function("pinadapt_stage", inputs, outputs)]
 
     files = (Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py")
     classes = [type(plant), type(param), type(controller), *_inner_classes(plant)]
