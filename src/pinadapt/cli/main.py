@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay, run, compare, excite, identify, sweep, info, view.
+"""The ``pinadapt`` command: replay, run, compare, excite, identify, sweep, info, view, export.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -20,6 +20,8 @@ from .compare import _compare
 from .compare import add_parser as add_compare_parser
 from .excite import _excite
 from .excite import add_parser as _add_excite_parser
+from .export import _export
+from .export import add_parser as _add_export_parser
 from .flags import add_setting_flags
 from .identify import _identify
 from .identify import add_parser as _add_identify_parser
@@ -94,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("run_dir", type=Path, help="a folder written by 'replay' or 'run'")
     view.add_argument("--html", type=Path, help="write an offline HTML file instead of serving")
     sweep = add_sweep_parser(commands)
-    for sub_parser in (replay, run, compare, info, view, excite, identify, sweep):
+    export = _add_export_parser(commands)
+    for sub_parser in (replay, run, compare, info, view, excite, identify, sweep, export):
         # Also accepted after the command; main() reads it from argv either way.
         sub_parser.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -158,6 +161,7 @@ def _main(argv: Sequence[str] | None) -> int:
             "excite": _excite,
             "identify": _identify,
             "sweep": _sweep,
+            "export": _export,
         }[args.command]
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line, no source excerpt
