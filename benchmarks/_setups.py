@@ -115,7 +115,7 @@ def needs_casadi() -> None:
     try:
         import casadi  # noqa: F401
     except ImportError as error:
-        raise NotAvailable("casadi is not installed (pip install 'pinadapt[fast]')") from error
+        raise NotAvailable("casadi is not installed (pip install casadi)") from error
 
 
 @contextmanager

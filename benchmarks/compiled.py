@@ -14,7 +14,7 @@ reported; on a loaded machine the CPU-time ratio is the honest one. Cases:
   8), compiled and Python RK4 steps and the compile time; larger chains are skipped once one
   took longer than 300 s to compile.
 
-Needs casadi (``pip install 'pinadapt[fast]'``) and a C compiler; ``n/a`` without them.
+Needs casadi (``pip install casadi``) and a C compiler; ``n/a`` without them.
 
     python benchmarks/compiled.py [--quick] [lesson pin2r ur5 panda chains]
 """

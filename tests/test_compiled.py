@@ -1,4 +1,4 @@
-"""The compiled backend: the Python loop's numbers, fallbacks with reasons, the shared cache."""
+"""The compiled backend: the Python loop's numbers for every law and loop, fallbacks, caches."""
 
 from __future__ import annotations
 
@@ -7,17 +7,19 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from pinadapt import BackendError, Robot, arm_experiment, lesson
+from pinadapt.control.adaptation.options import LawOptions
 from pinadapt.lesson.experiment import lesson_experiment, physical_lesson_experiment
 from pinadapt.lesson.trajectory import LessonTrajectory
 from pinadapt.scenario import experiment_options
 from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.loop import SimulationResult
-from pinadapt.simulation.options import PayloadOptions
+from pinadapt.simulation.options import LoopOptions, PayloadOptions
 from pinadapt.simulation.plant import PinocchioPlant
 
 pytest.importorskip("casadi")
@@ -33,37 +35,100 @@ def _both(ex: Experiment, **kwargs: object) -> tuple[SimulationResult, Simulatio
     return compiled, python
 
 
+def _same(x: Any, y: Any, rtol: float, name: str) -> None:
+    """Arrays equal to ``rtol`` relative to ``y``'s largest magnitude, NaN where ``y`` is."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    assert x.shape == y.shape, name
+    np.testing.assert_array_equal(np.isfinite(x), np.isfinite(y), err_msg=name)
+    finite = np.isfinite(y)
+    scale = max(1e-300, float(np.max(np.abs(y[finite])))) if finite.any() else 1.0
+    assert np.max(np.abs(x[finite] - y[finite]), initial=0.0) <= rtol * scale, name
+
+
 def _assert_same_run(a: SimulationResult, b: SimulationResult, rtol: float = 1e-10) -> None:
     """Every logged column, the final state and the summary agree to ``rtol`` (relative)."""
     for name in FIELDS:
+        _same(getattr(a, name), getattr(b, name), rtol, name)
+    for name in ("q_measured", "qdot_measured"):
         x, y = getattr(a, name), getattr(b, name)
-        assert x.shape == y.shape, name
-        np.testing.assert_array_equal(np.isfinite(x), np.isfinite(y), err_msg=name)
-        finite = np.isfinite(y)
-        scale = max(1e-300, float(np.max(np.abs(y[finite])))) if finite.any() else 1.0
-        assert np.max(np.abs(x[finite] - y[finite]), initial=0.0) <= rtol * scale, name
+        assert (x is None) == (y is None), name
+        if y is not None:
+            _same(x, y, rtol, name)
     np.testing.assert_allclose(a.q_final, b.q_final, rtol=rtol, atol=rtol)
     s, t = a.summary, b.summary
     for name in ("rms_before", "peak_tau", "theta_hat_final"):
         np.testing.assert_allclose(getattr(s, name), getattr(t, name), rtol=rtol)
-    if t.rms_after is None:
-        assert s.rms_after is None
-    else:
-        np.testing.assert_allclose(s.rms_after, t.rms_after, rtol=rtol)
+    for name in ("rms_after", "torque_noise_rms", "saturated_fraction"):
+        x, y = getattr(s, name), getattr(t, name)
+        assert (x is None) == (y is None), name
+        if y is not None:
+            np.testing.assert_allclose(x, y, rtol=rtol, atol=1e-300)
     assert (s.steps, s.t_final, s.payload_time) == (t.steps, t.t_final, t.payload_time)
+    assert s.control_period == t.control_period
     if t.lyapunov_max_rise is None:
         assert s.lyapunov_max_rise is None
     else:
         assert s.lyapunov_max_rise == pytest.approx(t.lyapunov_max_rise, rel=1e-6, abs=1e-12)
 
 
-def _arm(robot: Robot, t_final: float = 0.3) -> Experiment:
+def _arm(robot: Robot, t_final: float = 0.3, **options: Any) -> Experiment:
     """``arm_experiment`` with a payload halfway (short, to bound compile and test time)."""
-    return arm_experiment(
-        robot,
-        t_final=t_final,
-        payload=PayloadOptions(mass=1.0, time=0.5 * t_final, com=(0.05, 0.0, 0.02)),
-    )
+    payload = PayloadOptions(mass=1.0, time=0.5 * t_final, com=(0.05, 0.0, 0.02))
+    return arm_experiment(robot, t_final=t_final, payload=payload, **options)
+
+
+#: The loops of the scenario matrix (and the sampled loop's other options).
+LOOPS = {
+    "ideal": LoopOptions(),
+    "zoh": LoopOptions(control_rate=1000.0),
+    "noise_filter": LoopOptions(control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0),
+    "limits": LoopOptions(
+        control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0, torque_limits="urdf"
+    ),
+    "friction": LoopOptions(friction=(0.5, 0.3)),
+    "adapt_friction": LoopOptions(friction=(0.5, 0.3), adapt_friction=True),
+    "rk4_delay_encoder": LoopOptions(
+        control_rate=500.0, discrete_update="rk4", delay=True, encoder_counts=4096,
+        velocity_filter=30.0, velocity_filter_order=1,
+    ),  # fmt: skip
+    "saturation_aware": LoopOptions(torque_limits=2.0, saturation_aware=True),
+    "saturation_aware_sampled": LoopOptions(
+        control_rate=1000.0, torque_limits=2.0, saturation_aware=True
+    ),
+}
+#: The laws of the scenario matrix (and the robust modifications).
+LAWS = {
+    "gradient": LawOptions(),
+    "composite": LawOptions(law="composite"),
+    "bregman_payload": LawOptions(law="bregman", adapt="payload"),
+    "none": LawOptions(law="none"),
+    "leakage_dead_zone": LawOptions(leakage=0.1, dead_zone=0.01),
+    "composite_leakage": LawOptions(law="composite", leakage=0.05),
+}
+#: Law x loop cells run on the 2R (every law in the ideal loop, every loop option with the
+#: gradient law, the stateful laws in the sampled options).
+CELLS = [(law, "ideal") for law in LAWS] + [("gradient", loop) for loop in LOOPS if loop != "ideal"]
+CELLS += [("composite", loop) for loop in ("limits", "adapt_friction", "rk4_delay_encoder")]
+CELLS += [("composite", "saturation_aware"), ("composite_leakage", "rk4_delay_encoder")]
+CELLS += [("bregman_payload", loop) for loop in ("limits", "rk4_delay_encoder", "friction")]
+CELLS += [("leakage_dead_zone", "rk4_delay_encoder"), ("none", "saturation_aware_sampled")]
+
+
+@pytest.mark.parametrize(("law", "loop"), CELLS, ids=[f"{a}-{b}" for a, b in CELLS])
+def test_every_law_and_loop_equals_the_python_loop(planar_2r: Robot, law: str, loop: str) -> None:
+    """A law in a loop on the 2R with a payload halfway: every logged column to 1e-10."""
+    ex = _arm(planar_2r, 0.3, law=LAWS[law], loop=LOOPS[loop], trajectory="sines")
+    _assert_same_run(*_both(ex))
+
+
+def test_bregman_standard_equals_the_python_loop_to_its_conditioning(planar_2r: Robot) -> None:
+    """Bregman on the 2R's 20 standard parameters: the runs agree to the metric's round-off.
+
+    The metric (1/γ) H + Γ⁻¹ has a condition number of about 9e8 here, so its two solves (the
+    engine's Cholesky, NumPy's LU) agree to about cond · eps ≈ 1e-9, not 1e-10.
+    """
+    ex = _arm(planar_2r, 0.3, law=LawOptions(law="bregman", adapt="standard"), trajectory="sines")
+    _assert_same_run(*_both(ex), rtol=1e-8)
 
 
 def test_lesson_replay_equals_the_python_loop() -> None:
@@ -71,9 +136,9 @@ def test_lesson_replay_equals_the_python_loop() -> None:
     _assert_same_run(*_both(lesson_experiment(t_final=3.5)))
 
 
-def test_physical_2r_with_payload_event(planar_2r: Robot) -> None:
-    """The 2R through Pinocchio, a payload attached mid-run: same run as the Python loop."""
-    _assert_same_run(*_both(_arm(planar_2r, 0.5)))
+def test_physical_2r_composite_replay() -> None:
+    """`replay --physical --law composite` (the lesson's box and gains): the Python run."""
+    _assert_same_run(*_both(physical_lesson_experiment(t_final=1.0, law="composite")))
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5", "kinova"])
@@ -85,6 +150,31 @@ def test_arms_equal_the_python_loop(name: str, request: pytest.FixtureRequest) -
     _assert_same_run(compiled, python)
 
 
+def test_continuous_joints_sampled_with_noise_and_filter(kinova: Robot) -> None:
+    """kinova's continuous joints measured with noise, on their circle, filtered: same run."""
+    ex = _arm(kinova, 0.2, loop=LOOPS["noise_filter"], trajectory="sines")
+    _assert_same_run(*_both(ex))
+
+
+def test_the_sensor_noise_is_drawn_bit_for_bit(planar_2r: Robot) -> None:
+    """The compiled loop's readings are the Python loop's exactly (the same generator's draws)."""
+    loop = LoopOptions(control_rate=500.0, position_noise=1e-3, velocity_filter=50.0)
+    ex = _arm(planar_2r, 0.1, loop=loop, trajectory="sines")
+    compiled, python = _both(ex)
+    np.testing.assert_array_equal(compiled.q_measured[:2], python.q_measured[:2])
+
+
+def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
+    """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
+    payload = PayloadOptions(mass=0.5, time=0.15, link="tool")
+    ex = arm_experiment(arm3, t_final=0.3, trajectory="sines", payload=payload)
+    damped = PinocchioPlant(arm3, ex.plant.events)  # the file's damping (the model's plant: none)
+    ex = dataclasses.replace(ex, plant=damped)
+    assert np.any(ex.plant.damping)
+    assert ex.controller._known is not None  # the model's armature, compiled too
+    _assert_same_run(*_both(ex))
+
+
 def test_decimated_log_and_no_lyapunov() -> None:
     """log_every and lyapunov=False give the Python loop's rows too."""
     _assert_same_run(*_both(physical_lesson_experiment(t_final=0.5), log_every=7, lyapunov=False))
@@ -92,14 +182,33 @@ def test_decimated_log_and_no_lyapunov() -> None:
 
 def test_auto_says_which_ran(monkeypatch: pytest.MonkeyPatch) -> None:
     """Backend "auto" runs compiled where it can, and the result says so."""
-    monkeypatch.delenv("PINADAPT_BACKEND")
+    monkeypatch.setenv("PINADAPT_BACKEND", "auto")
     result = lesson_experiment(t_final=0.1).run()
     assert result.summary.backend == "compiled"
     assert result.summary.backend_reason is None
 
 
+_NO_COMPILER = """
+from pinadapt.lesson.experiment import lesson_experiment
+summary = lesson_experiment(t_final=0.05).run().summary
+print(summary.backend, "|", summary.backend_reason)
+"""
+
+
+def test_no_compiler_on_path_falls_back_with_its_reason(tmp_path: Path) -> None:
+    """With no `cc` on PATH (and no CC), the default backend runs Python and says why."""
+    env = {k: v for k, v in os.environ.items() if k not in ("CC", "PINADAPT_BACKEND")}
+    env["PATH"] = str(tmp_path)  # an empty folder: no compiler anywhere
+    done = subprocess.run(
+        [sys.executable, "-c", _NO_COMPILER], env=env, capture_output=True, text=True, check=True
+    )
+    backend, reason = (part.strip() for part in done.stdout.split("|"))
+    assert backend == "python"
+    assert reason == "no C compiler: 'cc' was not found (install gcc, or set CC)"
+
+
 def test_missing_compiler_falls_back(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    """Without a compiler auto runs Python and says why; compiled raises BackendError."""
+    """A CC that does not exist: auto runs Python and names it; compiled raises BackendError."""
     monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
     ex = lesson_experiment(t_final=0.05)
     result = ex.run(backend="auto")
@@ -136,40 +245,64 @@ def test_override_without_compiled_form_falls_back() -> None:
     assert "overrides __call__" in (result.summary.backend_reason or "")
 
 
+def test_what_is_not_compiled_falls_back_with_its_reason(planar_2r: Robot) -> None:
+    """The composite law on the armature parameterisation (a central difference) runs Python."""
+    from pinadapt import ArmatureParameterization, BaseParameterization
+    from pinadapt.control.adaptation import Composite
+    from pinadapt.control.controller import SlotineLi
+
+    ex = _arm(planar_2r, 0.02, trajectory="sines")
+    param = ArmatureParameterization(BaseParameterization(planar_2r))
+    p = len(param.names)
+    controller = SlotineLi(param, Lambda=10.0, K_D=5.0, law=Composite(np.eye(p)))
+    ex = dataclasses.replace(ex, controller=controller, theta_hat0=np.zeros(p))
+    result = ex.run(backend="auto")
+    assert result.summary.backend == "python"
+    assert "central difference" in (result.summary.backend_reason or "")
+    with pytest.raises(BackendError, match="central difference"):
+        ex.run(backend="compiled")
+
+
 def test_unknown_backend_is_refused() -> None:
     """A misspelt backend lists the valid ones."""
     with pytest.raises(Exception, match="compiled"):
         lesson_experiment(t_final=0.05).run(backend="compield")
 
 
-def test_gain_values_do_not_recompile(compiled_cache: Path) -> None:
-    """New gain values reuse the compiled loop; a full gain matrix is a new structure."""
-    ex = lesson_experiment(t_final=0.05)
-    ex.run(backend="compiled")
-    before = sorted(compiled_cache.glob("loop-*.so"))
+def test_gains_laws_and_bounds_compile_nothing(
+    planar_2r: Robot, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """Other laws, modifications and bounds reuse the compiled parts.
+
+    Only a new structure compiles: a full Λ (the stage applies it) and the composite law's
+    momentum regressors, once each.
+    """
     from pinadapt.control.controller import SlotineLi
-    from pinadapt.lesson.parameterization import LessonParameterization
 
-    def with_gains(Lambda: object) -> Experiment:
-        new = SlotineLi(
-            LessonParameterization(), Lambda=Lambda, K_D=lesson.K_D, Gamma=lesson.GAMMA,
-            lower=lesson.THETA_MIN, upper=lesson.THETA_MAX,
-        )  # fmt: skip
-        return dataclasses.replace(ex, controller=new)
-
-    _assert_same_run(*_both(with_gains(np.diag([7.0, 3.0]))))
-    assert sorted(compiled_cache.glob("loop-*.so")) == before
-    _assert_same_run(*_both(with_gains([[5.0, 0.5], [0.5, 5.0]])))
-    assert len(list(compiled_cache.glob("loop-*.so"))) == len(before) + 1
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr("pinadapt.codegen.cache._LOADED", {})
+    ex = _arm(planar_2r, 0.05, trajectory="sines")
+    assert ex.run(backend="compiled", status=lambda m: None).summary.compile_time_s is not None
+    files = sorted((tmp_path / "cache").iterdir())
+    old = ex.controller
+    variants = [
+        SlotineLi(old.parameterization, Lambda=[[5.0, 0.5], [0.5, 5.0]], K_D=old.K_D, law=old.law),
+        SlotineLi(old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=old.law),  # no box
+    ]
+    for options in (LawOptions(law="composite"), LawOptions(law="none", leakage=0.1)):
+        variants.append(_arm(planar_2r, 0.05, trajectory="sines", law=options).controller)
+    for controller in variants:
+        run = dataclasses.replace(ex, controller=controller)
+        compiled, python = _both(run)
+        _assert_same_run(compiled, python)
+    kinds = sorted(path.name.split("-")[0] for path in (tmp_path / "cache").iterdir())
+    assert len(kinds) == len(files) + 2
+    assert kinds.count("stage") == 2
+    assert kinds.count("momentum") == 1
 
 
 _CHILD = """
-import sys
 from pinadapt.lesson.experiment import lesson_experiment
-from pinadapt.lesson.plant import LessonPlant
-from pinadapt.scenario import experiment_options
-from pinadapt.simulation.options import PayloadOptions
-from pinadapt.simulation.plant import PinocchioPlant
 ex = lesson_experiment(t_final=0.2)
 result = ex.run(backend="compiled", status=lambda m: None)
 print(result.summary.backend, repr(float(result.tau[-1, 0])))
@@ -194,22 +327,8 @@ def test_two_processes_compile_at_once(tmp_path: Path) -> None:
     assert outputs[0][0] == outputs[1][0]
     assert outputs[0][0].startswith("compiled ")
     files = sorted(p.name for p in (tmp_path / "cache").iterdir())
-    assert len(files) == 1, files
-    assert files[0].endswith(".so")
-
-
-@pytest.mark.parametrize(
-    ("options", "fragment"),
-    [({"law": "composite"}, "composite"), ({"leakage": 0.1}, "law")],
-)
-def test_uncovered_options_fall_back(options: dict[str, object], fragment: str) -> None:
-    """Laws, robust modifications and parameterisations without a compiled form run Python."""
-    ex = physical_lesson_experiment(t_final=0.02, **options)  # type: ignore[arg-type]
-    result = ex.run(backend="auto")
-    assert result.summary.backend == "python"
-    assert fragment in (result.summary.backend_reason or "")
-    with pytest.raises(BackendError):
-        ex.run(backend="compiled")
+    assert all(name.endswith(".so") for name in files), files
+    assert [name.split("-")[0] for name in files] == ["loop", "plant", "stage", "trajectory"]
 
 
 def test_cli_says_which_backend_ran(tmp_path: Path) -> None:
@@ -231,7 +350,7 @@ def test_cli_says_which_backend_ran(tmp_path: Path) -> None:
 
 
 def test_full_gain_matrix_lyapunov_and_decimated_log_across_a_payload(planar_2r: Robot) -> None:
-    """A full Γ (V's term in C from Γ⁻¹) and log_every=7 across a payload: the Python rows."""
+    """A full Γ (V's term from Γ⁻¹) and log_every=7 across a payload: the Python rows."""
     from pinadapt.control.controller import SlotineLi
 
     ex = _arm(planar_2r, 0.4)
@@ -268,6 +387,25 @@ def test_divergence_at_the_python_loops_step() -> None:
     assert a.time == b.time
     assert a.quantity == b.quantity
     assert a.partial.t.size == b.partial.t.size > 0
+    _assert_same_run(a.partial, b.partial)
+
+
+def test_a_sampled_estimate_diverges_at_the_python_loops_instant() -> None:
+    """A sampled loop whose estimate blows up stops at the same control instant, same log."""
+    from pinadapt import DivergenceError, Sampling
+    from pinadapt.control.controller import SlotineLi
+    from pinadapt.lesson.parameterization import LessonParameterization
+
+    ex = lesson_experiment(t_final=1.0)
+    wild = SlotineLi(LessonParameterization(), Lambda=lesson.LAMBDA, K_D=lesson.K_D, Gamma=1e9)
+    ex = dataclasses.replace(ex, controller=wild, sampling=Sampling(100.0))
+    errors = []
+    for backend in ("compiled", "python"):
+        with pytest.raises(DivergenceError) as caught:
+            ex.run(backend=backend)
+        errors.append(caught.value)
+    (a, b) = errors
+    assert (a.time, a.quantity) == (b.time, b.quantity)
     _assert_same_run(a.partial, b.partial)
 
 
@@ -310,43 +448,24 @@ def test_compiler_without_native_flags_falls_back_to_portable_code(
     assert "-O2" in calls
 
 
-def test_generic_law_path_and_a_box_held_at_both_bounds(planar_2r: Robot) -> None:
-    """A compiled law without Yᵀs products (the controller's Y path) in a box whose bounds bind.
+def test_a_box_held_at_both_bounds(planar_2r: Robot) -> None:
+    """A box of ±0.1 % around the prior, which the estimate reaches and rests on: same run.
 
-    The box is ±0.1 % around the prior, so the estimate reaches and rests on both of its
-    bounds: the projection at exactly a bound and the clip after each step match the Python
-    loop's.
+    The projection at exactly a bound and the clip after each step match the Python loop's.
     """
-    from types import SimpleNamespace
-
-    from pinadapt.control.adaptation import Gradient
     from pinadapt.control.controller import SlotineLi
-
-    class _PlainGradient(Gradient):
-        """The gradient law whose compiled form only has ``rates(Y, s, θ̂)``."""
-
-        def symbolic(self):  # type: ignore[no-untyped-def]
-            key, values, build = super().symbolic()
-
-            def plain(P):  # type: ignore[no-untyped-def]
-                form = build(P)
-                return SimpleNamespace(rates=form.rates, lyapunov=form.lyapunov)
-
-            return ("plain", key), values, plain
 
     ex = _arm(planar_2r, 0.3)
     old = ex.controller
     prior = np.asarray(ex.theta_hat0, dtype=float)
     width = 1e-3 * np.abs(prior) + 1e-6
     new = SlotineLi(
-        old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=_PlainGradient(old.Gamma),
+        old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=old.law,
         lower=prior - width, upper=prior + width,
     )  # fmt: skip
     compiled, python = _both(dataclasses.replace(ex, controller=new))
-    held_low = np.any(python.theta_hat == new.lower, axis=0)
-    held_high = np.any(python.theta_hat == new.upper, axis=0)
-    assert held_low.any()
-    assert held_high.any()
+    assert np.any(python.theta_hat == new.lower)
+    assert np.any(python.theta_hat == new.upper)
     _assert_same_run(compiled, python)
 
 
@@ -361,7 +480,7 @@ def test_compile_time_is_reported_apart_from_the_wall_time(
     from pinadapt.cli.main import main
 
     monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr("pinadapt.simulation.compiled.cache._LOADED", {})
+    monkeypatch.setattr("pinadapt.codegen.cache._LOADED", {})
     runs = []
     for name in ("first", "second"):
         stdout, stderr = io.StringIO(), io.StringIO()
@@ -385,7 +504,7 @@ def test_runtime_inputs_share_one_compiled_loop(
 ) -> None:
     """Another dt, payload or none, gains, trajectory or lyapunov=False: one compile, same runs."""
     monkeypatch.setenv("PINADAPT_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr("pinadapt.simulation.compiled.cache._LOADED", {})
+    monkeypatch.setattr("pinadapt.codegen.cache._LOADED", {})
     base = {"t_final": 0.3, "trajectory": "sines"}
     variants: list[tuple[dict[str, object], dict[str, object]]] = [
         ({}, {}),
@@ -402,16 +521,5 @@ def test_runtime_inputs_share_one_compiled_loop(
         compiled = ex.run(backend="compiled", status=messages.append, **options)  # type: ignore[arg-type]
         assert compiled.summary.backend == "compiled"
         _assert_same_run(compiled, ex.run(backend="python", **options))  # type: ignore[arg-type]
-    assert sum(m.startswith("compiling") for m in messages) == 1, messages
-    assert len(list((tmp_path / "cache").glob("loop-*.so"))) == 1
-
-
-def test_armature_damping_and_known_armature_torque(arm3: Robot) -> None:
-    """An MJCF arm: plant armature and damping, the model's armature as known torque: same run."""
-    payload = PayloadOptions(mass=0.5, time=0.15, link="tool")
-    ex = arm_experiment(arm3, t_final=0.3, trajectory="sines", payload=payload)
-    damped = PinocchioPlant(arm3, ex.plant.events)  # the file's damping (the model's plant: none)
-    ex = dataclasses.replace(ex, plant=damped)
-    assert np.any(ex.plant.damping)
-    assert ex.controller._known is not None  # the model's armature, compiled too
-    _assert_same_run(*_both(ex))
+    compiles = [m for m in messages if m.startswith("compiling")]
+    assert len(compiles) == 4, compiles  # trajectory, stage, plant, engine: once each

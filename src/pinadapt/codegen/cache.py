@@ -18,10 +18,11 @@ import stat
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 from .compiler import CompileError, compile_library, compiler, flags_key
 
-__all__ = ["cache_dir", "load_library", "private_folder", "untrusted"]
+__all__ = ["Request", "cache_dir", "load_libraries", "load_library", "private_folder", "untrusted"]
 
 
 def cache_dir() -> Path:
@@ -72,6 +73,24 @@ def private_folder(folder: Path) -> Path:
 _LOADED: dict[str, ctypes.CDLL] = {}
 
 
+class Request(NamedTuple):
+    """A library to load: what :func:`load_libraries` needs to find or build it.
+
+    Attributes:
+        kind: File name prefix (``loop``, ``stage``, ...).
+        key: The key of the code (without the compiler flags: they are added here).
+        source: Gives the C source when it must be compiled.
+        what: What it is, for the first-use message.
+        extra: Compiler flags after the standard ones (part of the key).
+    """
+
+    kind: str
+    key: str
+    source: Callable[[], str]
+    what: str = ""
+    extra: tuple[str, ...] = ()
+
+
 def load_library(
     kind: str,
     key: str,
@@ -83,14 +102,6 @@ def load_library(
 ) -> tuple[ctypes.CDLL, float | None]:
     """The library ``kind-key.so``: from this process, the cache, or compiled now.
 
-    Args:
-        kind: File name prefix (``loop``, ``functions``, ...).
-        key: The key of the code (without the compiler flags: they are added here).
-        source: Gives the C source when it must be compiled.
-        status: Called with one-line messages about compiling.
-        what: What is compiled, for the message.
-        extra: Compiler flags after the standard ones (part of the key).
-
     Returns:
         The loaded library and the seconds spent generating and compiling it (``None``
         when it came from this process or the cache).
@@ -99,29 +110,73 @@ def load_library(
         CompilerMissingError: No C compiler.
         CompileError: Compilation failed, or the cache folder is not private.
     """
+    (loaded,), seconds = load_libraries([Request(kind, key, source, what, extra)], status=status)
+    return loaded, seconds
+
+
+def load_libraries(
+    requests: list[Request], *, status: Callable[[str], None] | None = None
+) -> tuple[list[ctypes.CDLL], float | None]:
+    """The libraries of ``requests``: from this process, the cache, or compiled now.
+
+    The sources of the missing ones are generated one after the other, then compiled at
+    once, one compiler per processor.
+
+    Returns:
+        The loaded libraries, in order, and the seconds spent generating and compiling them
+        (``None`` when nothing was compiled).
+
+    Raises:
+        CompilerMissingError: No C compiler.
+        CompileError: A compilation failed, or the cache folder is not private.
+    """
     import hashlib
+    from concurrent.futures import ThreadPoolExecutor
 
     command = compiler()
-    digest = hashlib.sha256(repr((key, flags_key(command), extra)).encode()).hexdigest()[:24]
-    if digest in _LOADED:
-        return _LOADED[digest], None
-    folder = private_folder(cache_dir())
-    target = folder / f"{kind}-{digest}.so"
-    library = _open_trusted(target)
-    seconds = None
-    if library is None:
-        start = time.perf_counter()
-        if status is not None and what:
-            status(f"compiling {what} (first use; cached in {folder})...")
-        compile_library(source(), target, command, extra=extra)
-        seconds = time.perf_counter() - start
+    out: list[ctypes.CDLL | None] = []
+    missing: list[tuple[int, Path, Request]] = []
+    folder: Path | None = None
+    for request in requests:
+        text = repr((request.key, flags_key(command), request.extra))
+        digest = hashlib.sha256(text.encode()).hexdigest()[:24]
+        library = _LOADED.get(digest)
+        if library is None:
+            folder = folder or private_folder(cache_dir())
+            target = folder / f"{request.kind}-{digest}.so"
+            library = _open_trusted(target)
+            if library is None:
+                missing.append((len(out), target, request))
+            else:
+                _LOADED[digest] = library
+        out.append(library)
+    if not missing:
+        return out, None  # type: ignore[return-value]
+    start = time.perf_counter()
+    assert folder is not None
+    jobs = []
+    for index, target, request in missing:
+        if status is not None and request.what:
+            status(f"compiling {request.what} (first use; cached in {folder})...")
+        jobs.append((index, target, request, request.source()))
+    workers = max(1, min(len(jobs), os.cpu_count() or 1))
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = [
+            pool.submit(compile_library, text, target, command, extra=request.extra)
+            for _, target, request, text in jobs
+        ]
+        for future in futures:
+            future.result()
+    for index, target, _, _ in jobs:
         library = _open_trusted(target)
         if library is None:
             raise CompileError(f"the library just compiled, {target}, cannot be loaded")
-        if status is not None and what:
-            status(f"compiled in {seconds:.1f} s")
-    _LOADED[digest] = library
-    return library, seconds
+        _LOADED[target.stem.partition("-")[2]] = library
+        out[index] = library
+    seconds = time.perf_counter() - start
+    if status is not None and any(request.what for _, _, request, _ in jobs):
+        status(f"compiled in {seconds:.1f} s")
+    return out, seconds  # type: ignore[return-value]
 
 
 def _open_trusted(target: Path) -> ctypes.CDLL | None:

@@ -21,6 +21,8 @@ __all__ = [
     "LoadedFunction",
     "c_source",
     "dense_function",
+    "group_functions",
+    "group_request",
     "load_group",
     "sizes",
     "sources_digest",
@@ -108,9 +110,15 @@ def load_group(
     Raises:
         CompileError: Compiling or loading failed.
     """
-    import ctypes
+    from .cache import load_libraries
 
-    from .cache import load_library
+    (library,), seconds = load_libraries([group_request(group)], status=status)
+    return group_functions(group, library), seconds
+
+
+def group_request(group: FunctionGroup) -> Any:
+    """The :class:`~pinadapt.codegen.cache.Request` of ``group``'s library."""
+    from .cache import Request
     from .compiler import CompileError
 
     def source() -> str:
@@ -122,7 +130,15 @@ def load_group(
         return c_source(functions, stem=f"pinadapt_{group.kind}")
 
     key = repr(("functions", CODE_VERSION, group.kind, group.key, group.roles))
-    library, seconds = load_library(group.kind, key, source, status=status, what=group.what)
+    return Request(group.kind, key, source, group.what)
+
+
+def group_functions(group: FunctionGroup, library: Any) -> dict[str, LoadedFunction]:
+    """The addresses and work sizes of ``group``'s functions in its loaded ``library``."""
+    import ctypes
+
+    from .compiler import CompileError
+
     out: dict[str, LoadedFunction] = {}
     long = ctypes.c_longlong
     for role in group.roles:
@@ -137,7 +153,7 @@ def load_group(
         address = ctypes.cast(function, ctypes.c_void_p).value
         assert address is not None
         out[role] = LoadedFunction(address, FunctionSizes(*(int(s.value) for s in sizes)))
-    return out, seconds
+    return out
 
 
 _DIGESTS: dict[tuple[tuple[str, int, int], ...], str] = {}

@@ -527,6 +527,18 @@ class Engine:
         self.ctx.prior = array.ctypes.data
 
 
+def engine_request(extra: Sequence[str] = (), *, kind: str = "controller") -> Any:
+    """The :class:`~pinadapt.codegen.cache.Request` of the engine (with ``extra`` C)."""
+    import hashlib
+
+    from ..codegen.cache import Request
+    from ..codegen.functions import CODE_VERSION
+
+    source = engine_source(extra)
+    key = repr(("engine", CODE_VERSION, hashlib.sha256(source.encode()).hexdigest()))
+    return Request(kind, key, lambda: source, f"the {kind} engine", ENGINE_FLAGS)
+
+
 def load_engine(
     extra: Sequence[str] = (),
     *,
@@ -538,16 +550,30 @@ def load_engine(
     Returns:
         The library and the seconds spent compiling it (``None``: cached).
     """
-    import hashlib
+    from ..codegen.cache import load_libraries
 
-    from ..codegen import load_library
-    from ..codegen.functions import CODE_VERSION
+    (library,), seconds = load_libraries([engine_request(extra, kind=kind)], status=status)
+    return library, seconds
 
-    source = engine_source(extra)
-    key = repr(("engine", CODE_VERSION, hashlib.sha256(source.encode()).hexdigest()))
-    return load_library(
-        kind, key, lambda: source, status=status, what=f"the {kind} engine", extra=ENGINE_FLAGS
-    )
+
+def load_parts(
+    groups: Sequence[Any], engine: Any, status: Callable[[str], None] | None = None
+) -> tuple[dict[str, Any], Any, float | None]:
+    """The generated functions of ``groups`` and the ``engine`` request's library, compiled
+    together (in parallel) where missing.
+
+    Returns:
+        The functions by role, the engine's library and the seconds spent compiling (``None``:
+        all cached).
+    """
+    from ..codegen.cache import load_libraries
+    from ..codegen.functions import group_functions, group_request
+
+    libraries, seconds = load_libraries([*(group_request(g) for g in groups), engine], status=status)
+    functions: dict[str, Any] = {}
+    for group, library in zip(groups, libraries, strict=False):
+        functions.update(group_functions(group, library))
+    return functions, libraries[-1], seconds
 
 
 class CompiledDigital:
@@ -576,7 +602,6 @@ class CompiledDigital:
         status: Callable[[str], None] | None = None,
     ) -> None:
         from ..codegen import CompileError
-        from ..codegen.functions import load_group
         from ..exceptions import BackendError
 
         try:
@@ -585,10 +610,7 @@ class CompiledDigital:
             raise BackendError("casadi is not installed (pip install casadi)") from None
         try:
             parts = controller_parts(controller, trajectory, sampling)
-            functions: dict[str, Any] = {}
-            for group in parts.groups:
-                functions.update(load_group(group, status)[0])
-            library, _ = load_engine(status=status)
+            functions, library, _ = load_parts(parts.groups, engine_request(), status)
         except NotImplementedError as error:
             raise BackendError(str(error)) from None
         except CompileError as error:

@@ -128,24 +128,12 @@ def compile_plan(plan: Plan, status: Callable[[str], None] | None) -> float | No
     Raises:
         CompileError: Something could not be compiled or loaded.
     """
-    import time
-
     from ... import codegen
-    from ...codegen.functions import load_group
-    from ...control.compiled import load_engine
+    from ...control.compiled import engine_request, load_parts
 
-    start = time.perf_counter()
-    compiled = False
-    functions: dict[str, Any] = {}
-    for group in plan.groups:
-        loaded, seconds = load_group(group, status)
-        compiled |= seconds is not None
-        functions.update(loaded)
-    plan.functions = functions
-    library, seconds = load_engine([codegen.source(__file__, "loop.c")], kind="loop", status=status)
-    compiled |= seconds is not None
-    plan.library = library
-    return time.perf_counter() - start if compiled else None
+    engine = engine_request([codegen.source(__file__, "loop.c")], kind="loop")
+    plan.functions, plan.library, seconds = load_parts(plan.groups, engine, status)
+    return seconds
 
 
 def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np.ndarray]:
