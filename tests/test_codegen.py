@@ -85,12 +85,18 @@ def test_a_foreign_owned_library_is_rebuilt(fresh: Path, monkeypatch: pytest.Mon
     assert library.stat().st_uid == os.getuid()
 
 
-def test_a_corrupt_library_is_rebuilt(fresh: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A truncated cached file (not a library) is compiled again."""
-    library = _compile_once(fresh)
-    library.write_bytes(b"\x7fELF truncated")
-    library.chmod(0o700)
+def test_a_corrupt_library_is_rebuilt(
+    fresh: Path, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """A truncated cached file (not a library) under a library's name is compiled again."""
+    name = _compile_once(fresh).name
+    other = tmp_path / "other"  # a path this process never loaded
+    other.mkdir(mode=0o700)
+    (other / name).write_bytes(b"\x7fELF truncated")
+    (other / name).chmod(0o700)
+    monkeypatch.setenv("PINADAPT_CACHE_DIR", str(other))
     assert _reload(monkeypatch) is not None
+    assert (other / name).stat().st_size > 1000
 
 
 def test_a_folder_others_may_write_is_refused(tmp_path: Path) -> None:
