@@ -129,7 +129,8 @@ def test_a_comment_cannot_be_escaped_from() -> None:
     for text in (HOSTILE, "a\\\nb", "??/", "//x", "é*/"):
         comment = c_comment(text)
         inner = comment[3:-3]
-        assert comment.startswith("/* ") and comment.endswith(" */")
+        assert comment.startswith("/* ")
+        assert comment.endswith(" */")
         for token in ("*/", "/*", "//", "\n", "??", "\\\n"):
             assert token not in inner
 
@@ -169,12 +170,15 @@ def test_names_from_a_robot_file_never_become_code(tmp_path: Path) -> None:
         assert HOSTILE not in path.read_text(encoding="utf-8")
     header = files[0].read_text(encoding="utf-8")
     assert c_comment(f"joint 0: {robot.joint_names[0]}") in header
+    command = ["cc", "-std=c99", "-Wall", "-o", str(tmp_path / "main"), str(files[2])]
     built = subprocess.run(
-        ["cc", "-std=c99", "-Wall", "-o", str(tmp_path / "main"), str(files[2]), str(files[1]), "-lm"],
+        [*command, str(files[1]), "-lm"],
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert built.returncode == 0, built.stderr
-    assert subprocess.run([str(tmp_path / "main")], capture_output=True, check=False).returncode == 0
+    assert (
+        subprocess.run([str(tmp_path / "main")], capture_output=True, check=False).returncode == 0
+    )
 
 
 def test_the_smallest_eigenvalue_is_numpys(rng: np.random.Generator) -> None:

@@ -88,9 +88,13 @@ LOOPS = {
     "friction": LoopOptions(friction=(0.5, 0.3)),
     "adapt_friction": LoopOptions(friction=(0.5, 0.3), adapt_friction=True),
     "rk4_delay_encoder": LoopOptions(
-        control_rate=500.0, discrete_update="rk4", delay=True, encoder_counts=4096,
-        velocity_filter=30.0, velocity_filter_order=1,
-    ),  # fmt: skip
+        control_rate=500.0,
+        discrete_update="rk4",
+        delay=True,
+        encoder_counts=4096,
+        velocity_filter=30.0,
+        velocity_filter_order=1,
+    ),
     "saturation_aware": LoopOptions(torque_limits=2.0, saturation_aware=True),
     "saturation_aware_sampled": LoopOptions(
         control_rate=1000.0, torque_limits=2.0, saturation_aware=True
@@ -151,7 +155,7 @@ def test_arms_equal_the_python_loop(name: str, request: pytest.FixtureRequest) -
 
 
 def test_continuous_joints_sampled_with_noise_and_filter(kinova: Robot) -> None:
-    """kinova's continuous joints measured with noise, on their circle, filtered: same run."""
+    """Kinova's continuous joints measured with noise, on their circle, filtered: same run."""
     ex = _arm(kinova, 0.2, loop=LOOPS["noise_filter"], trajectory="sines")
     _assert_same_run(*_both(ex))
 

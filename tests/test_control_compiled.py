@@ -54,8 +54,10 @@ def _readings(robot: Robot, trajectory: Any, steps: int) -> list[tuple[float, An
 
 
 def _run_both(ex: Experiment, sampling: Sampling, steps: int) -> tuple[Any, Any, float]:
-    """Both backends over ``steps`` readings: the controllers and the largest torque
-    difference relative to the largest torque."""
+    """Both backends over ``steps`` readings.
+
+    Returns the controllers and the largest torque difference relative to the largest torque.
+    """
     robot = ex.robot
     assert robot is not None
     compiled = DigitalController(
@@ -71,7 +73,10 @@ def _run_both(ex: Experiment, sampling: Sampling, steps: int) -> tuple[Any, Any,
     for t, q, qdot in _readings(robot, ex.trajectory, steps):
         args = (t, q) if filtered else (t, q, qdot)
         a, b = compiled.step(*args), python.step(*args)
-        worst, scale = max(worst, float(np.max(np.abs(a - b)))), max(scale, float(np.max(np.abs(b))))
+        worst, scale = (
+            max(worst, float(np.max(np.abs(a - b)))),
+            max(scale, float(np.max(np.abs(b)))),
+        )
     return compiled, python, worst / scale
 
 
@@ -139,7 +144,10 @@ def test_reset_repeats_a_run_exactly(planar_2r: Robot) -> None:
 def test_the_velocity_is_checked_as_in_python(planar_2r: Robot) -> None:
     """A velocity with a filter, or none without one, is refused; so is a wrong q."""
     ex = _setup(planar_2r, "gradient")
-    for sampling, args in ((SAMPLINGS["filter"], (np.zeros(2),)), (SAMPLINGS["measured_velocity"], ())):
+    for sampling, args in (
+        (SAMPLINGS["filter"], (np.zeros(2),)),
+        (SAMPLINGS["measured_velocity"], ()),
+    ):
         d = DigitalController(
             ex.controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=sampling,
             backend="compiled",
@@ -176,7 +184,9 @@ def test_auto_says_why_it_runs_python(planar_2r: Robot) -> None:
 
     ex = _setup(planar_2r, "gradient")
     old = ex.controller
-    controller = SlotineLi(old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=_Custom(old.Gamma))
+    controller = SlotineLi(
+        old.parameterization, Lambda=old.Lambda, K_D=old.K_D, law=_Custom(old.Gamma)
+    )
     auto = DigitalController(
         controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=SAMPLINGS["filter"],
         backend="auto",

@@ -27,7 +27,9 @@ ALL_OPTIONS = LoopOptions(
 )  # fmt: skip
 
 
-def _export(robot: Robot, folder: Path, law: LawOptions, loop: LoopOptions) -> tuple[Experiment, Any]:
+def _export(
+    robot: Robot, folder: Path, law: LawOptions, loop: LoopOptions
+) -> tuple[Experiment, Any]:
     """Export the experiment's controller and load it (compiled with the system cc)."""
     ex = arm_experiment(robot, t_final=1.0, payload=1.0, law=law, trajectory="sines", loop=loop)
     files = export_controller(ex.controller, ex.trajectory, ex.sampling, ex.theta_hat0, folder)
@@ -53,7 +55,8 @@ def _export(robot: Robot, folder: Path, law: LawOptions, loop: LoopOptions) -> t
 def _compare(ex: Experiment, lib: Any, steps: int) -> float:
     """Both controllers on the same readings: the largest torque difference (relative)."""
     robot = ex.robot
-    assert robot is not None and ex.sampling is not None
+    assert robot is not None
+    assert ex.sampling is not None
     python = DigitalController(
         ex.controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=ex.sampling
     )
@@ -71,13 +74,17 @@ def _compare(ex: Experiment, lib: Any, steps: int) -> float:
             expected = python.step(t, q)
         else:
             qdot = np.ascontiguousarray(desired.qdot)
-            assert lib.pinadapt_step_measured(t, q.ctypes.data, qdot.ctypes.data, tau.ctypes.data) == 0
+            assert (
+                lib.pinadapt_step_measured(t, q.ctypes.data, qdot.ctypes.data, tau.ctypes.data) == 0
+            )
             expected = python.step(t, q, qdot)
         worst = max(worst, float(np.max(np.abs(tau - expected))))
         scale = max(scale, float(np.max(np.abs(expected))))
     theta = np.zeros(ex.controller.n_params)
     lib.pinadapt_get_theta_hat(theta.ctypes.data)
-    np.testing.assert_allclose(theta, python.theta_hat, rtol=0, atol=1e-12 * np.abs(python.theta_hat).max())
+    np.testing.assert_allclose(
+        theta, python.theta_hat, rtol=0, atol=1e-12 * np.abs(python.theta_hat).max()
+    )
     return worst / scale
 
 
@@ -89,12 +96,18 @@ def test_the_export_is_the_python_controller(planar_2r: Robot, tmp_path: Path) -
 
 @pytest.mark.parametrize(
     "law",
-    [LawOptions(law="composite"), LawOptions(law="bregman", adapt="payload"), LawOptions(leakage=0.1)],
+    [
+        LawOptions(law="composite"),
+        LawOptions(law="bregman", adapt="payload"),
+        LawOptions(leakage=0.1),
+    ],
     ids=["composite", "bregman_payload", "leakage"],
 )
 def test_every_law_exports(planar_2r: Robot, tmp_path: Path, law: LawOptions) -> None:
     """The composite, bregman and leakage controllers, 2000 periods: torques to 1e-12."""
-    ex, lib = _export(planar_2r, tmp_path, law, LoopOptions(control_rate=1000.0, velocity_filter=50.0))
+    ex, lib = _export(
+        planar_2r, tmp_path, law, LoopOptions(control_rate=1000.0, velocity_filter=50.0)
+    )
     assert _compare(ex, lib, 2000) <= 1e-12
 
 
@@ -136,9 +149,14 @@ def test_the_header_documents_sizes_and_names(planar_2r: Robot, tmp_path: Path) 
     ex = arm_experiment(planar_2r, t_final=1.0, trajectory="sines", loop=ALL_OPTIONS)
     export_controller(ex.controller, ex.trajectory, ex.sampling, ex.theta_hat0, tmp_path)
     header = (tmp_path / "pinadapt_controller.h").read_text(encoding="utf-8")
-    for line in ("#define PINADAPT_NQ 2", "#define PINADAPT_NP 6", "#define PINADAPT_RATE_HZ 1000.0"):
+    for line in (
+        "#define PINADAPT_NQ 2",
+        "#define PINADAPT_NP 6",
+        "#define PINADAPT_RATE_HZ 1000.0",
+    ):
         assert line in header
     assert "PINADAPT_STATE_BYTES" in header
     assert f"/* joint 0: {planar_2r.joint_names[0]} */" in header
     source = (tmp_path / "pinadapt_controller.c").read_text(encoding="utf-8")
-    assert "malloc" not in source and "casadi.h" not in source
+    assert "malloc" not in source
+    assert "casadi.h" not in source

@@ -31,9 +31,7 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         "pinadapt_reset and the estimate's accessors, no allocation, no CasADi.",
     )
     parser.add_argument("robot", help="URDF path or example name (see 'pinadapt info --list')")
-    parser.add_argument(
-        "--out", type=Path, help="output folder (default pinadapt-export/<robot>)"
-    )
+    parser.add_argument("--out", type=Path, help="output folder (default pinadapt-export/<robot>)")
     parser.add_argument("--config", type=Path, help="TOML file with any of run's settings")
     add_setting_flags(parser, "run")
     add_law_option(parser)
@@ -62,5 +60,6 @@ def _export(args: argparse.Namespace) -> int:
     except NotImplementedError as error:
         raise BackendError(f"cannot export this controller: {error}") from None
     print(f"Wrote {', '.join(f.name for f in files)} in {out}/")
-    print(f"  build: cc -std=c99 -O2 -o controller {out}/example_main.c {out}/pinadapt_controller.c -lm")
+    sources = f"{out}/example_main.c {out}/pinadapt_controller.c"
+    print(f"  build: cc -std=c99 -O2 -o controller {sources} -lm")
     return 0

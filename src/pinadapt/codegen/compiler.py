@@ -95,7 +95,9 @@ def flags_key(command: list[str]) -> tuple[str, ...]:
     return (*command, *CFLAGS, *NATIVE, *LEAN, machine())
 
 
-def compile_library(source: str, target: Path, command: list[str], *, extra: tuple[str, ...] = ()) -> None:
+def compile_library(
+    source: str, target: Path, command: list[str], *, extra: tuple[str, ...] = ()
+) -> None:
     """Compile C ``source`` into the shared library ``target`` (atomically).
 
     Tries the native flags, then without them, then the plain :data:`CFLAGS`.

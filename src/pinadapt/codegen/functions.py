@@ -46,8 +46,10 @@ def sizes(function: Any) -> FunctionSizes:
 
 
 def dense_function(name: str, inputs: Sequence[Any], outputs: Sequence[Any]) -> Any:
-    """A CasADi ``Function`` whose outputs are dense (the C then writes every entry, zeros
-    included, where the engine reads them) with common subexpressions eliminated."""
+    """A CasADi ``Function`` with dense outputs and common subexpressions eliminated.
+
+    Dense: its C then writes every entry, zeros included, where the engine reads them.
+    """
     import casadi as ca
 
     dense = [ca.densify(output) for output in outputs]

@@ -98,7 +98,7 @@ class ArmatureParameterization:
         reason = not_compiled("parameterization", self.rigid)
         if reason is not None:
             raise NotImplementedError(reason)
-        key, values, build = self.rigid.symbolic()
+        key, values, build = self.rigid.symbolic()  # type: ignore[attr-defined]
         own_known = getattr(self, "known_torque", None) is not None
         inner = self._inner_armature.copy()
 

@@ -36,16 +36,15 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..codegen.functions import dense_function
-
 from .._validation import FloatArray
+from ..codegen.functions import dense_function
 
 __all__ = [
     "DIGITAL_PARTS",
     "FUNCTIONS",
     "INTS",
-    "ControllerForm",
     "CompiledDigital",
+    "ControllerForm",
     "ControllerParts",
     "Engine",
     "LawForm",
@@ -205,7 +204,8 @@ class ControllerParts(NamedTuple):
     Attributes:
         ints: The integers (:data:`INTS`), ``OFF_PLANT`` still 0 (the simulation sets it).
         values: The values, block by block.
-        groups: The generated functions' libraries (:class:`~pinadapt.codegen.functions.FunctionGroup`).
+        groups: The generated functions' libraries
+            (:class:`~pinadapt.codegen.functions.FunctionGroup`).
         law: The law's form.
         nq: Configuration size.
         nv: Joints.
@@ -280,7 +280,9 @@ def _sampling_ints(sampling: Any, values: Values, controller: Any) -> dict[str, 
         "OFF_PERIOD": values.add("period", [sampling.period]),
     }
     if sampling.velocity_filter is not None:
-        velocity = VelocityFilter(sampling.velocity_filter, sampling.period, order=sampling.filter_order)
+        velocity = VelocityFilter(
+            sampling.velocity_filter, sampling.period, order=sampling.filter_order
+        )
         out["FILTER_ORDER"] = int(sampling.filter_order)
         out["OFF_FILTER"] = values.add("filter", [*velocity._b, *velocity._a])
     else:
@@ -306,14 +308,20 @@ def trajectory_functions(trajectory: Any) -> tuple[Any, FloatArray]:
 
     digest = sources_digest([type(trajectory)], _GENERATOR_FILES)
     group = FunctionGroup(
-        "trajectory", (key, size, digest), ("desired",), make, f"the trajectory {type(trajectory).__name__}"
+        "trajectory",
+        (key, size, digest),
+        ("desired",),
+        make,
+        f"the trajectory {type(trajectory).__name__}",
     )
     return group, values
 
 
 def parameterization_functions(param: Any, nq: int, n: int, p: int) -> tuple[Any, FloatArray, bool]:
-    """The library of the regressor products (and the manifold error), its values, and
-    whether the parameterisation is affine (has a known torque)."""
+    """The library of the regressor products (and the manifold error), and its values.
+
+    Also whether the parameterisation is affine (has a known torque).
+    """
     from ..codegen.functions import FunctionGroup, sources_digest
 
     key, values, build = param.symbolic()
@@ -338,9 +346,7 @@ def parameterization_functions(param: Any, nq: int, n: int, p: int) -> tuple[Any
         if continuous:
             q_d, q1 = SX.sym("q_d", n), SX.sym("q1", nq)
             out.append(dense_function("pinadapt_error", [q, q_d], [form.error(q, q_d)]))
-            out.append(
-                dense_function("pinadapt_difference", [q, q1], [form.difference(q, q1)])
-            )
+            out.append(dense_function("pinadapt_difference", [q, q1], [form.difference(q, q1)]))
         return out
 
     roles = ("products", "error", "difference") if continuous else ("products",)
@@ -392,7 +398,9 @@ def _name(param: Any) -> str:
     return robot.name if robot is not None else type(param).__name__
 
 
-def _products(form: Any, q: Any, qdot: Any, v: Any, a: Any, theta: Any, g: Any) -> tuple[Any, Any, Any]:
+def _products(
+    form: Any, q: Any, qdot: Any, v: Any, a: Any, theta: Any, g: Any
+) -> tuple[Any, Any, Any]:
     """:math:`(Y\\theta, b, Y^T g)` of a parameterisation's form at :math:`(q, \\dot q, v, a)`.
 
     As the controller: :math:`y = (\\dot q - v)/2`, :math:`x = \\dot q - y` for the split
@@ -414,8 +422,11 @@ def _products(form: Any, q: Any, qdot: Any, v: Any, a: Any, theta: Any, g: Any) 
 
 
 def form_products(form: Any, q: Any, x: Any, y: Any, a: Any, theta: Any, g: Any) -> tuple[Any, Any]:
-    """:math:`(Y\\theta, Y^T g)` from whatever the form offers: ``products``, ``split``, or
-    the regressor of :math:`(q, x + y, x - y, a)`."""
+    """:math:`(Y\\theta, Y^T g)` from whatever the form offers.
+
+    Its ``products``, else its ``split`` regressor, else its regressor of
+    :math:`(q, x + y, x - y, a)`.
+    """
     import casadi as ca
 
     products = getattr(form, "products", None)
@@ -456,7 +467,7 @@ def work_size(nq: int, n: int, p: int, nz: int) -> int:
 
 
 class _Context(ctypes.Structure):
-    _fields_ = [  # noqa: RUF012 (ctypes' declaration)
+    _fields_ = [
         ("i", ctypes.c_longlong * len(INTS)),
         ("fn", ctypes.c_void_p * len(FUNCTIONS)),
         ("P", ctypes.c_void_p),
@@ -559,8 +570,9 @@ def load_engine(
 def load_parts(
     groups: Sequence[Any], engine: Any, status: Callable[[str], None] | None = None
 ) -> tuple[dict[str, Any], Any, float | None]:
-    """The generated functions of ``groups`` and the ``engine`` request's library, compiled
-    together (in parallel) where missing.
+    """The generated functions of ``groups`` and the ``engine`` request's library.
+
+    What is missing is compiled together (in parallel).
 
     Returns:
         The functions by role, the engine's library and the seconds spent compiling (``None``:
@@ -569,7 +581,9 @@ def load_parts(
     from ..codegen.cache import load_libraries
     from ..codegen.functions import group_functions, group_request
 
-    libraries, seconds = load_libraries([*(group_request(g) for g in groups), engine], status=status)
+    libraries, seconds = load_libraries(
+        [*(group_request(g) for g in groups), engine], status=status
+    )
     functions: dict[str, Any] = {}
     for group, library in zip(groups, libraries, strict=False):
         functions.update(group_functions(group, library))
@@ -697,8 +711,10 @@ class CompiledDigital:
 
 
 def _set_prior(law: Any, prior: FloatArray) -> None:
-    """Set the (first unset) leakage prior of ``law`` as its Python form sets it at the first
-    state: :math:`\\hat\\theta(0)`."""
+    """Set the (first unset) leakage prior of ``law`` to :math:`\\hat\\theta(0)`.
+
+    As its Python form sets it at the first state.
+    """
     while law is not None:
         if type(law).__name__ == "Leakage" and getattr(law, "prior", 0) is None:
             law.prior = prior

@@ -293,7 +293,10 @@ class SlotineLi:
         from .compiled import ControllerForm
 
         n, p = self.parameterization.nv, self.n_params
-        gains = {"lambda": (self._lambda_diagonal, self.Lambda), "kd": (self._k_d_diagonal, self.K_D)}
+        gains = {
+            "lambda": (self._lambda_diagonal, self.Lambda),
+            "kd": (self._k_d_diagonal, self.K_D),
+        }
         limits = np.full(n, np.inf) if self.torque_limits is None else self.torque_limits
         switches = {
             "LAMBDA_FULL": int(self._lambda_diagonal is None),

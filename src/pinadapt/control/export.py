@@ -268,7 +268,8 @@ int pinadapt_step(double t, const double* q, double* tau) {{
 }}
 
 void pinadapt_get_theta_hat(double* theta_hat) {{
-  memcpy(theta_hat, pa_memory + pa_digital_at(&pa_context, PA_D_THETA), sizeof(double) * (size_t){p});
+  const double* theta = pa_memory + pa_digital_at(&pa_context, PA_D_THETA);
+  memcpy(theta_hat, theta, sizeof(double) * (size_t){p});
 }}
 
 void pinadapt_set_theta_hat(const double* theta_hat) {{
@@ -288,13 +289,10 @@ void pinadapt_set_theta_hat(const double* theta_hat) {{
 
 
 def _example(filtered: bool) -> str:
-    step = (
-        "pinadapt_step(t, q, tau)"
-        if filtered
-        else "pinadapt_step_measured(t, q, qdot, tau)"
-    )
+    step = "pinadapt_step(t, q, tau)" if filtered else "pinadapt_step_measured(t, q, qdot, tau)"
     velocity = "" if filtered else ", qdot[PINADAPT_NV] = {0}"
-    return f"""/* A control loop around the exported controller: cc -std=c99 -O2 example_main.c pinadapt_controller.c -lm */
+    return f"""/* A control loop around the controller:
+   cc -std=c99 -O2 example_main.c pinadapt_controller.c -lm */
 #include <stdio.h>
 #include "pinadapt_controller.h"
 

@@ -136,7 +136,7 @@ class FrictionParameterization:
         reason = not_compiled("parameterization", self.rigid)
         if reason is not None:
             raise NotImplementedError(reason)
-        key, values, build = self.rigid.symbolic()
+        key, values, build = self.rigid.symbolic()  # type: ignore[attr-defined]
         size = np.asarray(values).size
         momentum = getattr(self.rigid, "momentum_regressors", None) is not None
 
@@ -185,7 +185,7 @@ class _SymbolicFriction:
             self.momentum = self._momentum
 
     def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
-        """The rigid products plus :math:`F_v \\odot v + F_c \\odot \\tanh(v/v_s)` (:math:`v = x - y`)."""
+        """The rigid products plus :math:`F_v v + F_c \\tanh(v/v_s)` per joint, :math:`v = x - y`."""
         import casadi as ca
 
         from .compiled import form_products
@@ -198,7 +198,7 @@ class _SymbolicFriction:
         return tau, ca.vertcat(gradient, s * v, s * smooth)
 
     def _momentum(self, q: Any, qdot: Any) -> tuple[Any, Any]:
-        """The rigid part's, with the friction at :math:`\\dot q` in :math:`Y_r` (none in :math:`Y_p`)."""
+        """The rigid part's, with the friction at :math:`\\dot q` in :math:`Y_r` only."""
         import casadi as ca
 
         Y_p, Y_r = self.rigid.momentum(q, qdot)

@@ -69,7 +69,10 @@ class _SymbolicLessonRegressor:
         c2, s2 = ca.cos(q[1]), ca.sin(q[1])
         c1, c12 = ca.cos(q[0]), ca.cos(q[0] + q[1])
         v1, v2 = qdot[0], qdot[1]
-        momentum = [[v1, c2 * (2.0 * v1 + v2), v2, 0.0, 0.0, 0.0], [0.0, c2 * v1, v1 + v2, 0.0, 0.0, 0.0]]
+        momentum = [
+            [v1, c2 * (2.0 * v1 + v2), v2, 0.0, 0.0, 0.0],
+            [0.0, c2 * v1, v1 + v2, 0.0, 0.0, 0.0],
+        ]
         rest = [[0.0, 0.0, 0.0, c1, c12, 0.0], [0.0, s2 * v1 * (v1 + v2), 0.0, 0.0, c12, 0.0]]
         return (
             ca.vertcat(*(ca.horzcat(*row) for row in momentum)),

@@ -101,8 +101,10 @@ class FrictionPlant:
         return np.concatenate((inner, self.viscous + damping, self.coulomb))
 
     def symbolic(self) -> tuple[tuple[object, ...], FloatArray, Any]:
-        """The compiled form (:mod:`pinadapt.simulation.compiled`): the wrapped plant's, the
-        friction torque taken from the torque (its coefficients and :math:`v_s` are values).
+        """The compiled form (:mod:`pinadapt.simulation.compiled`): the wrapped plant's.
+
+        The friction torque is taken from the torque (its coefficients and :math:`v_s` are
+        values).
 
         Raises:
             NotImplementedError: The wrapped plant has no compiled form.
@@ -121,7 +123,11 @@ class FrictionPlant:
                 build(P[:size]), P[size : size + n], P[size + n : size + 2 * n], P[size + 2 * n]
             )
 
-        return ("friction_plant", key), np.concatenate((np.asarray(values, dtype=float), extra)), make
+        return (
+            ("friction_plant", key),
+            np.concatenate((np.asarray(values, dtype=float), extra)),
+            make,
+        )
 
     def __getattr__(self, name: str) -> Any:  # robot, robot_at, ... of the wrapped plant
         # Not the wrapped plant's own integrator (a MuJoCo plant's step): it has no friction.

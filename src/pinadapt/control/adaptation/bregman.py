@@ -255,5 +255,8 @@ class Bregman(AdaptationLaw):
         degenerate = eigenvalues[:, 0] <= _DEGENERATE * eigenvalues[:, -1]
         with np.errstate(invalid="ignore", divide="ignore"):
             log_det = np.sum(np.log(eigenvalues), axis=-1)
-        rows = [np.concatenate((J.ravel(), [d, float(bad)])) for J, d, bad in zip(J_true, log_det, degenerate, strict=True)]
+        rows = [
+            np.concatenate((J.ravel(), [d, float(bad)]))
+            for J, d, bad in zip(J_true, log_det, degenerate, strict=True)
+        ]
         return np.concatenate(rows)

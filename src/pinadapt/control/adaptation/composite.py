@@ -348,7 +348,6 @@ class Composite(AdaptationLaw):
         monitor[2] = 1.0
         monitor[3] = self._hold()
 
-
     def symbolic(self) -> Any:
         """The compiled form (:mod:`pinadapt.control.compiled`; the engine's ``composite.c``).
 

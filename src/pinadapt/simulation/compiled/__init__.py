@@ -89,7 +89,10 @@ def prepare(
         return None, str(error)
     sampling = getattr(getattr(control, "digital", None), "sampling", None)
     if sampling is not None and getattr(plant, "step", None) is not None:
-        return None, f"the plant {type(plant).__name__} integrates itself (its step is not compiled)"
+        return (
+            None,
+            f"the plant {type(plant).__name__} integrates itself (its step is not compiled)",
+        )
     reason = not_compiled("plant", plant)
     if reason is not None:
         return None, reason
@@ -159,8 +162,8 @@ def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np
     ld = [
         0.0,
         DIVERGENCE_LIMIT**2,
-        sensors.position_noise if noise else 0.0,
-        sensors.resolution if quantized else 1.0,
+        float(getattr(sensors, "position_noise", 0.0)) if noise else 0.0,
+        float(getattr(sensors, "resolution", 1.0)) if quantized else 1.0,
     ]
     del log_every
     return np.array(li, dtype=np.int64), np.array(ld, dtype=float)
@@ -280,14 +283,14 @@ class _Runner:
         nq, n = layout.nq, layout.nv
         count = min(CHUNK, steps + 1 - k)
         self._draws(k, count)
-        done = ctypes.c_longlong(0)
+        steps_done = ctypes.c_longlong(0)
         code = self._function(
             ctypes.byref(self.engine.ctx), _ptr(self.li), _ptr(self.ld), _ptr(self.truth),
             _ptr(self.x), _ptr(self.digital), _ptr(self.draws), _ptr(self.held), k, count,
             steps, self.every, self.event_k, _ptr(self.table), _ptr(self.row), _ptr(self.stats),
-            _ptr(self.blown), ctypes.byref(done),
+            _ptr(self.blown), ctypes.byref(steps_done),
         )  # fmt: skip
-        done = int(done.value)
+        done = int(steps_done.value)
         if code < 0:
             raise PinadaptError(f"the compiled step failed at step {k + done} (code {code})")
         last = k + done - 1  # the last step counted

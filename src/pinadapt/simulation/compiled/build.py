@@ -16,9 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ...codegen.functions import dense_function
-
 from ..._validation import FloatArray
+from ...codegen.functions import dense_function
 
 __all__ = ["Layout", "plant_functions", "truth_block"]
 
@@ -72,10 +71,14 @@ def plant_functions(plant: Any, nq: int, n: int, *, accel: bool = True) -> tuple
         SX = ca.SX
         P = SX.sym("P", size)
         form = build(P)
-        t, q, qdot, tau, v = SX.sym("t"), SX.sym("q", nq), SX.sym("qdot", n), SX.sym("tau", n), SX.sym("v", n)
-        out = [
-            dense_function("pinadapt_kinetic", [t, q, v, P], [form.kinetic_energy(t, q, v)])
-        ]
+        t, q, qdot, tau, v = (
+            SX.sym("t"),
+            SX.sym("q", nq),
+            SX.sym("qdot", n),
+            SX.sym("tau", n),
+            SX.sym("v", n),
+        )
+        out = [dense_function("pinadapt_kinetic", [t, q, v, P], [form.kinetic_energy(t, q, v)])]
         if accel:
             acceleration = form.acceleration(t, q, qdot, tau)
             out.insert(0, dense_function("pinadapt_accel", [t, q, qdot, tau, P], [acceleration]))
@@ -88,16 +91,20 @@ def plant_functions(plant: Any, nq: int, n: int, *, accel: bool = True) -> tuple
             ]
         return out
 
-    roles = ("accel",) if accel else ()
+    roles: tuple[str, ...] = ("accel",) if accel else ()
     roles += ("kinetic", "integrate", "angles", "configuration") if continuous else ("kinetic",)
     files = (Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py")
-    digest = sources_digest([type(plant)] + _inner_classes(plant), files)
+    digest = sources_digest([type(plant), *_inner_classes(plant)], files)
     robot = getattr(plant, "robot", None)
-    what = f"the plant of {robot.name}" if robot is not None else f"the plant {type(plant).__name__}"
+    what = (
+        f"the plant of {robot.name}" if robot is not None else f"the plant {type(plant).__name__}"
+    )
     return FunctionGroup("plant", (key, size, nq, n, accel, digest), roles, make, what), values
 
 
-def stage_functions(plant: Any, controller: Any, switches: dict[str, int], nq: int, n: int, p: int) -> Any:
+def stage_functions(
+    plant: Any, controller: Any, switches: dict[str, int], nq: int, n: int, p: int
+) -> Any:
     """The library of the continuous loop's stage: controller torque and plant in one call.
 
     ``stage(t, q, qdot, desired, theta, P_param, P_plant, Lambda, K_D, limits) -> (tau, e, s,
@@ -121,10 +128,17 @@ def stage_functions(plant: Any, controller: Any, switches: dict[str, int], nq: i
         import casadi as ca
 
         SX = ca.SX
-        t, q, qdot, desired = SX.sym("t"), SX.sym("q", nq), SX.sym("qdot", n), SX.sym("desired", 3 * n)
+        t, q, qdot, desired = (
+            SX.sym("t"),
+            SX.sym("q", nq),
+            SX.sym("qdot", n),
+            SX.sym("desired", 3 * n),
+        )
         theta = SX.sym("theta", p)
         P_param, P_plant = SX.sym("P_param", sizes[0]), SX.sym("P_plant", sizes[1])
-        gains = [SX.sym(name, n * n if f else n) for name, f in zip(("Lambda", "K_D"), full, strict=True)]
+        gains = [
+            SX.sym(name, n * n if f else n) for name, f in zip(("Lambda", "K_D"), full, strict=True)
+        ]
         limits = SX.sym("limits", n)
         form, plant_form = param_build(P_param), plant_build(P_plant)
 
