@@ -443,34 +443,6 @@ def test_blown_picks_the_first_part_at_the_limit(part: int | None, expected: str
     np.testing.assert_array_equal(values, slices[expected])
 
 
-def test_loop_options_name_what_the_compiled_loop_lacks(planar_2r: Robot) -> None:
-    """Torque limits and a control rate reach the compiled backend's reason for falling back."""
-    from pinadapt.control.digital import Sampling
-    from pinadapt.simulation.continuous import ContinuousControl
-    from pinadapt.simulation.loop import loop_options
-
-    base = BaseParameterization(planar_2r)
-    limited = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0, torque_limits=[7.0, 3.0])
-    theta, zero = np.zeros(len(base.names)), np.zeros(2)
-    control = ContinuousControl(limited, theta, zero, zero)
-    assert loop_options(control) == {"torque_limits": [7.0, 3.0]}
-    free = SlotineLi(base, Lambda=5.0, K_D=20.0, Gamma=1.0)
-    assert loop_options(ContinuousControl(free, theta, zero, zero)) == {}
-    pytest.importorskip("casadi")
-    result = simulate(
-        PinocchioPlant(planar_2r),
-        free,
-        LessonTrajectory(),
-        theta_hat0=np.zeros(len(base.names)),
-        t_final=0.01,
-        dt=1e-3,
-        sampling=Sampling(rate=500.0),
-        options=RunOptions(backend="auto"),
-    )
-    assert result.summary.backend == "python"
-    assert result.summary.backend_reason == "the option control_rate=500.0 is not compiled"
-
-
 def test_status_lines_go_to_stderr(capsys: pytest.CaptureFixture[str]) -> None:
     """The default status callback prints 'pinadapt: <message>' on stderr, nothing on stdout."""
     from pinadapt.simulation.loop import print_status

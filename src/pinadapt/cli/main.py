@@ -1,4 +1,4 @@
-"""The ``pinadapt`` command: replay, run, compare, excite, identify, sweep, info, view.
+"""The ``pinadapt`` command: replay, run, compare, excite, identify, sweep, info, view, export.
 
 Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrupted.
 """
@@ -15,7 +15,7 @@ from typing import Any
 from .._interrupts import interrupted, watch_sigint
 from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 from ..settings import LOG_RATE
-from . import compare, excite, identify, info, replay, run, sweep, view
+from . import compare, excite, export, identify, info, replay, run, sweep, view
 
 __all__ = ["COMMANDS", "LOG_RATE", "build_parser", "main"]
 
@@ -30,6 +30,7 @@ COMMANDS: dict[str, Any] = {
     "identify": identify,
     "view": view,
     "sweep": sweep,
+    "export": export,
 }
 
 
