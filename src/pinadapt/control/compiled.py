@@ -52,6 +52,7 @@ __all__ = [
     "engine_source",
     "form_products",
     "not_compiled",
+    "regressor_products",
     "work_size",
 ]
 
@@ -338,7 +339,7 @@ def parameterization_functions(param: Any, nq: int, n: int, p: int) -> tuple[Any
         form = build(P)
         q, qdot, v, a = SX.sym("q", nq), SX.sym("qdot", n), SX.sym("v", n), SX.sym("a", n)
         theta, g = SX.sym("theta", p), SX.sym("g", n)
-        torque, known_torque, gradient = _products(form, q, qdot, v, a, theta, g)
+        torque, known_torque, gradient = regressor_products(form, q, qdot, v, a, theta, g)
         out = [
             dense_function("pinadapt_products", [q, qdot, v, a, theta, g, P],
                 [torque, known_torque, gradient])
@@ -398,7 +399,7 @@ def _name(param: Any) -> str:
     return robot.name if robot is not None else type(param).__name__
 
 
-def _products(
+def regressor_products(
     form: Any, q: Any, qdot: Any, v: Any, a: Any, theta: Any, g: Any
 ) -> tuple[Any, Any, Any]:
     """:math:`(Y\\theta, b, Y^T g)` of a parameterisation's form at :math:`(q, \\dot q, v, a)`.

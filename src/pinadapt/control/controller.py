@@ -128,6 +128,10 @@ class SlotineLi:
         self._lambda_diagonal = _diagonal(self.Lambda)
         self._k_d_diagonal = _diagonal(self.K_D)
         self._bounded = bool(np.any(np.isfinite(self.lower)) or np.any(np.isfinite(self.upper)))
+        # The faces the projection tests: an estimate within 1e-12 (relative) of a bound is on
+        # it, so that one rounding either side decides nothing (the compiled engine's too).
+        self._touch_lower = _touch(self.lower, 1.0)
+        self._touch_upper = _touch(self.upper, -1.0)
         self.torque_limits: FloatArray | None = None
         if torque_limits is not None:
             names = getattr(getattr(parameterization, "robot", None), "joint_names", None)
@@ -229,8 +233,8 @@ class SlotineLi:
                 s_law = np.where(saturated, 0.0, s)
         inputs = LawInput(t, q, qdot, s_law, Y, tau_law, self.parameterization)
         update, state_dot = self.law.rates(inputs, theta_hat, state)
-        if self._bounded:  # inline: this is the hot path (same as _law_projection)
-            at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+        if self._bounded:  # inline: this is the hot path (same as law_projection)
+            at_lower, at_upper = theta_hat <= self._touch_lower, theta_hat >= self._touch_upper
             touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap first
             if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
                 update = self.law.project(update, at_lower, at_upper, state)
@@ -244,16 +248,16 @@ class SlotineLi:
         """The law's projected :math:`\\dot{\\hat\\theta}` and :math:`\\dot z` for given inputs."""
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:
-            update = self._law_projection(theta_hat, update, state)
+            update = self.law_projection(theta_hat, update, state)
         if self._follow is not None:
             state_dot = self._follow(theta_hat, state, update, state_dot)
         return update, state_dot
 
-    def _law_projection(
+    def law_projection(
         self, theta_hat: FloatArray, update: FloatArray, state: FloatArray
     ) -> FloatArray:
-        """The law's projection onto the box's tangent cone, when a component points out."""
-        at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+        """The law's projection onto the box's tangent cone at ``theta_hat``, if needed."""
+        at_lower, at_upper = theta_hat <= self._touch_lower, theta_hat >= self._touch_upper
         touching = np.count_nonzero(at_lower) or np.count_nonzero(at_upper)  # cheap test first
         if touching and ((at_lower & (update < 0.0)) | (at_upper & (update > 0.0))).any():
             update = self.law.project(update, at_lower, at_upper, state)
@@ -264,7 +268,7 @@ class SlotineLi:
         return self._project(theta_hat, update, copy=True)
 
     def _project(self, theta_hat: FloatArray, update: FloatArray, *, copy: bool) -> FloatArray:
-        at_lower, at_upper = theta_hat <= self.lower, theta_hat >= self.upper
+        at_lower, at_upper = theta_hat <= self._touch_lower, theta_hat >= self._touch_upper
         if np.count_nonzero(at_lower) or np.count_nonzero(at_upper):  # cheap test first
             out = (at_lower & (update < 0.0)) | (at_upper & (update > 0.0))
             if copy:
@@ -335,6 +339,14 @@ def _diagonal(matrix: FloatArray) -> FloatArray | None:
     """The diagonal of a diagonal matrix, or ``None`` for a full one."""
     diagonal = np.diag(matrix).copy()
     return diagonal if np.array_equal(matrix, np.diag(diagonal)) else None
+
+
+def _touch(bounds: FloatArray, side: float) -> FloatArray:
+    """``bounds`` moved by ``side`` x 1e-12 (1 + |bound|) into the box; infinite ones kept."""
+    finite = np.isfinite(bounds)
+    moved = bounds.copy()
+    moved[finite] += side * 1e-12 * (1.0 + np.abs(bounds[finite]))
+    return moved
 
 
 def _bound(name: str, value: ArrayLike, size: int) -> FloatArray:

@@ -186,7 +186,7 @@ class _SymbolicFriction:
             self.momentum = self._momentum
 
     def products(self, q: Any, x: Any, y: Any, a: Any, theta: Any, s: Any) -> Any:
-        """The rigid products plus :math:`F_v v + F_c \\tanh(v/v_s)` per joint, :math:`v = x - y`."""
+        """The rigid products plus :math:`F_v v + F_c \\tanh(v/v_s)`, :math:`v = x - y`."""
         import casadi as ca
 
         from .compiled import form_products

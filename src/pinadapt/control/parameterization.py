@@ -271,6 +271,8 @@ class _SymbolicRegressor:
         """:math:`[Y_p \\mid 0]` and :math:`[Y_g - Y_T \\mid 0]` of :meth:`momentum_regressors`."""
         import casadi as ca
 
+        from ..model.symbolic import standard_momentum
+
         Y_p, Y_r = standard_momentum(self.arm, q, qdot)
         zero = ca.SX.zeros(qdot.shape[0], 1)
         return ca.horzcat(Y_p[:, self.columns], zero), ca.horzcat(Y_r[:, self.columns], zero)
@@ -284,28 +286,6 @@ class _SymbolicRegressor:
     def difference(self, q0: Any, q1: Any) -> Any:
         """``pin.difference(q0, q1)`` (the velocity filter's displacement)."""
         return self.arm.difference(q0, q1)
-
-
-def standard_momentum(arm: Any, q: Any, qdot: Any) -> tuple[Any, Any]:
-    """:math:`(Y_p, Y_g - Y_T)` of the standard parameters, symbolically (``nv`` x ``10·nb``).
-
-    :math:`Y_p\\pi = \\partial T/\\partial \\dot q`, :math:`Y_T\\pi = \\partial T/\\partial q`
-    (along each joint's tangent, through ``integrate``) of :math:`T = \\tfrac12 \\dot q^T
-    M \\dot q` without the armature, and :math:`Y_g\\pi` the torque at rest
-    (:mod:`pinadapt.model.momentum`): exact derivatives of expressions linear in :math:`\\pi`.
-    """
-    import casadi as ca
-
-    SX = ca.SX
-    n, nb = arm.nv, arm.nb
-    pi, delta, u = SX.sym("pi", 10 * nb), SX.sym("delta", n), SX.sym("u", n)
-    zeros = [0.0] * n
-    energy = arm.kinetic_energy(arm.integrate(q, delta), u, pi, zeros)
-    Y_p = ca.jacobian(ca.gradient(energy, u), pi)
-    Y_T = ca.jacobian(ca.gradient(energy, delta), pi)
-    Y_g = ca.jacobian(arm.rnea(q, SX.zeros(n), SX.zeros(n), pi, armature=zeros), pi)
-    Y_p, Y_T = ca.substitute([Y_p, Y_T], [u, delta], [qdot, SX.zeros(n)])
-    return Y_p, Y_g - Y_T
 
 
 def _times(values: FloatArray, vector: Any) -> Any:

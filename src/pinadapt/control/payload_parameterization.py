@@ -237,7 +237,7 @@ class _SymbolicPayload:
         """:math:`[Y_{p,j} A \\mid Y_p \\pi_{arm}]` and :math:`[Y_{r,j} A \\mid Y_r \\pi_{arm}]`."""
         import casadi as ca
 
-        from .parameterization import standard_momentum
+        from ..model.symbolic import standard_momentum
 
         Y_p, Y_r = standard_momentum(self.arm, q, qdot)
         cut = slice(10 * self.body, 10 * self.body + 10)

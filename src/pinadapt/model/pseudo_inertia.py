@@ -77,15 +77,16 @@ def _basis() -> FloatArray:
 
 #: :math:`J(e_a)` for the 10 unit parameter vectors: the basis of the linear map, ``10 x 4 x 4``.
 PSEUDO_INERTIA_BASIS: FloatArray = _basis()
-_FLAT_BASIS = PSEUDO_INERTIA_BASIS.reshape(10, 16)
+#: The basis flattened, ``10 x 16``: row :math:`a` is :math:`J(e_a)` read row by row.
+FLAT_BASIS = PSEUDO_INERTIA_BASIS.reshape(10, 16)
 #: Left inverse of the flattened basis: exact on symmetric matrices (which the basis spans).
-_FLAT_INVERSE = np.linalg.pinv(_FLAT_BASIS)
+FLAT_INVERSE = np.linalg.pinv(FLAT_BASIS)
 
 
 def pseudo_inertia(pi: ArrayLike) -> FloatArray:
     """:math:`J(\\pi)` of one body (shape 10) or of many (shape ``... x 10``): ``... x 4 x 4``."""
     p = _as_parameters(pi)
-    return np.asarray((p @ _FLAT_BASIS).reshape(*p.shape[:-1], 4, 4))
+    return np.asarray((p @ FLAT_BASIS).reshape(*p.shape[:-1], 4, 4))
 
 
 def standard_from_pseudo_inertia(J: ArrayLike) -> FloatArray:
@@ -93,7 +94,7 @@ def standard_from_pseudo_inertia(J: ArrayLike) -> FloatArray:
     matrix = np.asarray(J, dtype=float)
     if matrix.shape[-2:] != (4, 4):
         raise DimensionError("pseudo-inertia", (4, 4), matrix.shape)
-    return np.asarray(matrix.reshape(*matrix.shape[:-2], 16) @ _FLAT_INVERSE)
+    return np.asarray(matrix.reshape(*matrix.shape[:-2], 16) @ FLAT_INVERSE)
 
 
 def log_det_metric(J_inverse: FloatArray) -> FloatArray:
@@ -103,7 +104,7 @@ def log_det_metric(J_inverse: FloatArray) -> FloatArray:
     """
     K = np.asarray(J_inverse, dtype=float)
     kron = np.einsum("...ij,...kl->...ikjl", K, K).reshape(*K.shape[:-2], 16, 16)
-    return np.asarray(_FLAT_BASIS @ kron @ _FLAT_BASIS.T)
+    return np.asarray(FLAT_BASIS @ kron @ FLAT_BASIS.T)
 
 
 def smallest_eigenvalue(pi: ArrayLike) -> FloatArray:

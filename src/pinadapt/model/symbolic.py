@@ -16,6 +16,8 @@ joint frames, spatial motion :math:`(v, \omega)` linear part first, standard par
 - :meth:`SymbolicArm.integrate`, :meth:`SymbolicArm.difference`: ``pin.integrate`` and
   ``pin.difference`` (continuous joints on the unit circle, with Pinocchio's first-order
   renormalisation).
+- :func:`standard_momentum`: the momentum regressors of the standard parameters (the
+  composite law's filtered regressor), exact derivatives of the kinetic energy.
 
 Inertias are either the model's (numeric constants) or a symbolic :math:`\pi`, so that one
 compiled function serves every payload segment; so is the joints' armature (rotor inertia,
@@ -521,3 +523,25 @@ def _body_regressor(v: Any, a: Any) -> Any:
         inertia = _inertia_matrix(ca.DM(unit))
         columns.append(ca.mtimes(inertia, a) + _force_cross(v, ca.mtimes(inertia, v)))
     return ca.horzcat(*columns)
+
+
+def standard_momentum(arm: Any, q: Any, qdot: Any) -> tuple[Any, Any]:
+    """:math:`(Y_p, Y_g - Y_T)` of the standard parameters, symbolically (``nv`` x ``10·nb``).
+
+    :math:`Y_p\\pi = \\partial T/\\partial \\dot q`, :math:`Y_T\\pi = \\partial T/\\partial q`
+    (along each joint's tangent, through ``integrate``) of :math:`T = \\tfrac12 \\dot q^T
+    M \\dot q` without the armature, and :math:`Y_g\\pi` the torque at rest
+    (:mod:`pinadapt.model.momentum`): exact derivatives of expressions linear in :math:`\\pi`.
+    """
+    import casadi as ca
+
+    SX = ca.SX
+    n, nb = arm.nv, arm.nb
+    pi, delta, u = SX.sym("pi", 10 * nb), SX.sym("delta", n), SX.sym("u", n)
+    zeros = [0.0] * n
+    energy = arm.kinetic_energy(arm.integrate(q, delta), u, pi, zeros)
+    Y_p = ca.jacobian(ca.gradient(energy, u), pi)
+    Y_T = ca.jacobian(ca.gradient(energy, delta), pi)
+    Y_g = ca.jacobian(arm.rnea(q, SX.zeros(n), SX.zeros(n), pi, armature=zeros), pi)
+    Y_p, Y_T = ca.substitute([Y_p, Y_T], [u, delta], [qdot, SX.zeros(n)])
+    return Y_p, Y_g - Y_T

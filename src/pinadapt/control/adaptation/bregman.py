@@ -230,7 +230,7 @@ class Bregman(AdaptationLaw):
         :math:`J`, :math:`\\log\\det J`, whether it is degenerate) are computed here, per
         payload segment (:meth:`truth_terms`).
         """
-        from ...model.pseudo_inertia import _FLAT_BASIS, _FLAT_INVERSE
+        from ...model.pseudo_inertia import FLAT_BASIS, FLAT_INVERSE
         from ..compiled import LawForm
 
         values = np.concatenate(
@@ -238,8 +238,8 @@ class Bregman(AdaptationLaw):
                 np.array([self.gamma, 0.0, 0.0, 0.0]),
                 np.asarray(self.Gamma_inv, dtype=float).ravel(),
                 self._index.astype(float).ravel(),
-                _FLAT_BASIS.ravel(),
-                _FLAT_INVERSE.ravel(),
+                FLAT_BASIS.ravel(),
+                FLAT_INVERSE.ravel(),
             ]
         )
         nb = len(self.bodies)

@@ -288,8 +288,10 @@ class Composite(AdaptationLaw):
         if not self.least_squares:
             return theta_hat + h * update, state_next
         R_now, R_next = self._split(state)[3], self._split(state_next)[3]
-        step = np.linalg.solve(0.5 * (R_next + R_next.T), R_now @ update)
-        return theta_hat + h * step, state_next
+        # P_{k+1} R_k u = u - P_{k+1} (R_{k+1} - R_k) u: the solve gives a small correction
+        # (the same in the compiled engine's composite.c)
+        correction = np.linalg.solve(0.5 * (R_next + R_next.T), (R_next - R_now) @ update)
+        return theta_hat + h * (update - correction), state_next
 
     def _forgetting(self, R: FloatArray) -> float:
         """Bounded-gain forgetting :math:`\\lambda = \\lambda_0 (1 - \\|P\\|/k_0)^+` at ``R``."""

@@ -184,6 +184,36 @@ static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* t
   return PA_OK;
 }
 
+/* One control period of least squares in the a-posteriori form (G. C. Goodwin and K. S. Sin,
+   Adaptive Filtering, Prediction and Control, 1984, 3.3): theta_next = theta + h R_next^-1
+   R_now update, the gain after the state's step (its prediction term contracts for any P);
+   explicit Euler without least squares. As Composite.period_step. */
+static int pa_composite_period_step(pa_ctx* c, const double* z, const double* z_next,
+                                    const double* theta, const double* update, double h,
+                                    double* theta_next) {
+  const pa_int p = NPAR;
+  pa_int mark = c->used, i;
+  double *rhs, *step, *change;
+  int code;
+  if (!c->i[PA_LEAST_SQUARES]) {
+    for (i = 0; i < p; ++i) theta_next[i] = theta[i] + h * update[i];
+    return PA_OK;
+  }
+  TAKE(rhs, p);
+  TAKE(step, p);
+  TAKE(change, p * p);
+  { /* R_next^-1 R_now u = u - R_next^-1 (R_next - R_now) u: a small correction */
+    const double *R_now = pa_composite_R(c, z), *R_next = pa_composite_R(c, z_next);
+    for (i = 0; i < p * p; ++i) change[i] = R_next[i] - R_now[i];
+  }
+  pa_symmetric_times(p, change, update, rhs);
+  code = pa_composite_gain_times(c, z_next, rhs, step);
+  if (!code)
+    for (i = 0; i < p; ++i) theta_next[i] = theta[i] + h * (update[i] - step[i]);
+  c->used = mark;
+  return code;
+}
+
 /* lambda_0 (1 - ||P|| / k_0)^+ at R, with ||P|| = 1 / lambda_min(R). */
 static int pa_composite_forgetting(pa_ctx* c, const double* R, double* out) {
   const pa_int p = NPAR;

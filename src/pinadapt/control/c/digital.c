@@ -162,8 +162,13 @@ static int pa_digital_step(pa_ctx* c, double* d, double t, const double* q, cons
   d[3] = delay ? 1.0 : 0.0;
   if (delay) memcpy(d + pa_digital_at(c, PA_D_SAMPLE_APPLIED), applied, sizeof(double) * (size_t)n);
   if (!c->i[PA_UPDATE_RK4]) {
-    for (i = 0; i < p; ++i) theta_next[i] = theta[i] + h * o.update[i];
     for (i = 0; i < nz; ++i) z_next[i] = z[i] + h * o.zdot[i];
+    if (c->i[PA_LAW] == PA_LAW_COMPOSITE) {
+      code = pa_composite_period_step(c, z, z_next, theta, o.update, h, theta_next);
+      if (code) return code;
+    } else {
+      for (i = 0; i < p; ++i) theta_next[i] = theta[i] + h * o.update[i];
+    }
   } else {
     double *k2, *k3, *k4, *zk2, *zk3, *zk4, *th, *zz;
     const double h2 = 0.5 * h;

@@ -66,6 +66,15 @@ typedef struct pa_ctx {
 #define NZ (c->i[PA_NZ])
 #define VAL(name) (c->P + c->i[name])
 
+/* The box's faces as SlotineLi tests them (touch_lower/touch_upper): an estimate within
+   1e-12 (relative) of a bound is on it, so that one rounding either side decides nothing. */
+static double pa_touch_lower(double bound) {
+  return isfinite(bound) ? bound + 1e-12 * (1.0 + fabs(bound)) : bound;
+}
+static double pa_touch_upper(double bound) {
+  return isfinite(bound) ? bound - 1e-12 * (1.0 + fabs(bound)) : bound;
+}
+
 /* Scratch: a stack on c->work. */
 static double* pa_take(pa_ctx* c, pa_int size) {
   double* out;

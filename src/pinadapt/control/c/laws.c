@@ -61,7 +61,7 @@ static int pa_law_project(pa_ctx* c, const double* theta, const double* z, doubl
   pa_int a;
   if (c->i[PA_LAW] == PA_LAW_COMPOSITE) return pa_tangent_cone_projection(c, theta, z, update);
   for (a = 0; a < NPAR; ++a)
-    if ((theta[a] <= lower[a] && update[a] < 0.0) || (theta[a] >= upper[a] && update[a] > 0.0))
+    if ((theta[a] <= pa_touch_lower(lower[a]) && update[a] < 0.0) || (theta[a] >= pa_touch_upper(upper[a]) && update[a] > 0.0))
       update[a] = 0.0;
   return PA_OK;
 }
@@ -78,7 +78,7 @@ static int pa_law_rates_projected(pa_ctx* c, const pa_law_input* in, const doubl
     int touching = 0, out = 0;
     pa_int a;
     for (a = 0; a < NPAR; ++a) {
-      const int low = theta[a] <= lower[a], high = theta[a] >= upper[a];
+      const int low = theta[a] <= pa_touch_lower(lower[a]), high = theta[a] >= pa_touch_upper(upper[a]);
       touching |= low | high;
       out |= (low && update[a] < 0.0) || (high && update[a] > 0.0);
     }

@@ -102,7 +102,7 @@ static int pa_tangent_cone_projection(pa_ctx* c, const double* theta, const doub
     held = (int*)(raw + p);
   }
   for (a = 0; a < p; ++a) {
-    const int low = theta[a] <= lower[a], high = theta[a] >= upper[a];
+    const int low = theta[a] <= pa_touch_lower(lower[a]), high = theta[a] >= pa_touch_upper(upper[a]);
     if (low || high) {
       held[m] = low && high;
       touching[m++] = a;
@@ -114,7 +114,7 @@ static int pa_tangent_cone_projection(pa_ctx* c, const double* theta, const doub
   TAKE(mu, m);
   TAKE(sign, m);
   TAKE(out, p);
-  for (i = 0; i < m; ++i) sign[i] = theta[touching[i]] <= lower[touching[i]] ? 1.0 : -1.0;
+  for (i = 0; i < m; ++i) sign[i] = theta[touching[i]] <= pa_touch_lower(lower[touching[i]]) ? 1.0 : -1.0;
   code = pa_composite_gain_columns(c, z, touching, m, columns);
   if (code) { c->used = mark; return code; }
   for (a = 0; a < p; ++a)

@@ -34,13 +34,12 @@ from typing import Any
 import numpy as np
 
 from ...codegen import CompileError
+from .build import MIN_SEGMENTS
 
 __all__ = ["CHUNK", "MIN_SEGMENTS", "CompileError", "Plan", "compile_plan", "prepare", "run"]
 
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
-#: Fewest payload segments a compiled loop is built for (the unused ones start at +inf).
-MIN_SEGMENTS = 2
 
 
 class Plan:
@@ -169,6 +168,7 @@ def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np
     return np.array(li, dtype=np.int64), np.array(ld, dtype=float)
 
 
+# The loop's parts (plan, record, plant, controller) and its options, as the Python loop's.
 def run(
     plan: Plan,
     state: Any,

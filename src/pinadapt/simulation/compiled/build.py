@@ -19,7 +19,10 @@ import numpy as np
 from ..._validation import FloatArray
 from ...codegen.functions import dense_function
 
-__all__ = ["Layout", "plant_functions", "truth_block"]
+__all__ = ["MIN_SEGMENTS", "Layout", "plant_functions", "truth_block"]
+
+#: Fewest payload segments a compiled loop is built for (the unused ones start at +inf).
+MIN_SEGMENTS = 2
 
 
 @dataclass(frozen=True)
@@ -114,7 +117,7 @@ def stage_functions(
     :math:`\\cos` per joint and stage). The law stays the engine's.
     """
     from ...codegen.functions import FunctionGroup, sources_digest
-    from ...control.compiled import _products
+    from ...control.compiled import regressor_products
 
     param = controller.parameterization
     param_key, param_values, param_build = param.symbolic()
@@ -150,7 +153,7 @@ def stage_functions(
         qdot_r = qdot_d - apply(0, e)
         qddot_r = qddot_d - apply(0, qdot - qdot_d)
         s = qdot - qdot_r
-        torque, b, gradient = _products(form, q, qdot, qdot_r, qddot_r, theta, s)
+        torque, b, gradient = regressor_products(form, q, qdot, qdot_r, qddot_r, theta, s)
         tau = torque - apply(1, s)
         if known:
             tau = tau + b
@@ -160,7 +163,7 @@ def stage_functions(
         s_law = s
         if aware:
             s_law = ca.if_else(ca.fabs(tau) >= limits, 0.0, s)
-            gradient = _products(form, q, qdot, qdot_r, qddot_r, theta, s_law)[2]
+            gradient = regressor_products(form, q, qdot, qdot_r, qddot_r, theta, s_law)[2]
         qddot = plant_form.acceleration(t, q, qdot, tau)
         inputs = [t, q, qdot, desired, theta, P_param, P_plant, *gains, limits]
         outputs = [tau, e, s, s_law, gradient, qddot]
@@ -194,8 +197,6 @@ def truth_block(
         The block (empty without a truth), the truths per segment (``None``: unknown), and
         the number of segments (padded to :data:`~pinadapt.simulation.compiled.MIN_SEGMENTS`).
     """
-    from . import MIN_SEGMENTS
-
     events = sorted(float(t) for t in plant.event_times)
     if list(plant.event_times) != events:
         return np.zeros(0), None, 0  # the block assumes sorted events (the plant sorts its own)
