@@ -23,6 +23,7 @@ SUITE = (
     "scaling",
     "memory",
     "compiled",
+    "fast",
     "replay",
     "reference",
     "hardware_loop",

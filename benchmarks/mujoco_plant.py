@@ -13,27 +13,26 @@
    real-time factor (simulated / elapsed time), the share of the time spent in
    ``MujocoPlant.step`` and in the bare ``mj_step`` inside it, and the RMS tracking error of
    the last 2 s. The same loop with a ``PinocchioPlant`` stepped by RK4 (four ``pin.aba``) is
-   timed for comparison. There is no compiled form of the digital controller's step, so its
-   speed with a compiled controller is not measured.
+   timed for comparison. Each loop runs with the Python controller step and with the
+   compiled one (``DigitalController(backend="compiled")``, the C of ``pinadapt export``).
 
 Times are the process's CPU time (``time.process_time``), so that other work on a shared
 machine does not count; on an idle machine elapsed time is about the same.
 
-    python benchmarks/mujoco_plant.py [--seconds 10] [--save benchmarks/results/mujoco_plant.json]
+    python benchmarks/mujoco_plant.py [--quick] [mj_step mujoco_python mujoco_compiled ...]
+
+``--quick``: 5 s loops.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import platform
+import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _harness import ROOT, NotAvailable, Target, main, table
 
 from pinadapt import PayloadEvent, PinocchioPlant, Robot, arm_experiment, point_mass
 from pinadapt.control.digital import DigitalController, Sampling
@@ -42,7 +41,6 @@ from pinadapt.simulation.options import LoopOptions, PayloadOptions
 
 #: CPU time of this process [s]: on a shared machine it leaves out the time others take.
 _clock = time.process_time
-ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "robots" / "panda_plant.xml"
 DT = 1e-3
 
@@ -68,7 +66,9 @@ def mj_step_cost(integrator: str, steps: int = 20_000, repeats: int = 3) -> dict
     return {"mj_step_us": 1e6 * min(bare), "MujocoPlant_step_us": 1e6 * min(wrapped)}
 
 
-def _controller(model: Robot, seconds: float) -> tuple[DigitalController, Any]:
+def _controller(
+    model: Robot, seconds: float, backend: str = "python"
+) -> tuple[DigitalController, Any]:
     """The deployable controller of ``benchmarks/hardware_loop.py``'s stable configuration.
 
     ``arm_experiment``'s sum of sines, gains limited to what a 50 Hz velocity filter carries
@@ -90,6 +90,7 @@ def _controller(model: Robot, seconds: float) -> tuple[DigitalController, Any]:
         experiment.trajectory,
         theta_hat0=experiment.theta_hat0,
         sampling=sampling,
+        backend=backend,
     )
     return digital, experiment.trajectory
 
@@ -113,9 +114,11 @@ def _pinocchio_step(plant: PinocchioPlant) -> Callable[..., tuple[np.ndarray, np
     return step
 
 
-def closed_loop(plant: Any, model: Robot, seconds: float, seed: int = 0) -> dict[str, float]:
+def closed_loop(
+    plant: Any, model: Robot, seconds: float, backend: str = "python", seed: int = 0
+) -> dict[str, float]:
     """The 1 kHz loop of ``DigitalController`` and ``plant.step``; its times and tracking."""
-    digital, trajectory = _controller(model, seconds)
+    digital, trajectory = _controller(model, seconds, backend)
     step = plant.step if hasattr(plant, "step") else _pinocchio_step(plant)
     rng = np.random.default_rng(seed)
     q, qdot = np.array(trajectory(0.0).q, dtype=float), np.zeros(model.nv)
@@ -142,53 +145,76 @@ def closed_loop(plant: Any, model: Robot, seconds: float, seed: int = 0) -> dict
     }
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=10.0)
-    parser.add_argument("--save", type=Path)
-    args = parser.parse_args(argv)
-    import mujoco
+TARGETS = (
+    Target("MuJoCo plant, Python controller step", "mujoco_python.real_time_factor", ">=", 20.0,
+           "× real time"),
+    Target("MuJoCo plant, compiled controller step", "mujoco_compiled.real_time_factor", ">=",
+           50.0, "× real time"),
+)  # fmt: skip
 
-    costs = {name: mj_step_cost(name) for name in ("euler", "rk4")}
-    for name, cost in costs.items():
-        print(f"mj_step {name:5s}: {cost['mj_step_us']:.1f} µs bare, "
-              f"{cost['MujocoPlant_step_us']:.1f} µs as MujocoPlant.step")  # fmt: skip
+
+def mj_step(quick: bool) -> dict[str, Any]:
+    """``mj_step`` and ``MujocoPlant.step`` per call, Euler and RK4 at 1 ms."""
+    _needs_mujoco()
+    steps = 5_000 if quick else 20_000
+    return {name: mj_step_cost(name, steps) for name in ("euler", "rk4")}
+
+
+def _needs_mujoco() -> None:
+    try:
+        import mujoco as _  # noqa: F401
+    except ImportError as error:
+        raise NotAvailable("mujoco is not installed (pip install 'pinadapt[mujoco]')") from error
+
+
+def _loop(engine: str, integrator: str, backend: str, quick: bool) -> dict[str, Any]:
+    """The 1 kHz loop on the plant Panda, ``engine`` stepping it, ``backend`` controlling."""
+    seconds = 5.0 if quick else 10.0
     model = Robot.from_example("panda")
     payload = [PayloadEvent(4.0, point_mass(1.0, "hand", (0.0, 0.0, 0.1)))]
     truth = Robot.from_mjcf(PLANT)
-    loops = {
-        "MujocoPlant rk4": closed_loop(MujocoPlant(truth, payload), model, args.seconds),
-        "MujocoPlant euler": closed_loop(
-            MujocoPlant(truth, payload, integrator="euler"), model, args.seconds
-        ),
-        "PinocchioPlant rk4": closed_loop(PinocchioPlant(truth, payload), model, args.seconds),
-    }
-    for name, row in loops.items():
-        if "diverged_at_s" in row:
-            print(f"{name:18s}: diverged at t = {row['diverged_at_s']:.3f} s")
-            continue
-        integrator = name.split()[-1]
-        share = costs[integrator]["mj_step_us"] * 1e-6 * args.seconds / DT / row["cpu_s"]
-        row["mj_step_share"] = share if name.startswith("Mujoco") else None
-        print(f"{name:18s}: {row['real_time_factor']:.1f}x real time, plant step "
-              f"{100 * row['plant_step_share']:.0f} % of the time"
-              + (f" (bare mj_step {100 * share:.0f} %)" if name.startswith("Mujoco") else "")
-              + f", RMS error of the last 2 s {row['rms_last_2s_rad']:.4f} rad")  # fmt: skip
-    if args.save is not None:
-        args.save.parent.mkdir(parents=True, exist_ok=True)
-        record = {
-            "command": "python benchmarks/mujoco_plant.py --save " + str(args.save),
-            "seconds": args.seconds,
-            "dt": DT,
-            "mujoco": mujoco.__version__,
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "load_average_before": os.getloadavg(),
-            "mj_step": costs,
-            "loop_1kHz_digital_controller": loops,
-        }
-        args.save.write_text(json.dumps(record, indent=2) + "\n")
+    if engine == "mujoco":
+        _needs_mujoco()
+        plant: Any = MujocoPlant(truth, payload, integrator=integrator)
+    else:
+        plant = PinocchioPlant(truth, payload)
+    row: dict[str, Any] = {"seconds": seconds, **closed_loop(plant, model, seconds, backend)}
+    if engine == "mujoco" and "cpu_s" in row:
+        bare = mj_step_cost(integrator, 5_000)["mj_step_us"]
+        row["mj_step_share"] = bare * 1e-6 * seconds / DT / row["cpu_s"]
+    return row
+
+
+CASES = {
+    "mj_step": mj_step,
+    "mujoco_python": lambda quick: _loop("mujoco", "rk4", "python", quick),
+    "mujoco_compiled": lambda quick: _loop("mujoco", "rk4", "compiled", quick),
+    "mujoco_euler_compiled": lambda quick: _loop("mujoco", "euler", "compiled", quick),
+    "pinocchio_compiled": lambda quick: _loop("pinocchio", "rk4", "compiled", quick),
+}
+LABELS = {
+    "mujoco_python": "MuJoCo RK4, Python controller step",
+    "mujoco_compiled": "MuJoCo RK4, compiled controller step",
+    "mujoco_euler_compiled": "MuJoCo Euler, compiled controller step",
+    "pinocchio_compiled": "Pinocchio RK4 (four `pin.aba`), compiled controller step",
+}
+
+
+def render(cases: dict[str, Any]) -> str:
+    """The loops: real-time factor, the plant's share, the tracking error."""
+    rows = []
+    for key, label in LABELS.items():
+        c = cases.get(key, {})
+        rows.append([label, c.get("real_time_factor", c.get("n/a", "n/a")),
+                     c.get("plant_step_share"), c.get("mj_step_share"),
+                     c.get("rms_last_2s_rad")])  # fmt: skip
+    header = ["1 kHz loop, Panda", "× real time", "plant step share", "bare mj_step share",
+              "RMS last 2 s [rad]"]  # fmt: skip
+    steps = cases.get("mj_step", {})
+    lines = [f"{name}: {c['mj_step_us']:.1f} µs bare, {c['MujocoPlant_step_us']:.1f} µs as "
+             f"MujocoPlant.step" for name, c in steps.items() if isinstance(c, dict)]  # fmt: skip
+    return table(header, rows) + ("\n\nmj_step " + "; ".join(lines) if lines else "")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
