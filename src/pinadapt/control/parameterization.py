@@ -40,6 +40,7 @@ from ..model.momentum import (  # the momentum regressors are part of the interf
 )
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import Robot
+from .symbolic_form import JointSpaceForm
 
 
 @runtime_checkable
@@ -228,7 +229,7 @@ class BaseParameterization(_KnownArmature):
         return _symbolic_regressor(self.robot, self.base.independent)
 
 
-class _SymbolicRegressor:
+class _SymbolicRegressor(JointSpaceForm):
     """The regressor's columns ``columns`` as CasADi expressions (compiled forms).
 
     With the model's armature it has ``known_torque`` (:math:`a_m \\odot a`), as the numeric
@@ -276,16 +277,6 @@ class _SymbolicRegressor:
         Y_p, Y_r = standard_momentum(self.arm, q, qdot)
         zero = ca.SX.zeros(qdot.shape[0], 1)
         return ca.horzcat(Y_p[:, self.columns], zero), ca.horzcat(Y_r[:, self.columns], zero)
-
-    def error(self, q: Any, q_d: Any) -> Any:
-        """:math:`q \\ominus q_d` (as the controller: ``pin.difference`` for continuous joints)."""
-        if not self.arm.continuous:
-            return q - q_d
-        return self.arm.difference(self.arm.configuration(q_d), q)
-
-    def difference(self, q0: Any, q1: Any) -> Any:
-        """``pin.difference(q0, q1)`` (the velocity filter's displacement)."""
-        return self.arm.difference(q0, q1)
 
 
 def _times(values: FloatArray, vector: Any) -> Any:

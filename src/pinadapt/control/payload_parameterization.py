@@ -32,6 +32,7 @@ from ..model.pseudo_inertia import (
 )
 from ..model.regressor import SlotineLiRegressor
 from ..model.robot import PARAMETER_SUFFIXES, Robot
+from .symbolic_form import JointSpaceForm
 
 #: Mass [kg] of the default prior: a light body, so that the estimate is learned, not given.
 PRIOR_MASS = 0.1
@@ -201,7 +202,7 @@ def sphere(mass: float, radius: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> F
     return np.array([m, *(m * c), *inertia[rows, cols]])
 
 
-class _SymbolicPayload:
+class _SymbolicPayload(JointSpaceForm):
     """:math:`Y_j A` and the nominal arm's torque as CasADi expressions."""
 
     def __init__(self, robot: Robot, body: int, P: Any) -> None:
@@ -245,13 +246,3 @@ class _SymbolicPayload:
             ca.horzcat(ca.mtimes(Y_p[:, cut], self.A), ca.mtimes(Y_p, self.nominal)),
             ca.horzcat(ca.mtimes(Y_r[:, cut], self.A), ca.mtimes(Y_r, self.nominal)),
         )
-
-    def error(self, q: Any, q_d: Any) -> Any:
-        """:math:`q \\ominus q_d`."""
-        if not self.arm.continuous:
-            return q - q_d
-        return self.arm.difference(self.arm.configuration(q_d), q)
-
-    def difference(self, q0: Any, q1: Any) -> Any:
-        """``pin.difference(q0, q1)``."""
-        return self.arm.difference(q0, q1)
