@@ -38,7 +38,7 @@ def compiled_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     kept = os.environ.get("PINADAPT_TEST_CACHE_DIR")
     folder = Path(kept) if kept else tmp_path_factory.mktemp("pinadapt-cache")
     folder.mkdir(parents=True, exist_ok=True)
-    loaded = sys.modules.get("pinadapt.simulation.compiled.cache")
+    loaded = sys.modules.get("pinadapt.codegen.cache")
     if loaded is not None:  # a session forked from one that loaded loops (mutmut): compile anew
         loaded._LOADED.clear()
     saved = {k: os.environ.get(k) for k in ("PINADAPT_CACHE_DIR", "PINADAPT_BACKEND")}

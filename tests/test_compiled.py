@@ -287,7 +287,7 @@ def test_gains_laws_and_bounds_compile_nothing(
     monkeypatch.setattr("pinadapt.codegen.cache._LOADED", {})
     ex = _arm(planar_2r, 0.05, trajectory="sines")
     assert ex.run(backend="compiled", status=lambda m: None).summary.compile_time_s is not None
-    files = sorted((tmp_path / "cache").iterdir())
+    files = sorted((tmp_path / "cache").glob("*.so"))
     old = ex.controller
     variants = [
         SlotineLi(old.parameterization, Lambda=[[5.0, 0.5], [0.5, 5.0]], K_D=old.K_D, law=old.law),
@@ -299,8 +299,8 @@ def test_gains_laws_and_bounds_compile_nothing(
         run = dataclasses.replace(ex, controller=controller)
         compiled, python = _both(run)
         _assert_same_run(compiled, python)
-    kinds = sorted(path.name.split("-")[0] for path in (tmp_path / "cache").iterdir())
-    assert len(kinds) == len(files) + 2
+    kinds = sorted(path.name.split("-")[0] for path in (tmp_path / "cache").glob("*.so"))
+    assert len(kinds) == len(files) + 2, (kinds, [f.name for f in files])
     assert kinds.count("stage") == 2
     assert kinds.count("momentum") == 1
 
