@@ -36,3 +36,24 @@ def test_negative_friction_is_refused(planar_2r: Robot) -> None:
     """Friction coefficients must be >= 0."""
     with pytest.raises(InvalidValueError, match=">= 0"):
         FrictionPlant(PinocchioPlant(planar_2r), -0.1, 0.0)
+
+
+def test_viscous_friction_too_stiff_for_the_step_is_warned_before_it_diverges() -> None:
+    """Kinova's light wrist with 0.5 N·m·s/rad at dt = 1 ms: a warning naming a step that works."""
+    import warnings
+
+    from pinadapt import arm_experiment
+    from pinadapt.exceptions import DivergenceError
+    from pinadapt.simulation.friction import FrictionWarning
+    from pinadapt.simulation.options import LoopOptions
+
+    kinova = Robot.from_example("kinova")
+    loop = LoopOptions(friction=(0.5, 0.0))
+    with pytest.warns(FrictionWarning, match=r"dt <= 0\.00045 s"):
+        stiff = arm_experiment(kinova, t_final=0.02, loop=loop)
+    with pytest.raises(DivergenceError):
+        stiff.run(backend="python")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FrictionWarning)
+        fine = arm_experiment(kinova, t_final=0.02, dt=4e-4, loop=loop)
+    assert np.all(np.isfinite(fine.run(backend="python").q))

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import FloatArray, as_positive_float
-from ..exceptions import LogError
+from ..exceptions import LogError, PinadaptWarning
 from .log import Log
 
 #: Default cut-off frequency of the zero-phase low-pass filter [Hz].
@@ -58,7 +58,7 @@ KEEP_PER_PERIOD = 1.8
 PAD_PERIODS = 4.0
 
 
-class SegmentWarning(UserWarning):
+class SegmentWarning(PinadaptWarning):
     """A segment of a log is too short for the filter and is not used."""
 
 

@@ -7,6 +7,7 @@ r"""A plant with joint friction: viscous and smoothed Coulomb on top of any plan
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,46 @@ from ..control.friction import (
     as_friction,
     friction_torque,
 )
+from ..exceptions import PinadaptWarning
 from .plant import Plant
+
+#: RK4's stability limit on the negative real axis: :math:`h |\lambda| \le 2.785`.
+RK4_LIMIT = 2.785
+
+
+class FrictionWarning(PinadaptWarning):
+    """The plant's friction is too stiff for the integration step (the run will diverge)."""
+
+
+def friction_rate(robot: Any, q: FloatArray, viscous: FloatArray) -> float:
+    r"""The fastest decay rate [1/s] viscous friction gives the arm at ``q`` (a bound).
+
+    The eigenvalues of :math:`M^{-1} F_v` are at most :math:`\lambda_{max}(M^{-1}) \max_j
+    F_{v,j}` (equal for one coefficient on every joint). The smoothed Coulomb term is steeper
+    at rest (:math:`F_c / v_s`) but saturates: too long a step makes it chatter within
+    :math:`|\dot q| \lesssim v_s`, not diverge.
+    """
+    import pinocchio as pin
+
+    M = pin.crba(robot.model, robot.model.createData(), np.asarray(q, dtype=float))
+    inverse = np.linalg.inv(0.5 * (M + M.T))
+    largest = float(np.max(np.linalg.eigvalsh(0.5 * (inverse + inverse.T))))
+    return largest * float(np.max(viscous))
+
+
+def check_friction_step(robot: Any, q: FloatArray, plant: FrictionPlant, dt: float) -> None:
+    """Warn (:class:`FrictionWarning`) where RK4 at ``dt`` [s] cannot integrate the friction."""
+    rate = friction_rate(robot, q, plant.viscous)
+    if rate * dt <= RK4_LIMIT:
+        return
+    warnings.warn(
+        f"the plant's viscous friction is too stiff for the RK4 step dt = {dt:g} s: it damps"
+        f" the lightest joint at {rate:.3g} 1/s (dt x rate = {rate * dt:.3g} > {RK4_LIMIT}),"
+        f" so the run will diverge; use dt <= {2.5 / rate:.2g} s, less viscous friction, or a"
+        " model with its joints' armature (rotor inertia, which a URDF usually omits)",
+        FrictionWarning,
+        stacklevel=3,
+    )
 
 
 class FrictionPlant:

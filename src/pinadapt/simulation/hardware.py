@@ -36,7 +36,7 @@ from ..control.armature import ArmatureParameterization, armature_gains
 from ..control.controller import SlotineLi
 from ..control.friction import FrictionParameterization, as_friction
 from ..exceptions import InvalidValueError, UnknownNameError
-from .friction import FrictionPlant
+from .friction import FrictionPlant, check_friction_step
 from .options import LoopOptions
 
 if TYPE_CHECKING:
@@ -63,6 +63,9 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
     if options.friction is not None:
         viscous, coulomb = friction_arrays(options.friction, names)
         plant = FrictionPlant(plant, viscous, coulomb, smoothing=options.friction_smoothing)
+        if experiment.robot is not None:
+            q0 = experiment.robot.configuration(experiment.trajectory(0.0).q)
+            check_friction_step(experiment.robot, q0, plant, experiment.dt)
     limits = _limits(options.torque_limits, experiment, names)
     controller, theta0, lesson_map = experiment.controller, experiment.theta_hat0, None
     extended = _extended(experiment, options)
