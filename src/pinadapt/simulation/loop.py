@@ -306,7 +306,10 @@ class _Engine:
                 _loop(self, log_every)
         except DivergedError as error:
             raise DivergenceError(
-                error.time, error.what, _describe(error.values), self._result(True, "diverged")
+                error.time,
+                error.what,
+                _describe(error.what, error.values),
+                self._result(True, "diverged"),
             ) from None
         except KeyboardInterrupt:
             raise SimulationInterrupted(
@@ -498,7 +501,9 @@ def _rms(sum_sq: FloatArray, count: int) -> FloatArray:
     return np.sqrt(sum_sq / count) if count else np.full(sum_sq.shape, math.nan)
 
 
-def _describe(vector: FloatArray) -> str:
+def _describe(what: str, vector: FloatArray) -> str:
+    if what == "law":
+        return "could not be solved (its linear system is singular: the estimate blew up)"
     bad = ~np.isfinite(vector)
     if bad.any():
         return f"is not finite (components {np.flatnonzero(bad).tolist()})"

@@ -21,7 +21,8 @@ class DivergedError(Exception):
 
     Attributes:
         time: When [s].
-        what: Which part: ``"tau"``, ``"q"``, ``"qdot"``, ``"theta_hat"`` or ``"state"``.
+        what: Which part: ``"tau"``, ``"q"``, ``"qdot"``, ``"theta_hat"``, ``"state"``, or
+            ``"law"`` (the compiled law's solve failed before any part left the limit).
         values: Its values then.
     """
 

@@ -38,6 +38,9 @@ from .build import MIN_SEGMENTS
 
 __all__ = ["CHUNK", "MIN_SEGMENTS", "CompileError", "Plan", "compile_plan", "prepare", "run"]
 
+#: The engine's codes of a law's solve that failed on a blown-up state (``engine.h``:
+#: ``PA_E_SINGULAR``, ``PA_E_INERTIA``): the run diverged, as the Python loop reports it.
+_BLOWN = (-3, -4)
 #: Steps per call into the compiled loop (Ctrl-C, progress and logging happen between).
 CHUNK = 2048
 
@@ -291,11 +294,16 @@ class _Runner:
             _ptr(self.blown), ctypes.byref(steps_done),
         )  # fmt: skip
         done = int(steps_done.value)
-        if code < 0:
+        if code < 0 and code not in _BLOWN:
             raise PinadaptError(f"the compiled step failed at step {k + done} (code {code})")
         last = k + done - 1  # the last step counted
         self._statistics(code in (1, 3))
         state.log.size = _logged(last, self.every, steps)
+        if code in _BLOWN:  # the law's solve failed on a state that blew up: a divergence
+            state.step, state.time = k + done, (k + done) * dt
+            state.x = self.x.copy()
+            name, values = blown(state.x, nq, n)
+            raise DivergedError((k + done) * dt, "law" if name == "state" else name, values)
         if code in (1, 3):  # this step's torque or estimate diverged: that step is not counted
             state.step, state.time = k + done, (k + done) * dt
             state.x = self.x.copy()
