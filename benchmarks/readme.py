@@ -4,7 +4,9 @@ The README holds, per benchmark ``NAME``, a block ``<!-- results: NAME -->`` …
 results -->`` that this script fills with the stamp of the stored run (command, date, commit,
 load average) and the benchmark's tables (its ``render`` of the stored cases), and one block
 ``<!-- targets -->`` … ``<!-- end targets -->`` with every benchmark's targets checked
-against its stored numbers. So the numbers in the README are what the data files hold.
+against its stored numbers; the project's README holds blocks ``<!-- benchmark: NAME -->`` …
+``<!-- end benchmark -->`` with a benchmark's tables alone. So the numbers in both READMEs
+are what the data files hold.
 
     python benchmarks/readme.py           # rewrite the blocks
     python benchmarks/readme.py --check   # exit 1 if the README is not what the data says
@@ -26,6 +28,9 @@ import _harness as h  # noqa: E402 - after the path of the benchmarks
 from all import SUITE  # noqa: E402
 
 README = HERE / "README.md"
+#: The project's README (its benchmark blocks: the tables only).
+PROJECT_README = HERE.parent / "README.md"
+TABLES = re.compile(r"(<!-- benchmark: (\w+) -->\n).*?(<!-- end benchmark -->)", re.DOTALL)
 BLOCK = re.compile(r"(<!-- results: (\w+) -->\n).*?(<!-- end results -->)", re.DOTALL)
 TARGETS = re.compile(r"(<!-- targets -->\n).*?(<!-- end targets -->)", re.DOTALL)
 
@@ -92,18 +97,34 @@ def targets() -> str:
 
 def render(text: str) -> str:
     text = BLOCK.sub(lambda m: f"{m[1]}{block(m[2])}\n{m[3]}", text)
-    return TARGETS.sub(lambda m: f"{m[1]}{targets()}\n{m[2]}", text)
+    text = TARGETS.sub(lambda m: f"{m[1]}{targets()}\n{m[2]}", text)
+    return render_tables(text)
+
+
+def render_tables(text: str) -> str:
+    """``text`` with each ``<!-- benchmark: NAME -->`` block the stored run's tables."""
+
+    def tables(name: str) -> str:
+        data = h.load(name)
+        if data is None or "cases" not in data:
+            return f"Not measured yet: `python benchmarks/{name}.py`."
+        return h.report(module(name), data["cases"])
+
+    return TABLES.sub(lambda m: f"{m[1]}{tables(m[2])}\n{m[3]}", text)
 
 
 def main(argv: list[str]) -> int:
-    text = README.read_text(encoding="utf-8")
-    rendered = render(text)
-    if "--check" in argv:
+    stale = []
+    for path, rendering in ((README, render), (PROJECT_README, render_tables)):
+        text = path.read_text(encoding="utf-8")
+        rendered = rendering(text)
         if rendered != text:
-            print("benchmarks/README.md is not what benchmarks/results/ holds: run readme.py")
-            return 1
-        return 0
-    README.write_text(rendered, encoding="utf-8")
+            stale.append(path.relative_to(HERE.parent).as_posix())
+            if "--check" not in argv:
+                path.write_text(rendered, encoding="utf-8")
+    if "--check" in argv and stale:
+        print(f"{', '.join(stale)}: not what benchmarks/results/ holds: run readme.py")
+        return 1
     return 0
 
 

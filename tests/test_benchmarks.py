@@ -16,9 +16,11 @@ import readme  # noqa: E402
 
 
 def test_readme_tables_are_what_the_results_files_hold():
-    """benchmarks/README.md's generated blocks equal their rendering from benchmarks/results/."""
+    """Both READMEs' generated blocks equal their rendering from benchmarks/results/."""
     text = readme.README.read_text(encoding="utf-8")
     assert readme.render(text) == text, "run python benchmarks/readme.py"
+    project = readme.PROJECT_README.read_text(encoding="utf-8")
+    assert readme.render_tables(project) == project, "run python benchmarks/readme.py"
 
 
 def test_every_suite_benchmark_has_a_block_in_the_readme():
