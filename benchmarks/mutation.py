@@ -286,7 +286,18 @@ def recheck(short: str) -> None:
     for name in survivors:
         env["MUTANT_UNDER_TEST"] = name
         code = subprocess.run(
-            [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+            [
+                sys.executable,
+                "-m",
+                "pytest",
+                "-x",
+                "-q",
+                "-n",
+                "0",
+                "-p",
+                "no:cacheprovider",
+                *tests,
+            ],
             cwd=ROOT,
             env=env,
             capture_output=True,

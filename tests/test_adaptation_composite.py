@@ -19,6 +19,8 @@ from pinadapt.control.parameterization import StandardParameterization
 from pinadapt.exceptions import DimensionError, InvalidValueError
 from pinadapt.simulation.result import SimulationResult
 
+pytestmark = pytest.mark.slow  # whole runs to check the laws' convergence
+
 
 @pytest.mark.parametrize("name", ["planar_2r", "panda", "kinova"])
 def test_filtered_regressors_match_pinocchio(name: str, request: pytest.FixtureRequest) -> None:

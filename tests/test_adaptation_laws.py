@@ -20,6 +20,8 @@ from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.options import PriorOptions
 
+pytestmark = pytest.mark.slow  # whole runs of each law
+
 
 def test_unknown_law_lists_the_laws() -> None:
     """An unknown law name is refused with every valid name in the message."""

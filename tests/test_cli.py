@@ -22,6 +22,8 @@ from pinadapt import EXAMPLES, UnknownRobotError, lesson
 from pinadapt.cli.main import LOG_RATE, main
 from pinadapt.cli.output import read_result_csv
 
+pytestmark = pytest.mark.slow  # runs the command line end to end, most in subprocesses
+
 REFERENCE = Path(__file__).parent / "data" / "lesson_reference.csv"
 LESSON_COLUMNS = [
     "t", "q1", "q2", "qd1", "qd2", "e1", "e2", "qdot1", "qdot2",

@@ -12,6 +12,8 @@ import pytest
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
 
+pytestmark = pytest.mark.slow  # runs the sampled loop through the command line
+
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
     stdout, stderr = io.StringIO(), io.StringIO()

@@ -23,6 +23,8 @@ from pinadapt.cli.output import read_result_csv
 from pinadapt.control.gains import GainOptions
 from pinadapt.simulation.options import PriorOptions
 
+pytestmark = pytest.mark.slow  # runs pinadapt run end to end
+
 REPO = Path(__file__).resolve().parents[1]
 PLANAR_2R = REPO / "robots" / "planar_2r.urdf"
 

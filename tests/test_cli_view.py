@@ -25,6 +25,8 @@ from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
 from pinadapt.cli.view import result_from_columns
 
+pytestmark = pytest.mark.slow  # serves scenes to a headless browser
+
 
 def _call(argv: list[str]) -> tuple[int, str, str]:
     """Run ``main(argv)``, returning the exit code, stdout and stderr."""

@@ -22,6 +22,8 @@ from pinadapt.simulation.loop import SimulationResult
 from pinadapt.simulation.options import LoopOptions, PayloadOptions
 from pinadapt.simulation.plant import PinocchioPlant
 
+pytestmark = pytest.mark.slow  # compiles C libraries, runs every loop compiled and in Python
+
 pytest.importorskip("casadi")
 
 FIELDS = ("t", "q", "q_d", "e", "qdot", "theta_hat", "theta_true", "tau", "lyapunov")
@@ -307,6 +309,7 @@ def test_gains_laws_and_bounds_compile_nothing(
 
 _CHILD = """
 from pinadapt.lesson.experiment import lesson_experiment
+
 ex = lesson_experiment(t_final=0.2)
 result = ex.run(backend="compiled", status=lambda m: None)
 print(result.summary.backend, repr(float(result.tau[-1, 0])))

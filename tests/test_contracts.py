@@ -16,6 +16,8 @@ import pytest
 import pinadapt
 from pinadapt.cli.main import build_parser, main
 
+pytestmark = pytest.mark.slow  # runs every command to pin its outputs
+
 PINNED: dict[str, Any] = json.loads(
     (Path(__file__).parent / "data" / "contracts.json").read_text(encoding="utf-8")
 )

@@ -13,6 +13,8 @@ from pinadapt.exceptions import BackendError, InvalidValueError
 from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.options import LoopOptions
 
+pytestmark = pytest.mark.slow  # compiles the engine and compares 2000-10000 periods per case
+
 pytest.importorskip("casadi")
 
 LAWS = {

@@ -15,6 +15,8 @@ DOCS = ROOT / "docs"
 sys.path.insert(0, str(DOCS))
 import make_images  # noqa: E402 - docs/ is not a package
 
+pytestmark = pytest.mark.slow  # builds the Sphinx site
+
 #: Pages that show images: the README and the documentation's pages.
 PAGES = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
 IMAGE = re.compile(r"!\[[^\]]*\]\(([^)\s]+\.png)\)|```\{(?:figure|image)\} (\S+\.png)")

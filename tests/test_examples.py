@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # runs the example scripts
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 

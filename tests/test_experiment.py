@@ -23,6 +23,8 @@ from pinadapt.simulation.experiment import Experiment, arm_experiment, safe_post
 from pinadapt.simulation.loop import SimulationResult
 from pinadapt.simulation.options import PayloadOptions, PriorOptions
 
+pytestmark = pytest.mark.slow  # builds and runs whole experiments on the example arms
+
 REFERENCE = Path(__file__).parent / "data" / "lesson_reference.csv"
 
 

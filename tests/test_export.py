@@ -19,7 +19,8 @@ from pinadapt.simulation.options import LoopOptions
 
 pytest.importorskip("casadi")
 CC = shutil.which("cc")
-pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
+# Compiles the exported C and runs it against Python.
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(CC is None, reason="no C compiler")]
 
 ALL_OPTIONS = LoopOptions(
     control_rate=1000.0, discrete_update="rk4", delay=True, velocity_filter=50.0,

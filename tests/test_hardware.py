@@ -11,6 +11,8 @@ from pinadapt.lesson.experiment import physical_lesson_experiment
 from pinadapt.simulation.experiment import arm_experiment
 from pinadapt.simulation.hardware import LoopOptions, friction_arrays, with_loop
 
+pytestmark = pytest.mark.slow  # whole runs of the sampled loop
+
 # Results of `replay --physical` and of Panda + 1 kg (0.5 s, sum of sines, the gains of
 # pinadapt.control.gains) without the loop options (Python backend), printed with repr: the
 # loop options, all off, must keep them.

@@ -17,6 +17,8 @@ from _identification import NOISE, TERMS, log_of, truth, with_armature, write_cs
 from pinadapt import Identification, InvalidValueError, Robot, identify
 from pinadapt.identification import Log, online
 
+pytestmark = pytest.mark.slow  # identifies arms from simulated logs
+
 
 def _round_trip(robot: Robot, duration: float) -> tuple[Identification, Log, Log, Robot]:
     rotor = with_armature(robot, TERMS["armature"])

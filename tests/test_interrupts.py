@@ -15,7 +15,11 @@ import pytest
 
 from pinadapt import _interrupts
 
-pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="needs POSIX signals")
+# Signals to subprocesses.
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="needs POSIX signals"),
+]
 
 
 def _sigint_self() -> None:

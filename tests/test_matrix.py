@@ -22,6 +22,8 @@ import matrix  # noqa: E402 - the benchmarks' folder is not a package
 from pinadapt.scenario import scenario_id  # noqa: E402
 from pinadapt.sweeps.runner import run_task  # noqa: E402
 
+pytestmark = pytest.mark.slow  # runs cells of the scenario matrix
+
 T_FINAL = 3.0
 BOUNDS, _ = matrix.read_checks()
 _ROWS: dict[str, dict[str, str]] = {}

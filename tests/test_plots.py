@@ -12,6 +12,8 @@ from pinadapt.lesson.experiment import lesson_experiment
 from pinadapt.plots import run as plots
 from pinadapt.simulation.loop import SimulationResult
 
+pytestmark = pytest.mark.slow  # draws every plot
+
 PNG = b"\x89PNG\r\n\x1a\n"
 
 

@@ -25,6 +25,8 @@ DOCS = ROOT / "docs"
 sys.path.insert(0, str(DOCS))
 import readme_results  # noqa: E402 - docs/ is not a package
 
+pytestmark = pytest.mark.slow  # reruns the README's experiments and its code blocks
+
 #: Pages whose Python blocks run: the README and every page of the guide.
 PAGES = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in DOCS.rglob("*.md"))]
 #: The quick start's printed numbers against a fresh replay: relative tolerance (they are

@@ -13,6 +13,8 @@ from pinadapt.control.digital import Sampling
 from pinadapt.exceptions import DivergenceError, InvalidValueError
 from pinadapt.simulation.sampled import steps_per_period
 
+pytestmark = pytest.mark.slow  # whole runs of the sampled loop
+
 
 def _lesson(scale: float, period: float, t_final: float) -> object:
     """The lesson's experiment with Γ = scale x the lesson's, sampled at period h."""

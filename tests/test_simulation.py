@@ -29,6 +29,8 @@ from pinadapt.simulation.experiment import Experiment
 from pinadapt.simulation.loop import RunOptions, SimulationResult, simulate
 from pinadapt.simulation.plant import PinocchioPlant
 
+pytestmark = pytest.mark.slow  # whole closed-loop runs
+
 LESSON_COLUMNS = [
     "t", "q1", "q2", "qd1", "qd2", "e1", "e2", "qdot1", "qdot2",
     "thetaHat1", "thetaHat2", "thetaHat3", "thetaHat4", "thetaHat5",

@@ -33,6 +33,8 @@ from pinadapt.scenario import FIGURES
 from pinadapt.sweeps.runner import execute, local_client
 from pinadapt.sweeps.spec import SweepSpec
 
+pytestmark = pytest.mark.slow  # starts local Dask clusters
+
 GRID = """robot = "planar_2r"
 t_final = 0.3
 payload_time = 0.1

@@ -47,6 +47,8 @@ from pinadapt import visualization as viz
 from pinadapt.model.payload import PayloadEvent, point_mass
 from pinadapt.simulation.loop import RunOptions
 
+pytestmark = pytest.mark.slow  # starts meshcat servers and a headless browser
+
 
 # --------------------------------------------------------------------------- helpers
 class _References(html.parser.HTMLParser):
