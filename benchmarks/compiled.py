@@ -44,10 +44,10 @@ from scaling import SIZES, rk4_step_us
 
 COMPILE_BUDGET_S = 300.0
 TARGETS = (
-    Target("Panda closed loop, compiled (RK4, 1 kHz)", "panda.rt", ">=", 50.0, "× real time"),
-    Target("Panda closed loop, compiled, CPU time", "panda.rt_cpu", ">=", 50.0, "× real time"),
-    Target("2R through Pinocchio, compiled", "pin2r.rt", ">=", 500.0, "× real time"),
-    Target("2R through Pinocchio, compiled, CPU time", "pin2r.rt_cpu", ">=", 500.0, "× real time"),
+    Target("Panda closed loop, compiled (RK4, 1 kHz)", "panda.rt", ">=", 80.0, "× real time"),
+    Target("Panda closed loop, compiled, CPU time", "panda.rt_cpu", ">=", 80.0, "× real time"),
+    Target("2R through Pinocchio, compiled", "pin2r.rt", ">=", 1000.0, "× real time"),
+    Target("2R through Pinocchio, compiled, CPU time", "pin2r.rt_cpu", ">=", 1000.0, "× real time"),
     Target(
         "compiled = Python loop, Panda (max relative difference)", "panda.rel_diff", "<=", 1e-10, ""
     ),

@@ -3,8 +3,9 @@
 Cases:
 
 - ``runs``: simulated seconds per wall second (real-time factor) of the compiled loop, each
-  run as ``pinadapt run`` does (``run_scenario``), compiled beforehand (the compile is timed
-  apart): the 2R through Pinocchio (8 s, gradient), the Panda with the gradient law (10 s),
+  run as ``pinadapt run`` does with its defaults (``run_scenario``: the designed motion, V
+  logged), compiled beforehand (the compile is timed apart): the 2R through Pinocchio (8 s,
+  gradient), the Panda with the gradient law (10 s),
   the composite law (10 s), bregman adapting the payload (10 s), and the sampled loop
   (1 kHz, 1e-4 rad noise, a 50 Hz filter, the URDF's torque limits; 10 s), each with a
   1 kg payload; and ``replay --physical --law composite`` compiled against the Python loop.
@@ -31,8 +32,6 @@ from _harness import ROOT, NotAvailable, Target, main, per_call_us, run_process,
 from _setups import fresh_cache
 
 TARGETS = (
-    Target("2R through Pinocchio, gradient", "runs.pin2r_rt", ">=", 1000.0, "× real time"),
-    Target("Panda, gradient, ideal loop", "runs.panda_gradient_rt", ">=", 80.0, "× real time"),
     Target("Panda, composite, 10 s", "runs.panda_composite_rt", ">=", 20.0, "× real time"),
     Target("Panda, bregman payload", "runs.panda_bregman_rt", ">=", 20.0, "× real time"),
     Target("Panda, sampled loop", "runs.panda_sampled_rt", ">=", 50.0, "× real time"),
@@ -81,13 +80,22 @@ def _scenario(settings: dict[str, Any], t_final: float) -> Any:
 def runs(quick: bool) -> dict[str, Any]:
     """Real-time factors of the compiled loop, and the physical replay's speed-up."""
     out: dict[str, Any] = {}
-    for label, (settings, t_final) in RUNS.items():
-        t_final = min(t_final, 3.0) if quick else t_final
-        first, summary = _scenario(settings, t_final)
-        out[f"{label}_rt"] = t_final / summary.wall_time_s
-        out[f"{label}_compile_s"] = first.compile_time_s
+    with fresh_cache():  # each run's first use compiles what it needs: timed, and its size
+        folder = Path(os.environ["PINADAPT_CACHE_DIR"])
+        for label, (settings, t_final) in RUNS.items():
+            t_final = min(t_final, 3.0) if quick else t_final
+            before = _size_mb(folder)
+            first, summary = _scenario(settings, t_final)
+            out[f"{label}_rt"] = t_final / summary.wall_time_s
+            out[f"{label}_compile_s"] = first.compile_time_s
+            out[f"{label}_cache_mb"] = _size_mb(folder) - before
     out.update(_replay_speedup(quick))
     return out
+
+
+def _size_mb(folder: Path) -> float:
+    """The size of the files below ``folder`` [MB]."""
+    return sum(f.stat().st_size for f in folder.rglob("*") if f.is_file()) / 1e6
 
 
 def _replay_speedup(quick: bool) -> dict[str, Any]:
@@ -201,14 +209,37 @@ def process(quick: bool) -> dict[str, Any]:
 CASES = {"runs": runs, "digital": digital, "process": process}
 
 
+LABELS = {
+    "pin2r": "2R through Pinocchio, gradient, 8 s",
+    "panda_gradient": "Panda, gradient, 10 s",
+    "panda_composite": "Panda, composite, 10 s",
+    "panda_bregman": "Panda, bregman adapting the payload, 10 s",
+    "panda_sampled": "Panda, 1 kHz, noise, 50 Hz filter, URDF limits, 10 s",
+}
+
+
 def render(cases: dict[str, Any]) -> str:
-    """One table of the targets: measured value and verdict."""
+    """The runs (real-time factor, compile), then the targets: measured value and verdict."""
+    runs_ = cases.get("runs", {})
+    timed = [[text, *(runs_.get(f"{key}_{part}") for part in ("rt", "compile_s", "cache_mb"))]
+             for key, text in LABELS.items()]  # fmt: skip
+    header = ["`pinadapt run` defaults, 1 kg payload", "× real time", "first compile [s]",
+              "added to the cache [MB]"]  # fmt: skip
+    head = table(header, timed)
     rows = []
     for target in TARGETS:
         value, verdict = target.check(cases)
         rows.append([target.label, value if value is not None else "n/a", target.unit,
                      f"{target.op} {target.goal:g}", verdict])  # fmt: skip
-    return table(["what", "measured", "unit", "target", ""], rows)
+    return (
+        head
+        + "\n\n"
+        + table(["what", "measured", "unit", "target", ""], rows)
+        + (
+            "\n\nThe ideal loops of the 2R and the Panda on the setups of the earlier measurements"
+            " (a sum of sines, every step logged): `compiled.py`."
+        )
+    )
 
 
 if __name__ == "__main__":
