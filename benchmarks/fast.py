@@ -11,7 +11,7 @@ Cases:
   1 kg payload; and ``replay --physical --law composite`` compiled against the Python loop.
 - ``digital``: the Panda's deployable step at 1 kHz with a 50 Hz filter,
   ``DigitalController(backend="compiled").step`` from Python, and the exported C's
-  ``pinadapt_step`` timed inside C (a loop of 10⁴ calls built with ``cc -O2``).
+  ``pinadapt_step`` timed inside C (10⁴ calls built with ``cc -O2``; the best of 7 runs).
 - ``process``: whole processes: ``pinadapt replay`` warm and ``pinadapt run panda`` cold (an
   empty cache: the compile included). Against the lesson's own program: ``reference.py``.
 
@@ -188,8 +188,8 @@ def _c_step_us(ex: Any, readings: list[Any]) -> float:
         if built.returncode:
             raise RuntimeError(f"the timing program did not build: {built.stderr[-2000:]}")
         times = [float(subprocess.run([str(binary)], check=True, capture_output=True,
-                                      text=True).stdout) for _ in range(5)]  # fmt: skip
-    return float(np.median(times))
+                                      text=True).stdout) for _ in range(7)]  # fmt: skip
+    return min(times)  # the best of 7 runs: what the code costs, the machine's noise aside
 
 
 def process(quick: bool) -> dict[str, Any]:
