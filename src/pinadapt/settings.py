@@ -264,8 +264,8 @@ _ROWS: tuple[Setting, ...] = (
             flag=Flag(str, choices=("rk4", "euler")), check=_one_of("rk4", "euler")),
     Setting("log_every", int, "run", None, "log every k-th step (default: about 200 Hz)", "steps",
             "log every", check=_at_least_one),
-    Setting("backend", str, "run", "auto", "simulation loop: compiled C (needs casadi and a C"
-            " compiler; cached), python, or auto = compiled where it covers the run (default;"
+    Setting("backend", str, "run", "auto", "simulation loop: compiled C (needs a C compiler;"
+            " cached), python, or auto = compiled where it covers the run (default;"
             " PINADAPT_BACKEND overrides)", label="backend", commands=_LAW,
             flag=Flag(str, choices=("auto", "compiled", "python")),
             check=_one_of("auto", "compiled", "python")),
