@@ -187,10 +187,11 @@ def _source(
 ) -> str:  # fmt: skip
     from .. import codegen
     from ..codegen.functions import c_source
+    from . import compiled
     from .compiled import ENGINE_FILES, FUNCTIONS, INTS
 
     engine = [codegen.source(codegen.__file__, "linalg.c")]
-    engine += [codegen.source(__file__, name) for name in ENGINE_FILES if name != "api.c"]
+    engine += [codegen.source(compiled.__file__, n) for n in ENGINE_FILES if n != "api.c"]
     pointers = ", ".join(
         f"(pa_eval)pinadapt_{role}" if role in roles else "0" for role in FUNCTIONS
     )
