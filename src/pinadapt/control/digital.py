@@ -216,25 +216,18 @@ class DigitalController:
         Raises:
             InvalidValueError: A velocity is missing (no filter) or given as well as a filter.
         """
+        if (self.filter is None) == (qdot_measured is None):
+            self._velocity_error(qdot_measured)
         compiled = self._compiled
         if compiled is not None:
-            if compiled._filtered == (qdot_measured is not None):
-                self._velocity_error(qdot_measured)
             if np.shape(q_measured) != compiled._q.shape:
                 raise DimensionError("q_measured", compiled._q.shape, np.shape(q_measured))
             return compiled.step(t, q_measured, qdot_measured)
         controller = self.controller
         if self.filter is not None:
-            if qdot_measured is not None:
-                raise InvalidValueError(
-                    "qdot_measured", "is not used: this controller filters the measured q"
-                )
             v = self.filter(q_measured)
-        elif qdot_measured is None:
-            raise InvalidValueError(
-                "qdot_measured", "is needed without a velocity filter (Sampling.velocity_filter)"
-            )
         else:
+            assert qdot_measured is not None  # checked above
             v = qdot_measured
         theta, state = self.theta_hat, self.law_state
         if state is None:
@@ -266,6 +259,7 @@ class DigitalController:
         return out.tau
 
     def _velocity_error(self, qdot_measured: FloatArray | None) -> None:
+        """Raise: a velocity given with a filter, or missing without one."""
         if qdot_measured is not None:
             raise InvalidValueError(
                 "qdot_measured", "is not used: this controller filters the measured q"

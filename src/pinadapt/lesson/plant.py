@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -87,13 +86,9 @@ class LessonPlant:
         :math:`+\\infty`); the dynamics are the closed forms of :mod:`pinadapt.lesson`, solved
         for :math:`\\ddot q` by Cramer's rule.
         """
-        from ..simulation.compiled import MIN_SEGMENTS
+        from ..simulation.compiled.build import pad_segments
 
-        thetas = list(self._values)
-        times = [float(t) for t in self.event_times]
-        while len(thetas) < MIN_SEGMENTS:  # a segment that never starts
-            thetas.append(thetas[-1])
-            times.append(math.inf)
+        thetas, times = pad_segments(self._values, [float(t) for t in self.event_times])
         segments = len(thetas)
         values = np.concatenate([np.array(times, dtype=float), *thetas])
         return ("lesson_plant", segments), values, lambda P: _SymbolicLessonPlant(P, segments)

@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .._validation import FloatArray
+from ..control.actuators import saturated_joints
 from ..control.controller import ControlOutput, SlotineLi
 from ..control.trajectory import TrajectoryPoint
 
@@ -81,7 +82,7 @@ class ContinuousControl:
 
     def tally(self, tau: FloatArray) -> None:
         """Count a step with a joint at its torque limit."""
-        if self.limits is not None and np.any(np.abs(tau) >= self.limits):
+        if self.limits is not None and saturated_joints(tau, self.limits).any():
             self.saturated += 1
 
     def rates(

@@ -331,13 +331,6 @@ LEGACY_KEYWORDS: dict[str, tuple[str, str]] = {
 #: Legacy keywords without a field: ``quiet`` (design messages go to the ``pinadapt`` logger),
 #: ``rate_limit`` (a cap on the gains' fastest mode) and ``sampling`` (use ``loop``).
 _LEGACY_OTHER = ("quiet", "rate_limit", "sampling")
-_OPTION_CLASSES = {
-    "payload": PayloadOptions,
-    "trajectory": TrajectoryOptions,
-    "prior": PriorOptions,
-    "gains": GainOptions,
-    "law": LawOptions,
-}
 
 
 def _options(

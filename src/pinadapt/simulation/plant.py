@@ -192,13 +192,9 @@ class PinocchioPlant:
         included), ``integrate`` and ``angles``.
         """
         from ..model.symbolic import symbolic_arm
-        from .compiled import MIN_SEGMENTS
+        from .compiled.build import pad_segments
 
-        robots = list(self._robots)
-        times = [float(t) for t in self._times[1:]]
-        while len(robots) < MIN_SEGMENTS:  # a segment that never starts
-            robots.append(robots[-1])
-            times.append(math.inf)
+        robots, times = pad_segments(self._robots, [float(t) for t in self._times[1:]])
         segments = len(robots)
         values = np.concatenate(
             [np.array(times, dtype=float)]

@@ -66,7 +66,6 @@ class CompiledDigital:
             self.memory[4] = 1.0  # the leakage's prior: the first step's estimate
         self.engine.point_prior_at(self.memory[start:])
         self._q, self._qdot, self._tau = np.zeros(parts.nq), np.zeros(n), np.zeros(n)
-        self._filtered = sampling.velocity_filter is not None
         step = library.pinadapt_digital_step
         step.restype = ctypes.c_int
         P = ctypes.c_void_p

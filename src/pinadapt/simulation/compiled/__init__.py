@@ -141,10 +141,8 @@ def compile_plan(plan: Plan, status: Callable[[str], None] | None) -> float | No
     return seconds
 
 
-def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np.ndarray]:
-    """The loop's integers and doubles (``loop.c``)."""
-    from ..records import DIVERGENCE_LIMIT
-
+def _loop_ints(plan: Plan, control: Any, dt: float, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """The loop's integers and doubles (``loop.c``): ``limit`` the divergence bound."""
     layout = plan.layout
     sensors = getattr(control, "sensors", None)
     noise = sensors is not None and sensors.position_noise > 0.0
@@ -162,12 +160,11 @@ def _loop_ints(plan: Plan, control: Any, log_every: int) -> tuple[np.ndarray, np
         layout.nrow,
     ]
     ld = [
-        0.0,
-        DIVERGENCE_LIMIT**2,
+        dt,
+        limit * limit,
         float(getattr(sensors, "position_noise", 0.0)) if noise else 0.0,
         float(getattr(sensors, "resolution", 1.0)) if quantized else 1.0,
     ]
-    del log_every
     return np.array(li, dtype=np.int64), np.array(ld, dtype=float)
 
 
@@ -222,9 +219,7 @@ class _Runner:
         law = plan.parts.law
         prior = law.prior if law.prior is not None else np.zeros(plan.layout.p)
         self.engine = Engine(plan.library, plan.ints, plan.functions, plan.values, prior)
-        self.li, self.ld = _loop_ints(plan, control, log_every)
-        self.ld[0] = dt
-        self.ld[1] = limit * limit
+        self.li, self.ld = _loop_ints(plan, control, dt, limit)
         self.truth = np.ascontiguousarray(plan.truth if plan.truth.size else np.zeros(1))
         self.x = np.array(state.x, dtype=float)
         n, p, nz = plan.layout.nv, plan.layout.p, plan.layout.nz
@@ -297,7 +292,7 @@ class _Runner:
         if code < 0 and code not in _BLOWN:
             raise PinadaptError(f"the compiled step failed at step {k + done} (code {code})")
         last = k + done - 1  # the last step counted
-        self._statistics(code in (1, 3))
+        self._statistics()
         state.log.size = _logged(last, self.every, steps)
         if code in _BLOWN:  # the law's solve failed on a state that blew up: a divergence
             state.step, state.time = k + done, (k + done) * dt
@@ -317,9 +312,8 @@ class _Runner:
         state.step, state.time = (last if last == steps else last + 1), last * dt
         return k + done
 
-    def _statistics(self, diverged: bool) -> None:
+    def _statistics(self) -> None:
         """Copy the C statistics into the run record and the control's counters."""
-        del diverged
         stats, n = self.state.stats, self.plan.layout.nv
         acc = self.stats
         stats.sq_before[:], stats.sq_after[:] = acc[:n], acc[n : 2 * n]

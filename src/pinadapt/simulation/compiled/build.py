@@ -19,10 +19,23 @@ import numpy as np
 from ..._validation import FloatArray
 from ...codegen.functions import dense_function
 
-__all__ = ["MIN_SEGMENTS", "Layout", "plant_functions", "truth_block"]
+__all__ = ["MIN_SEGMENTS", "Layout", "pad_segments", "plant_functions", "truth_block"]
 
 #: Fewest payload segments a compiled loop is built for (the unused ones start at +inf).
 MIN_SEGMENTS = 2
+
+
+def pad_segments(items: list[Any], starts: list[float]) -> tuple[list[Any], list[float]]:
+    """``items`` (one per payload segment) and the later segments' ``starts`` [s], padded.
+
+    To :data:`MIN_SEGMENTS` segments: each added one repeats the last and starts at +inf
+    (a segment that never starts).
+    """
+    items, starts = list(items), list(starts)
+    while len(items) < MIN_SEGMENTS:
+        items.append(items[-1])
+        starts.append(float("inf"))
+    return items, starts
 
 
 @dataclass(frozen=True)
@@ -206,9 +219,7 @@ def truth_block(
         if truth is None:
             return np.zeros(0), None, 0
         truths.append(np.asarray(truth, dtype=float).ravel())
-    while len(truths) < MIN_SEGMENTS:  # a segment that never starts
-        events.append(np.inf)
-        truths.append(truths[-1])
+    truths, events = pad_segments(truths, events)
     extras = [law.extras(truth) if law.extras is not None else np.zeros(0) for truth in truths]
     block = np.concatenate((np.array(events, dtype=float), *truths, *extras))
     return block, truths, len(truths)
