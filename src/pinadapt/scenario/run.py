@@ -130,7 +130,8 @@ class Scenario:
         data = summary_dict(
             self.experiment, result, robot=robot_spec(settings["robot"]), windows=windows
         )
-        data["figures"] = figures(result, self.experiment)
+        known = data.get("physically_consistent_fraction")  # summary_dict's, not computed again
+        data["figures"] = figures(result, self.experiment, consistent=known)
         data["base_parameter_names"] = list(result.parameter_names)
         data["package_dirs"] = [str(Path(d).resolve()) for d in settings.get("package_dir") or ()]
         data["locked_joints"] = parse_locked(settings.get("lock_joint") or ())
@@ -244,7 +245,9 @@ def physical_keys(parameterization: Any, result: Any) -> dict[str, Any]:
     return out
 
 
-def figures(result: SimulationResult | None, setup: Any = None) -> dict[str, float]:
+def figures(
+    result: SimulationResult | None, setup: Any = None, *, consistent: float | None = None
+) -> dict[str, float]:
     r"""The scalar :data:`FIGURES` of a (possibly partial) run; NaN where unknown.
 
     RMS figures are :math:`\sqrt{\sum_i \mathrm{rms}_i^2}` (the RMS of :math:`\|e\|`), the
@@ -256,7 +259,7 @@ def figures(result: SimulationResult | None, setup: Any = None) -> dict[str, flo
     ``torque_limit_ratio`` is :math:`\max_i \max_t |\tau_i| / \bar\tau_i` over the joints
     with a torque limit (<= 1: within the limits), and ``consistent_fraction`` the share of
     logged rows at which every adapted body's pseudo-inertia is positive definite (where the
-    parameters are whole bodies; Wensing et al. 2017).
+    parameters are whole bodies; Wensing et al. 2017), or ``consistent`` where it is known.
     """
     nan = math.nan
     if result is None:
@@ -277,11 +280,13 @@ def figures(result: SimulationResult | None, setup: Any = None) -> dict[str, flo
         "t_end": float(s.t_final),
         "wall_time_s": float(s.wall_time_s),
         "saturated_fraction": nan if s.saturated_fraction is None else s.saturated_fraction,
-        **_setup_figures(result, setup),
+        **_setup_figures(result, setup, consistent),
     }
 
 
-def _setup_figures(result: SimulationResult, setup: Any) -> dict[str, float]:
+def _setup_figures(
+    result: SimulationResult, setup: Any, consistent: float | None
+) -> dict[str, float]:
     """``torque_limit_ratio`` and ``consistent_fraction`` of ``result`` (NaN where unknown)."""
     nan = math.nan
     out = {"torque_limit_ratio": nan, "consistent_fraction": nan}
@@ -292,8 +297,13 @@ def _setup_figures(result: SimulationResult, setup: Any) -> dict[str, float]:
     if limits is not None and peak.size and np.isfinite(limits).any():
         limited = np.isfinite(limits)
         out["torque_limit_ratio"] = float(np.max(peak[limited] / limits[limited]))
-    keys = physical_keys(setup.controller.parameterization, result)
-    out["consistent_fraction"] = keys.get("physically_consistent_fraction", nan)
+    bodies = getattr(setup.controller.parameterization, "bodies", None)
+    if consistent is not None:
+        out["consistent_fraction"] = consistent
+    elif bodies:
+        from ..model.pseudo_inertia import consistent_fraction
+
+        out["consistent_fraction"] = consistent_fraction(result.theta_hat, bodies)
     return out
 
 
