@@ -296,7 +296,7 @@ class SlotineLi:
         """
         from .compiled import ControllerForm
 
-        n, p = self.parameterization.nv, self.n_params
+        n = self.parameterization.nv
         gains = {
             "lambda": (self._lambda_diagonal, self.Lambda),
             "kd": (self._k_d_diagonal, self.K_D),
@@ -311,7 +311,6 @@ class SlotineLi:
         }
         blocks = {name: (d if d is not None else full) for name, (d, full) in gains.items()}
         blocks |= {"lower": self.lower, "upper": self.upper, "limits": limits}
-        del p
         return ControllerForm(switches, {k: np.asarray(v, dtype=float) for k, v in blocks.items()})
 
     def lyapunov(

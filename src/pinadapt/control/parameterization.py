@@ -127,8 +127,6 @@ class _KnownArmature:
     arms without one keep a linear parameterisation.
     """
 
-    #: The compiled form adds :meth:`known_torque` too (see ``SlotineLi.symbolic``).
-    compiles_known_torque = True
     #: Its ``known_torque`` is the armature term alone.
     known_torque_is_armature = True
 

@@ -162,7 +162,7 @@ static double pa_symmetric_min_eigenvalue(pa_int n, const double* A, double* wor
   double* v = e + n;         /* Householder vector */
   double* p = v + n;         /* T v, then the update vector */
   pa_int i, j, k;
-  double lo, hi, norm = 0.0;
+  double lo, hi;
   for (i = 0; i < n; ++i)
     for (j = 0; j <= i; ++j) T[i * n + j] = T[j * n + i] = A[j * n + i];
   for (i = 0; i < n * n; ++i) {
@@ -213,13 +213,11 @@ static double pa_symmetric_min_eigenvalue(pa_int n, const double* A, double* wor
     double r = (i > 0 ? sqrt(e[i - 1]) : 0.0) + (i + 1 < n ? sqrt(e[i]) : 0.0);
     if (d[i] - r < lo) lo = d[i] - r;
     if (d[i] + r > hi) hi = d[i] + r;
-    if (fabs(d[i]) + r > norm) norm = fabs(d[i]) + r;
   }
   for (k = 0; k < 200; ++k) {
     double mid = 0.5 * (lo + hi);
     if (mid <= lo || mid >= hi) break;
     if (pa_sturm_count(n, d, e, mid) >= 1) hi = mid; else lo = mid;
   }
-  (void)norm;
   return 0.5 * (lo + hi);
 }

@@ -215,11 +215,11 @@ def controller_parts(
         ints[f"MOD{k}"] = MODIFICATIONS[name]
         ints[f"OFF_MOD{k}"] = values.add(f"mod{k}", mod_values)
     if sampling is not None:
-        ints.update(_sampling_ints(sampling, values, controller))
+        ints.update(_sampling_ints(sampling, values))
     return ControllerParts(ints, values, groups, law, nq, n, p)
 
 
-def _sampling_ints(sampling: Any, values: Values, controller: Any) -> dict[str, int]:
+def _sampling_ints(sampling: Any, values: Values) -> dict[str, int]:
     """The deployable controller's switches and values: period, update, delay, filter."""
     from ..velocity import VelocityFilter
 
@@ -236,5 +236,4 @@ def _sampling_ints(sampling: Any, values: Values, controller: Any) -> dict[str, 
         out["OFF_FILTER"] = values.add("filter", [*velocity._b, *velocity._a])
     else:
         out["OFF_FILTER"] = values.add("filter", np.zeros(6))
-    del controller
     return out

@@ -115,28 +115,6 @@ static void pa_bregman_state_rate(pa_ctx* c, const double* L, const double* Linv
   }
 }
 
-static int pa_bregman_rates(pa_ctx* c, const pa_law_input* in, const double* z, double* update,
-                            double* zdot) {
-  const pa_int p = NPAR, nb = c->i[PA_NBODIES];
-  double *metric, *L, *Linv, *chol;
-  pa_int a, mark = c->used;
-  TAKE(metric, p * p);
-  TAKE(chol, p * p);
-  TAKE(L, 16 * nb);
-  TAKE(Linv, 16 * nb);
-  pa_bregman_metric(c, z, metric, L, Linv);
-  for (a = 0; a < p; ++a) update[a] = in->g[a];
-  if (pa_cholesky(p, metric, chol)) {
-    if (pa_lu_solve(p, metric, update, 1)) { c->used = mark; return PA_E_SINGULAR; }
-  } else {
-    pa_cholesky_solve1(p, chol, update, update);
-  }
-  for (a = 0; a < p; ++a) update[a] = -update[a];
-  pa_bregman_state_rate(c, L, Linv, update, zdot);
-  c->used = mark;
-  return PA_OK;
-}
-
 /* z_dot of the final update (after the modifications and the projection). */
 static int pa_bregman_follow(pa_ctx* c, const double* z, const double* update, double* zdot) {
   const pa_int nb = c->i[PA_NBODIES];
@@ -170,6 +148,15 @@ static int pa_bregman_gain_times(pa_ctx* c, const double* z, const double* v, do
     pa_cholesky_solve1(p, chol, out, out);
   }
   c->used = mark;
+  return PA_OK;
+}
+
+/* theta_hat_dot = -G Y^T s (z_dot follows the final update: pa_bregman_follow). */
+static int pa_bregman_rates(pa_ctx* c, const pa_law_input* in, const double* z, double* update) {
+  pa_int a;
+  int code = pa_bregman_gain_times(c, z, in->g, update);
+  if (code) return code;
+  for (a = 0; a < NPAR; ++a) update[a] = -update[a];
   return PA_OK;
 }
 
@@ -217,11 +204,10 @@ static double pa_bregman_lyapunov(pa_ctx* c, const double* theta, const double* 
                                   const double* extra, const double* z) {
   const pa_int p = NPAR, nb = c->i[PA_NBODIES];
   const double* v = VAL(PA_OFF_LAW);
-  double L[16], Linv[16], K[16], estimate_buffer[1];
+  double L[16], Linv[16], K[16];
   double divergence = 0.0;
   pa_int body, a;
   double* estimate;
-  (void)estimate_buffer;
   for (body = 0; body < nb; ++body)
     if (extra[18 * body + 17] != 0.0) return INFINITY;
   for (body = 0; body < nb; ++body) {

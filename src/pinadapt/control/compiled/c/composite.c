@@ -32,11 +32,9 @@ static double pa_composite_floor(pa_ctx* c, const double* tau_f) {
 /* out = G v with G = P = R^-1 (least squares) or Gamma. */
 static int pa_composite_gain_times(pa_ctx* c, const double* z, const double* v, double* out) {
   const pa_int p = NPAR;
-  pa_int mark = c->used, a, b;
+  pa_int mark = c->used;
   if (!c->i[PA_LEAST_SQUARES]) {
     pa_symmetric_times(p, VAL(PA_OFF_LAW) + PA_C_HEAD, v, out);
-    (void)a;
-    (void)b;
     return PA_OK;
   } else {
     double* L;
@@ -277,14 +275,8 @@ static int pa_composite_constrain(pa_ctx* c, double* z) {
   if (monitor[3] > 0.0) {
     monitor[1] = level;
   } else if (v[PA_C_THRESHOLD] != 0.0 && level > log(v[PA_C_THRESHOLD]) + monitor[1]) {
-    if (R) {
-      code = pa_composite_restart(c, R, monitor, level);
-      if (code) return code;
-    } else {
-      monitor[1] = level;
-      monitor[2] = 1.0;
-      monitor[3] = v[PA_C_HOLD];
-    }
+    code = pa_composite_restart(c, R, monitor, level); /* R is read with least squares only */
+    if (code) return code;
   }
   if (R) return pa_composite_forgetting(c, R, &monitor[4]);
   return PA_OK;

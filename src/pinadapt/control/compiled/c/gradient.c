@@ -4,13 +4,12 @@
 static void pa_gradient_rates(pa_ctx* c, const pa_law_input* in, double* update) {
   const pa_int p = NPAR;
   const double* minus = VAL(PA_OFF_LAW);
-  pa_int a, b;
+  pa_int a;
   if (!c->i[PA_GAMMA_FULL]) {
     for (a = 0; a < p; ++a) update[a] = minus[a] * in->g[a];
     return;
   }
   pa_symmetric_times(p, minus, in->g, update); /* -Gamma is symmetric */
-  (void)b;
 }
 
 /* out = Gamma v */

@@ -24,7 +24,7 @@ static int pa_law_rates(pa_ctx* c, const pa_law_input* in, const double* theta, 
   switch ((int)c->i[PA_LAW]) {
     case PA_LAW_GRADIENT: pa_gradient_rates(c, in, update); break;
     case PA_LAW_COMPOSITE: code = pa_composite_rates(c, in, theta, z, update, zdot); break;
-    case PA_LAW_BREGMAN: code = pa_bregman_rates(c, in, z, update, zdot); break;
+    case PA_LAW_BREGMAN: code = pa_bregman_rates(c, in, z, update); break; /* z_dot: follow */
     default:
       for (a = 0; a < p; ++a) update[a] = 0.0;
   }
