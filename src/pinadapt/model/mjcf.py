@@ -28,6 +28,7 @@ from lxml import etree
 
 from .._validation import FloatArray
 from ..exceptions import FloatingBaseError, MJCFError, UnsupportedJointError
+from .joints import body_name
 from .urdf import read_xml_text
 
 _PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
@@ -98,7 +99,7 @@ def check_mjcf_joints(model: pin.Model, path: Path | None, root: Any = None) -> 
                 kind="MJCF",
             )
         if shortname == "JointModelComposite":
-            body = _body_of_joint(model, j)
+            body = body_name(model, j)
             names = _joint_names_of(root, body) or [name]
             raise UnsupportedJointError(
                 path,
@@ -155,13 +156,6 @@ def _check_readable(root: Any, body: Any, path: Path) -> None:
 
 def _has_joint(body: Any) -> bool:
     return body.find("joint") is not None or body.find("freejoint") is not None
-
-
-def _body_of_joint(model: pin.Model, joint: int) -> str:
-    for frame in model.frames:
-        if frame.type == pin.FrameType.BODY and int(frame.parentJoint) == joint:
-            return str(frame.name)
-    return str(model.names[joint])
 
 
 def _joint_names_of(root: Any, body: str) -> list[str]:

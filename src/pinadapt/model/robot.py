@@ -14,11 +14,7 @@ from numpy.typing import ArrayLike
 from .._validation import FloatArray, as_vector
 from ..exceptions import (
     DimensionError,
-    FloatingBaseError,
-    InertiaError,
     UnknownLinkError,
-    UnknownNameError,
-    UnsupportedJointError,
     URDFError,
 )
 from .chain import end_of_chain
@@ -26,6 +22,15 @@ from .examples import EXAMPLES as EXAMPLES  # also importable from here, beside 
 from .examples import example_robot_data_share as example_robot_data_share
 from .examples import example_source
 from .examples import robots_dir as robots_dir
+from .joints import (
+    body_name,
+    check_body_inertia,
+    check_joints,
+    file_format,
+    joint_kind,
+    lock_joints,
+    locked_positions,
+)
 from .payload import Payload
 from .regressor import SlotineLiRegressor
 from .urdf import check_inertial, check_structure, describe_urdf, link_inertials, read_urdf_text
@@ -34,20 +39,6 @@ from .urdf import check_inertial, check_structure, describe_urdf, link_inertials
 #: m·c [kg·m], inertia about the joint frame origin [kg·m²].
 PARAMETER_SUFFIXES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
-_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
-_CONTINUOUS = {
-    "JointModelRUBX",
-    "JointModelRUBY",
-    "JointModelRUBZ",
-    "JointModelRevoluteUnboundedUnaligned",
-}
-_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-#: Joints of a floating base, by the name URDF users know them by.
-_FLOATING = {
-    "JointModelFreeFlyer": "floating",
-    "JointModelPlanar": "planar",
-    "JointModelSpherical": "spherical",
-}
 #: Frames that are listed to users: links and operational frames (not joint frames).
 _LISTED_FRAMES = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
 
@@ -125,7 +116,7 @@ class Robot:
         mjcf: str | None = None,
         locked_joints: Mapping[str, float | None] | None = None,
     ) -> None:
-        _check_joints(model, source, "URDF" if mjcf is None else "MJCF")
+        check_joints(model, source, "URDF" if mjcf is None else "MJCF")
         self._model = model
         self._data = model.createData()
         self.name = name or model.name or "robot"
@@ -135,9 +126,9 @@ class Robot:
         self.package_dirs = tuple(Path(p) for p in package_dirs)
         self.locked_joints: Mapping[str, float | None] = dict(locked_joints or {})
         self._regressor = SlotineLiRegressor(model)
-        self.body_names = tuple(_body_name(model, j) for j in range(1, model.njoints))
+        self.body_names = tuple(body_name(model, j) for j in range(1, model.njoints))
         for body, inertia in zip(self.body_names, list(model.inertias)[1:], strict=True):
-            _check_body_inertia(body, inertia)
+            check_body_inertia(body, inertia)
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -187,9 +178,9 @@ class Robot:
             dirs = [file.resolve().parent, *file.resolve().parents]
             with contextlib.suppress(URDFError):
                 dirs.append(example_robot_data_share())
-        _check_joints(model, file)
-        locked = _locked(locked_joints)
-        model = _lock_joints(model, locked)
+        check_joints(model, file)
+        locked = locked_positions(locked_joints)
+        model = lock_joints(model, locked)
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
         return cls(
@@ -232,9 +223,9 @@ class Robot:
         file = Path(path)
         text = read_mjcf_text(file)
         model = build_mjcf_model(file, text)
-        _check_joints(model, file, "MJCF")
-        locked = _locked(locked_joints)
-        model = _lock_joints(model, locked)
+        check_joints(model, file, "MJCF")
+        locked = locked_positions(locked_joints)
+        model = lock_joints(model, locked)
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
         return cls(
@@ -266,7 +257,7 @@ class Robot:
                 :meth:`from_urdf` and :meth:`from_mjcf`.
         """
         file = Path(path)
-        if _file_format(file) == "mjcf":
+        if file_format(file) == "mjcf":
             return cls.from_mjcf(file, locked_joints=locked_joints, gravity=gravity, name=name)
         return cls.from_urdf(
             file,
@@ -346,7 +337,7 @@ class Robot:
         result = []
         for j in range(1, model.njoints):
             joint = model.joints[j]
-            kind = _joint_kind(joint.shortname())
+            kind = joint_kind(joint.shortname())
             lower, upper = -np.inf, np.inf
             if kind != "continuous":
                 lower = float(model.lowerPositionLimit[joint.idx_q])
@@ -555,103 +546,3 @@ class Robot:
             mjcf=self.mjcf,
             locked_joints=self.locked_joints,
         )
-
-
-# --------------------------------------------------------------------------- helpers
-def _joint_kind(shortname: str) -> str:
-    if shortname in _REVOLUTE:
-        return "revolute"
-    if shortname in _CONTINUOUS:
-        return "continuous"
-    if shortname in _PRISMATIC:
-        return "prismatic"
-    return "unsupported"
-
-
-def _check_joints(model: pin.Model, source: Path | None, kind: str = "URDF") -> None:
-    for j in range(1, model.njoints):
-        shortname = model.joints[j].shortname()
-        if shortname in _FLOATING:
-            raise FloatingBaseError(
-                source,
-                f"joint '{model.names[j]}' is {_FLOATING[shortname]}; pinadapt supports "
-                "fixed-base arms only (revolute, continuous and prismatic joints)",
-                kind=kind,
-            )
-        if _joint_kind(shortname) == "unsupported":
-            raise UnsupportedJointError(
-                source,
-                f"joint '{model.names[j]}' has type {shortname}; supported: revolute, "
-                "continuous, prismatic",
-                kind=kind,
-            )
-    if model.njoints < 2:
-        raise URDFError(source, "the robot has no moving joint", kind=kind)
-
-
-def _locked(locked: Iterable[str] | Mapping[str, float | None]) -> dict[str, float | None]:
-    """Locked joints as a mapping from name to position (``None``: neutral)."""
-    return dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked)
-
-
-def _file_format(file: Path) -> str:
-    """``"urdf"`` or ``"mjcf"``: by suffix, and by root element for ``.xml``."""
-    suffix = file.suffix.lower()
-    if suffix == ".urdf":
-        return "urdf"
-    if suffix == ".mjcf":
-        return "mjcf"
-    if suffix != ".xml":
-        raise URDFError(
-            file, f"unknown suffix '{file.suffix}': robot files are .urdf, .xml (URDF or MJCF)"
-        )
-    from lxml import etree
-
-    try:
-        for _, element in etree.iterparse(str(file), events=("start",), resolve_entities=False):
-            return "mjcf" if element.tag == "mujoco" else "urdf"
-    except (OSError, etree.XMLSyntaxError):
-        pass  # from_urdf reports it
-    return "urdf"
-
-
-def _lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float | None]) -> pin.Model:
-    positions = _locked(locked)
-    if not positions:
-        return model
-    names = list(model.names[1:])
-    reference = pin.neutral(model)
-    ids = []
-    for joint_name, position in positions.items():
-        if joint_name not in names:
-            raise UnknownNameError("joint", joint_name, names)
-        j = model.getJointId(joint_name)
-        ids.append(j)
-        if position is not None:
-            joint = model.joints[j]
-            value = np.atleast_1d(np.asarray(position, dtype=float))
-            if joint.nq == 2 and joint.nv == 1 and value.size == 1:
-                # A continuous joint's angle [rad] is stored as its (cos, sin) pair.
-                value = np.array([np.cos(value[0]), np.sin(value[0])])
-            if value.shape != (joint.nq,):
-                raise DimensionError(
-                    f"position of locked joint '{joint_name}'", (joint.nq,), value.shape
-                )
-            reference[joint.idx_q : joint.idx_q + joint.nq] = value
-    return pin.buildReducedModel(model, ids, reference)
-
-
-def _body_name(model: pin.Model, joint: int) -> str:
-    """Name of the link a joint moves: its first body frame."""
-    for frame in model.frames:
-        if frame.type == pin.FrameType.BODY and frame.parentJoint == joint:
-            return str(frame.name)
-    return str(model.names[joint])
-
-
-def _check_body_inertia(body: str, inertia: pin.Inertia) -> None:
-    parameters = np.asarray(inertia.toDynamicParameters())
-    if not np.all(np.isfinite(parameters)):
-        raise InertiaError(body, "mass or inertia is not finite")
-    if inertia.mass < 0.0:
-        raise InertiaError(body, f"mass is negative ({inertia.mass} kg)")
