@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from pinadapt.control.adaptation.projection import tangent_cone_projection
+from pinadapt.control.adaptation.projection import _bounded_quadratic, tangent_cone_projection
 
 
 def _case(rng: np.random.Generator, p: int) -> tuple[np.ndarray, ...]:
@@ -110,3 +110,22 @@ def test_a_diagonal_metric_zeroes_the_outward_components() -> None:
     np.testing.assert_array_equal(
         tangent_cone_projection(update, P, at_lower, at_upper), [0.0, 2.0, 0.0, -4.0]
     )
+
+
+def test_the_blocking_multiplier_leaves_exactly() -> None:
+    """The active set's ratio step drops the multiplier that blocks it to exactly 0.
+
+    Two components at a bound, the first entering multiplier later blocking: the optimum
+    keeps only the first (its KKT condition below). A round-off remainder (the C engine's
+    fused multiply-add left one) kept the blocking one passive and held a component that moves
+    off; tests/test_control_compiled.py's 10⁴ composite periods caught it in C.
+    """
+    H = np.array(
+        [[0.10418969357710321, 0.18944504486359381], [0.1894450448635941, 0.4324339465894178]]
+    )
+    linear = np.array([-315.9702045642726, -491.4285167625293])
+    mu = _bounded_quadratic(H, linear, np.zeros(2, dtype=bool))
+    assert mu[1] == 0.0
+    np.testing.assert_allclose(mu[0], -linear[0] / H[0, 0], rtol=1e-14)
+    gradient = H @ mu + linear
+    assert gradient[1] > 0.0  # the KKT condition of the component left out

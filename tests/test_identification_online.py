@@ -8,6 +8,7 @@ import pytest
 from _identification import clean_log
 from pinadapt import Composite, Robot, identify
 from pinadapt.control.adaptation import LawInput
+from pinadapt.exceptions import InvalidValueError
 from pinadapt.identification import online
 from pinadapt.identification.signals import segments
 
@@ -17,7 +18,9 @@ def test_it_is_the_composite_law(planar_2r: Robot) -> None:
     log = clean_log(planar_2r, 1.5, rate=500.0, viscous=0.3)
     batch = identify(planar_2r, log, friction="viscous", cutoff=20.0)
     model, sizes = batch.model, batch.assessment.scales
-    law = Composite(np.diag(0.05 * sizes**2), kappa=1.0, least_squares=True, forgetting=0.5)
+    law = Composite(
+        np.diag(0.05 * sizes**2), kappa=1.0, least_squares=True, forgetting=0.5, filter_order=1
+    )
     start = 0.7 * model.true_parameters(planar_2r)
     estimate = online(batch, log, law=law, theta0=start, record_step=2e-3)
     (segment,) = segments(log, batch.cutoff)
@@ -44,3 +47,11 @@ def test_it_ends_at_the_batch_estimate(planar_2r: Robot) -> None:
     assert batch.excited_error(estimate.final) < 0.05
     assert estimate.theta.shape == (estimate.t.size, len(batch.names))
     assert estimate.t[-1] == pytest.approx(log.t[-1] - log.t[0], abs=0.02)
+
+
+def test_a_second_order_law_is_refused(planar_2r: Robot) -> None:
+    """The log's estimator runs the first-order filter: a law with filter_order 2 is refused."""
+    log = clean_log(planar_2r, 0.5, rate=500.0)
+    batch = identify(planar_2r, log, cutoff=20.0)
+    with pytest.raises(InvalidValueError, match=r"^'filter_order' must be 1 for a log's"):
+        online(batch, log, law=Composite(1.0))

@@ -85,3 +85,13 @@ def test_composite_recovers_from_the_payload_in_both_loops() -> None:
             "composite_parameters",
             compared=(f"panda/gradient/{loop}",),
         )
+
+
+def test_composite_in_the_noisy_filtered_loop_tracks_as_well_as_gradient() -> None:
+    """Panda at 1 kHz with noise and a 50 Hz filter: composite's after-payload RMS ≤ gradient's.
+
+    The first-order regressor filter passed the measured velocity's noise to the prediction
+    error (4.3 x gradient's RMS in this cell, 4.6 x in the 10 s matrix); the second-order one
+    rolls it off (0.86 x here).
+    """
+    _passes("panda/composite/filtered", "composite_rms", compared=("panda/gradient/filtered",))

@@ -145,6 +145,7 @@ class DigitalController:
         self.trajectory = trajectory
         self.sampling = sampling
         self.period = sampling.period
+        controller.law.check_period(self.period)
         self._theta0 = controller.clip(as_vector("theta_hat0", theta_hat0, controller.n_params))
         self.filter: VelocityFilter | None = None
         if sampling.velocity_filter is not None:

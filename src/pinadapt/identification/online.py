@@ -39,6 +39,7 @@ import numpy as np
 
 from .._validation import FloatArray
 from ..control.adaptation.composite import Composite
+from ..exceptions import InvalidValueError
 from .log import Log, combine
 from .model import IdentificationModel
 from .result import Identification
@@ -86,6 +87,7 @@ def default_law(identification: Identification) -> Composite:
         kappa=DEFAULT_KAPPA,
         least_squares=True,
         forgetting=DEFAULT_FORGETTING,
+        filter_order=1,
     )
 
 
@@ -103,12 +105,21 @@ def online(
         identification: A batch identification: its model, filter and sizes.
         logs: The log(s), combined.
         law: The law (its ``kappa``, ``filter_rate``, ``forgetting``, ``max_gain`` and
-            :math:`\\Gamma = P(0)`); default :func:`default_law`.
+            :math:`\\Gamma = P(0)`; ``filter_order`` 1); default :func:`default_law`.
         theta0: The starting estimate; default the URDF's.
         record_step: Time between recorded estimates [s].
+
+    Raises:
+        InvalidValueError: The law's ``filter_order`` is not 1.
     """
     model = identification.model
     law = law if law is not None else default_law(identification)
+    if law.filter_order != 1:
+        raise InvalidValueError(
+            "filter_order",
+            f"must be 1 for a log's estimator (its velocities are already zero-phase "
+            f"filtered), got {law.filter_order}",
+        )
     law.bind(model)
     log = combine([logs] if isinstance(logs, Log) else list(logs))
     theta = model.true_parameters(model.robot) if theta0 is None else np.array(theta0, float)

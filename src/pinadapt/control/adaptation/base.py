@@ -117,6 +117,10 @@ class AdaptationLaw(ABC):
         update[(at_lower & (update < 0.0)) | (at_upper & (update > 0.0))] = 0.0
         return update
 
+    def check_period(self, period: float) -> None:
+        """Refuse a control period [s] the law's discrete step cannot take (default: any)."""
+        del period
+
     def period_step(
         self,
         theta_hat: FloatArray,

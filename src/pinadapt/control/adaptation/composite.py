@@ -14,7 +14,26 @@ with :math:`Y_p \theta = M(q)\dot q` and :math:`Y_r \theta = g - C^T(q, \dot q)\
 exact (the parameterisation's ``momentum_regressors``, :mod:`pinadapt.model.momentum`; for one
 without them, :math:`C^T \dot q = \dot M \dot q - C \dot q` with :math:`\dot M \dot q` a central
 difference of :math:`Y_p`). Starting the filter of :math:`Y_p` at :math:`Y_p(q_0, \dot q_0)`
-makes the identity exact from :math:`t = 0`. The law is
+makes the identity exact from :math:`t = 0`.
+
+**The filter's order** (``filter_order`` :math:`K`, default 2): with the filter applied
+:math:`K` times, :math:`W^K = \lambda_f^K / (\mathrm s + \lambda_f)^K`, the same identity reads
+
+.. math::
+   \tau_f = W^K[\tau], \qquad
+   Y_f = \lambda_f\,(W^{K-1}[Y_p] - W^K[Y_p]) + W^K[Y_r]
+
+(:math:`W^0[Y_p] = Y_p`; :math:`K = 1` is Slotine and Li's first-order filter). It is exact for
+any :math:`K`, but :math:`Y_p` is evaluated at the *measured* velocity, whose noise the first
+order passes to :math:`Y_f` with the gain :math:`\lambda_f` at every frequency above
+:math:`\lambda_f`; the second order rolls it off as :math:`\lambda_f^2/\omega`
+(:math:`\omega` [rad/s] the noise's frequency), the state-variable filter of continuous-time
+identification, whose order is at least the relative degree of the signals it differentiates
+(P. C. Young, "Parameter estimation for continuous-time models — a survey", Automatica 17(1),
+1981). On the Panda at 1 kHz with 1e-4 rad position noise and a 50 Hz
+velocity filter the first order's estimate wanders by about 1.5 (the norm of
+:math:`\hat\theta - \theta`) per second and its after-payload RMS is 4.6 x gradient's; the
+second order's tracks like the noise-free loop. The law is
 
 .. math::
    \dot{\hat\theta} = -P\,\bigl(Y^T s + \kappa\, Y_f^T (Y_f \hat\theta - \tau_f)\bigr),
@@ -42,18 +61,19 @@ with the directions it knows least and the estimate runs into the box. The law d
 change from its own prediction error and restarts both (covariance resetting: G. C. Goodwin and
 K. S. Sin, *Adaptive Filtering, Prediction and Control*, 1984, least squares with covariance
 resetting; P. A. Ioannou and J. Sun, *Robust Adaptive Control*, 1996, §4.3; Slotine and Li
-1991, §8.7):
+1991, §8.7). Its rates are in units of :math:`\lambda_m = \lambda_f / K` (``monitor_rate``:
+:math:`K` stages at :math:`\lambda_f` lag about as one at :math:`\lambda_f/K`):
 
 - the statistic :math:`\nu = c\,\varepsilon^T (I + c\,Y_f P Y_f^T)^{-1} \varepsilon`,
   :math:`\varepsilon = Y_f \hat\theta + b_f - \tau_f`, :math:`c = \kappa/\lambda_f`, is the
   part of :math:`2 V_\theta` the prediction error shows (:math:`\nu \le \tilde\theta^T R
   \tilde\theta` while :math:`\varepsilon = Y_f \tilde\theta`). A change makes its fast mean
-  :math:`\bar\nu_f` (rate :math:`\lambda_f`) jump above ``change_threshold`` times its slow
+  :math:`\bar\nu_f` (rate :math:`\lambda_m`) jump above ``change_threshold`` times its slow
   geometric mean :math:`\bar\nu_s` (:math:`\ln \bar\nu_s` follows :math:`\ln(\bar\nu_f +
-  \nu_0)` at rate :math:`\lambda_f/5`; :math:`\nu_0` the statistic of an error of
+  \nu_0)` at rate :math:`\lambda_m/5`; :math:`\nu_0` the statistic of an error of
   :math:`10^{-6} \|\tau_f\|`), a test on the residual's level against its own recent level
   (F. Gustafsson, *Adaptive Filtering and Change Detection*, 2000). Detection waits
-  :math:`10/\lambda_f` after the start and after each restart, while :math:`\bar\nu_s`
+  :math:`10/\lambda_m` after the start and after each restart, while :math:`\bar\nu_s`
   follows :math:`\bar\nu_f`.
 - At a change the gain opens, :math:`P := P + \Gamma + \rho_0 I` (``reset_gain``
   :math:`\rho_0`, default 0): the initial gain is added back, the Kalman filter's answer to a
@@ -64,14 +84,17 @@ resetting; P. A. Ioannou and J. Sun, *Robust Adaptive Control*, 1996, §4.3; Slo
   restart, false alarms included. (An isotropic :math:`\rho_0 I` in mixed units can make the
   strongly excited directions too fast for a control period: on UR5 at 1 kHz,
   :math:`\rho_0 = 0.01\|\Gamma\|` made the tracking after a payload 5 x worse.)
-- The filters restart: every filter gets the extra rate :math:`\mu(t) = 50 \lambda_f r(t)`,
-  :math:`\dot r = -5 \lambda_f r`, :math:`r := 1`, pulling them to their values at
-  :math:`t = 0` (:math:`W[Y_p] \to Y_p`, :math:`W[Y_r], \tau_f \to 0`) without needing
-  :math:`Y_p` at the restart. The identity's error :math:`d = \tau_f - Y_f \theta - b_f` then
-  obeys :math:`\dot d = -(\lambda_f + \mu) d` exactly, so the old arm's torques weigh
-  :math:`e^{-\int \mu} = e^{-10}` after the restart, and without a change :math:`d` stays 0.
-  (Its peak rate :math:`51 \lambda_f` = 765 1/s needs steps, or control periods, below
-  :math:`2/(51 \lambda_f)` = 2.6 ms.)
+- The filters restart: every filter gets the extra rate :math:`\mu(t) = 50 \lambda_m r(t)`,
+  :math:`\dot r = -5 \lambda_m r`, :math:`r := 1`, pulling them to their values at
+  :math:`t = 0` (:math:`W^j[Y_p] \to Y_p`, :math:`W^j[Y_r], W^j[\tau] \to 0`) without needing
+  :math:`Y_p` at the restart. The identity's error at stage :math:`j`,
+  :math:`d_j = W^j[\tau] - \lambda_f (W^{j-1}[Y_p] - W^j[Y_p])\theta - W^j[Y_r]\theta` (known
+  torques included), then obeys :math:`\dot d_j = \lambda_f d_{j-1} - (\lambda_f + \mu) d_j`,
+  :math:`d_0 = 0`, exactly, so the old arm's torques weigh about :math:`e^{-\int \mu} =
+  e^{-10}` after the restart, and without a change every :math:`d_j` stays 0.
+  Its peak rate :math:`\lambda_f + 50 \lambda_m` (780 1/s by default) needs steps, or
+  control periods, below :math:`2/(\lambda_f + 50 \lambda_m)` (2.6 ms);
+  :meth:`Composite.check_period` warns of a longer control period.
 
 So :math:`V = \tfrac12 s^T M s + \tfrac12 \tilde\theta^T R\, \tilde\theta` never rises while
 the true parameters stay constant (restarts included); after a change it may, until the
@@ -81,6 +104,7 @@ restart has flushed the old arm's torques from the filters.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any, ClassVar
 
 import numpy as np
@@ -94,15 +118,17 @@ from .projection import tangent_cone_projection
 #: Time step [s] of the central difference that gives :math:`\dot M \dot q`'s regressor for a
 #: parameterisation without ``momentum_regressors``.
 _DIFFERENCE_STEP = 1e-6
-#: The restart's peak extra filter rate and its decay rate, in units of :math:`\lambda_f`
+#: The restart's peak extra filter rate and its decay rate, in units of :math:`\lambda_f/K`
 #: (the old data weigh :math:`e^{-50/5}` after it).
 _RESTART_RATE, _RESTART_DECAY = 50.0, 5.0
-#: Slow mean of the change statistic: its rate in units of :math:`\lambda_f`.
+#: Slow mean of the change statistic: its rate in units of :math:`\lambda_f/K`.
 _SLOW_RATE = 0.2
-#: Detection waits this many filter time constants :math:`1/\lambda_f` after a (re)start.
+#: Detection waits this many monitor time constants :math:`K/\lambda_f` after a (re)start.
 _HOLD = 10.0
 #: Prediction errors below this share of the filtered torque are never a change.
 _FLOOR = 1e-6
+#: The filter's orders :math:`K` (``filter_order``).
+FILTER_ORDERS = (1, 2)
 #: The monitor's entries at the end of the state: fast mean, log of the slow mean, restart,
 #: hold time [s], and the forgetting rate λ(t) [1/s] held over the step.
 _MONITOR = 5
@@ -115,7 +141,8 @@ class Composite(AdaptationLaw):
         Gamma: :math:`\\Gamma`, the constant gain, or :math:`P(0)` with ``least_squares``
             (symmetric positive definite; a scalar or vector is expanded when bound).
         kappa: Weight :math:`\\kappa` of the prediction error [1/(N·m)² scaled], > 0.
-        filter_rate: :math:`\\lambda_f` [1/s] of the first-order filter, > 0.
+        filter_rate: :math:`\\lambda_f` [1/s] of each first-order stage, > 0 (default
+            :math:`15 K`: :math:`K` stages at :math:`15 K` lag about as one at 15).
         least_squares: Adapt :math:`P` by least squares with bounded-gain forgetting.
         forgetting: :math:`\\lambda_0` [1/s], >= 0 (only with ``least_squares``).
         max_gain: :math:`k_0`, the bound on :math:`\\|P\\|` (spectral norm); default
@@ -126,6 +153,8 @@ class Composite(AdaptationLaw):
         change_threshold: Ratio of the fast to the slow mean of the normalised prediction
             error that counts as a change of the arm, > 1; 0 never restarts (the filters nor
             the gain).
+        filter_order: :math:`K`, how many times the filter is applied: 1 (Slotine and Li's
+            first-order filter) or 2 (default; rolls off the measured velocity's noise).
     """
 
     name: ClassVar[str] = "composite"
@@ -138,6 +167,7 @@ class Composite(AdaptationLaw):
         "max_gain",
         "reset_gain",
         "change_threshold",
+        "filter_order",
     )
 
     def __init__(
@@ -145,19 +175,19 @@ class Composite(AdaptationLaw):
         Gamma: ArrayLike,
         *,
         kappa: float = 100.0,
-        filter_rate: float = 15.0,
+        filter_rate: float | None = None,
         least_squares: bool = True,
         forgetting: float = 2.0,
         max_gain: float | None = None,
         reset_gain: float = 0.0,
         change_threshold: float = 20.0,
+        filter_order: int = 2,
     ) -> None:
         self._given = Gamma
         if not np.all(np.isfinite(np.asarray(Gamma, dtype=float))):
             raise InvalidValueError("Gamma", "must be finite")
         self.Gamma: FloatArray = np.zeros((0, 0))
         self.kappa = as_positive_float("kappa", kappa)
-        self.filter_rate = as_positive_float("filter_rate", filter_rate)
         if not isinstance(least_squares, bool):
             raise InvalidValueError(
                 "least_squares", f"must be true or false, got {least_squares!r}"
@@ -171,6 +201,16 @@ class Composite(AdaptationLaw):
             raise InvalidValueError(
                 "change_threshold", f"must be > 1 (or 0: never), got {change_threshold}"
             )
+        if isinstance(filter_order, bool) or filter_order not in FILTER_ORDERS:
+            raise InvalidValueError(
+                "filter_order",
+                f"must be one of {', '.join(map(str, FILTER_ORDERS))}, got {filter_order!r}",
+            )
+        self.filter_order = int(filter_order)
+        rate = 15.0 * self.filter_order if filter_rate is None else filter_rate
+        self.filter_rate = as_positive_float("filter_rate", rate)
+        #: :math:`\\lambda_f / K` [1/s], the rate the change monitor and the restart run at.
+        self.monitor_rate = self.filter_rate / self.filter_order
         self._n = self._p = 0
 
     def bind(self, parameterization: Any) -> None:
@@ -189,41 +229,46 @@ class Composite(AdaptationLaw):
         self._n, self._p = n, p
 
     def state_size(self) -> int:
-        """Filters :math:`W[Y_p]`, :math:`W[Y_r]`, :math:`\\tau_f`, :math:`R` if adapted, monitor.
+        """Filters :math:`W^j[Y_p]`, :math:`W^j[Y_r]`, :math:`W^j[\\tau]`, :math:`R`, monitor.
 
-        The monitor holds the change statistic's fast mean, the logarithm of its slow mean, the
+        The filters are :math:`j = 1..K`, :math:`R` is there if adapted. The monitor holds
+        the change statistic's fast mean, the logarithm of its slow mean, the
         restart :math:`r`, the time [s] detection is still held, and :math:`\\lambda(t)`.
         """
-        n, p = self._n, self._p
-        return 2 * n * (p + 1) + n + (p * p if self.least_squares else 0) + _MONITOR
+        n, p, k = self._n, self._p, self.filter_order
+        return k * (2 * n * (p + 1) + n) + (p * p if self.least_squares else 0) + _MONITOR
 
     def _split(
         self, state: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Views of the state: W[Y_p | b_p], W[Y_r | b_r], τ_f, R = P⁻¹ (Γ⁻¹), the monitor."""
+        """Views: W^j[Y_p | b_p], W^j[Y_r | b_r] (K x n x (p+1)), W^j[τ], R = P⁻¹, monitor.
+
+        W^j[τ] is K x n; R is Γ⁻¹ without least squares.
+        """
         # Filters act on [Y | b]: the regressor and the known torque of an affine
         # parameterisation (b = 0 for a linear one), so that Y_f θ + b_f = τ_f.
-        n, p = self._n, self._p
+        n, p, k = self._n, self._p, self.filter_order
         if state.size != self.state_size():
             raise DimensionError("composite state", (self.state_size(),), state.shape)
-        w = n * (p + 1)
-        filt_p = state[:w].reshape(n, p + 1)
-        filt_r = state[w : 2 * w].reshape(n, p + 1)
-        tau_f = state[2 * w : 2 * w + n]
+        w = k * n * (p + 1)
+        filt_p = state[:w].reshape(k, n, p + 1)
+        filt_r = state[w : 2 * w].reshape(k, n, p + 1)
+        tau_f = state[2 * w : 2 * w + k * n].reshape(k, n)
         end = state.size - _MONITOR
-        R = state[2 * w + n : end].reshape(p, p) if self.least_squares else self.Gamma_inv
+        R = state[2 * w + k * n : end].reshape(p, p) if self.least_squares else self.Gamma_inv
         return filt_p, filt_r, tau_f, np.asarray(R, dtype=float), state[end:]
 
     def initial_state(
         self, theta_hat0: FloatArray, q0: FloatArray, qdot0: FloatArray, parameterization: Any
     ) -> FloatArray:
-        """:math:`W[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`.
+        """:math:`W^j[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`.
 
         The monitor starts at rest: means 0, no restart under way, detection held for
         :math:`10/\\lambda_f`.
         """
         Y_p, _ = momentum_form(parameterization, q0, qdot0)
-        parts = [Y_p.ravel(), np.zeros(self._n * (self._p + 1)), np.zeros(self._n)]
+        k = self.filter_order
+        parts = [np.tile(Y_p.ravel(), k), np.zeros(k * self._n * (self._p + 2))]
         if self.least_squares:
             parts.append(np.asarray(self.Gamma_inv, dtype=float).ravel())
         forgetting = self._forgetting(self.Gamma_inv) if self.least_squares else 0.0
@@ -231,8 +276,8 @@ class Composite(AdaptationLaw):
         return np.concatenate(parts)
 
     def _hold(self) -> float:
-        """Time [s] detection waits after a (re)start: :data:`_HOLD` filter time constants."""
-        return _HOLD / self.filter_rate
+        """Time [s] detection waits after a (re)start: :data:`_HOLD` monitor time constants."""
+        return _HOLD / self.monitor_rate
 
     def rates(
         self, inputs: LawInput, theta_hat: FloatArray, state: FloatArray
@@ -241,26 +286,50 @@ class Composite(AdaptationLaw):
         filt_p, filt_r, tau_f, R, monitor = self._split(state)
         Y_p, Y_rest = momentum_form(inputs.parameterization, inputs.q, inputs.qdot)
         lam = self.filter_rate
-        Y_f_aug = lam * (Y_p - filt_p) + filt_r
+        into_p = np.concatenate((Y_p[None], filt_p[:-1]))  # W^{j-1}[Y_p], j = 1..K
+        Y_f_aug = lam * (into_p[-1] - filt_p[-1]) + filt_r[-1]
         Y_f = Y_f_aug[:, :-1]
-        prediction = Y_f @ theta_hat + Y_f_aug[:, -1] - tau_f
+        prediction = Y_f @ theta_hat + Y_f_aug[:, -1] - tau_f[-1]
         gradient = inputs.Y.T @ inputs.s + self.kappa * (Y_f.T @ prediction)
         if self.least_squares:
             solved = np.linalg.solve(R, np.column_stack((gradient, Y_f.T)))
             update, gain_Y = -solved[:, 0], solved[:, 1:]
         else:
             update, gain_Y = -self.Gamma @ gradient, self.Gamma @ Y_f.T
-        restart = _RESTART_RATE * lam * monitor[2]  # μ(t)
+        restart = _RESTART_RATE * self.monitor_rate * monitor[2]  # μ(t)
+        into_r = np.concatenate((Y_rest[None], filt_r[:-1]))
+        into_tau = np.concatenate((inputs.tau[None], tau_f[:-1]))
         parts = [
-            ((lam + restart) * (Y_p - filt_p)).ravel(),
-            (lam * Y_rest - (lam + restart) * filt_r).ravel(),
-            lam * inputs.tau - (lam + restart) * tau_f,
+            (lam * (into_p - filt_p) + restart * (Y_p - filt_p)).ravel(),
+            (lam * into_r - (lam + restart) * filt_r).ravel(),
+            (lam * into_tau - (lam + restart) * tau_f).ravel(),
         ]
         if self.least_squares:  # Ṙ = κ Y_fᵀ Y_f − λ(t) R
             parts.append((self.kappa * (Y_f.T @ Y_f) - monitor[4] * R).ravel())
         statistic = self._statistic(prediction, Y_f @ gain_Y)
-        parts.append(self._monitor_rate(monitor, statistic, self._floor(tau_f)))
+        parts.append(self._monitor_rate(monitor, statistic, self._floor(tau_f[-1])))
         return update, np.concatenate(parts)
+
+    def check_period(self, period: float) -> None:
+        """Warn of a control period [s] at which a restart's filters are unstable.
+
+        The restart's peak rate :math:`\\lambda_f + 50 \\lambda_m` times the period must stay
+        below 2, the bound of the explicit step the control period takes (a run without a
+        restart is not affected, hence a warning: :class:`~pinadapt.control.gains.GainWarning`).
+        """
+        from ..gains import GainWarning
+
+        peak = self.filter_rate + _RESTART_RATE * self.monitor_rate
+        if self.change_threshold and peak * period >= 2.0:
+            largest = 2.0 / ((1.0 + _RESTART_RATE / self.filter_order) * period)
+            warnings.warn(
+                f"the composite law's filter_rate ({self.filter_rate:g} 1/s) is too fast for a "
+                f"control period of {1e3 * period:g} ms: a restart of its filters (peak rate "
+                f"{peak:g} 1/s) would be unstable; use filter_rate < {largest:.3g}, a faster "
+                "control rate, or change_threshold=0 (no restarts)",
+                GainWarning,
+                stacklevel=3,
+            )
 
     def period_step(
         self,
@@ -308,7 +377,7 @@ class Composite(AdaptationLaw):
 
     def _monitor_rate(self, monitor: FloatArray, statistic: float, floor: float) -> FloatArray:
         """Rates of the fast mean, the slow mean's logarithm, the restart and the hold time."""
-        lam = self.filter_rate
+        lam = self.monitor_rate
         fast, log_slow, restart = monitor[0], monitor[1], monitor[2]
         return np.array(
             [
@@ -359,7 +428,7 @@ class Composite(AdaptationLaw):
         _, _, tau_f, R, monitor = self._split(state)
         if self.least_squares:
             R[...] = 0.5 * (R + R.T)
-        floor = self._floor(tau_f)
+        floor = self._floor(tau_f[-1])
         level = math.log(max(monitor[0], 0.0) + floor)
         monitor[3] = max(monitor[3], 0.0)
         if monitor[3] > 0.0:
@@ -383,7 +452,7 @@ class Composite(AdaptationLaw):
         """The compiled form (:mod:`pinadapt.control.compiled`; the engine's ``composite.c``).
 
         Values: :math:`\\kappa, \\lambda_f, \\lambda_0, k_0`, the change threshold, the hold
-        [s], :math:`\\lambda(0)` at :math:`\\Gamma^{-1}`, then :math:`\\Gamma`,
+        [s], :math:`\\lambda(0)` at :math:`\\Gamma^{-1}`, the filter's order, then :math:`\\Gamma`,
         :math:`\\Gamma^{-1}` and :math:`\\Gamma + \\rho_0 I`. The momentum regressors come
         from the parameterisation's compiled form.
         """
@@ -392,7 +461,7 @@ class Composite(AdaptationLaw):
         forgetting0 = self._forgetting(self.Gamma_inv) if self.least_squares else 0.0
         head = [
             self.kappa, self.filter_rate, self.forgetting, float(self.max_gain or 0.0),
-            self.change_threshold, self._hold(), forgetting0, 0.0,
+            self.change_threshold, self._hold(), forgetting0, float(self.filter_order),
         ]  # fmt: skip
         values = np.concatenate(
             [np.array(head), self.Gamma.ravel(), self.Gamma_inv.ravel(), self._reset.ravel()]

@@ -101,8 +101,10 @@ def _bounded_quadratic(
             if not negative.any():
                 mu = trial
                 break
-            ratio = mu[negative] / (mu[negative] - trial[negative])
+            blocked = np.flatnonzero(negative)
+            ratio = mu[blocked] / (mu[blocked] - trial[blocked])
             mu = mu + float(ratio.min()) * (trial - mu)
+            mu[blocked[np.argmin(ratio)]] = 0.0  # the blocking one exactly (not round-off)
             passive &= free | (mu > 0.0)
             mu[~passive] = 0.0
     return mu

@@ -2,9 +2,10 @@
    momentum-form prediction error, least squares with bounded-gain forgetting in the
    information matrix R = P^-1, change detection, filter restart and gain reset.
 
-   Values: kappa, lambda_f, lambda_0, k_0, change threshold, hold [s], 0, 0, then Gamma,
-   Gamma^-1 and Gamma + rho_0 I (p x p each). State: W[Y_p | b_p], W[Y_r | b_r] (n x (p+1)
-   each), tau_f (n), R (p x p, least squares only), monitor (5). */
+   Values: kappa, lambda_f, lambda_0, k_0, change threshold, hold [s], lambda(0), the filter's
+   order K, then Gamma, Gamma^-1 and Gamma + rho_0 I (p x p each). State: W^j[Y_p | b_p] and
+   W^j[Y_r | b_r] for j = 1..K (n x (p+1) each), W^j[tau] (n each), R (p x p, least squares
+   only), monitor (5). */
 
 #define PA_C_KAPPA 0
 #define PA_C_LAMBDA 1
@@ -12,11 +13,21 @@
 #define PA_C_MAX_GAIN 3
 #define PA_C_THRESHOLD 4
 #define PA_C_HOLD 5
+#define PA_C_ORDER 7
 #define PA_C_HEAD 8
 
+/* The filter's order K. */
+static pa_int pa_composite_order(pa_ctx* c) { return (pa_int)VAL(PA_OFF_LAW)[PA_C_ORDER]; }
+
+/* Where W^K[tau] starts in the state: after the 2 K regressor filters and K - 1 torque ones. */
+static pa_int pa_composite_tau_f(pa_ctx* c) {
+  const pa_int k = pa_composite_order(c);
+  return 2 * k * NV * (NPAR + 1) + (k - 1) * NV;
+}
+
 static const double* pa_composite_R(pa_ctx* c, const double* z) {
-  const pa_int p = NPAR, w = NV * (p + 1);
-  if (c->i[PA_LEAST_SQUARES]) return z + 2 * w + NV;
+  const pa_int p = NPAR;
+  if (c->i[PA_LEAST_SQUARES]) return z + pa_composite_tau_f(c) + NV;
   return VAL(PA_OFF_LAW) + PA_C_HEAD + p * p; /* Gamma^-1 */
 }
 
@@ -71,13 +82,16 @@ static int pa_composite_gain_columns(pa_ctx* c, const double* z, const pa_int* w
 static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* theta,
                               const double* z, double* update, double* zdot) {
   const pa_int n = NV, p = NPAR, p1 = NPAR + 1, w = NV * (NPAR + 1);
+  const pa_int k = pa_composite_order(c);
   const int ls = (int)c->i[PA_LEAST_SQUARES];
   const double* v = VAL(PA_OFF_LAW);
   const double kappa = v[PA_C_KAPPA], lam = v[PA_C_LAMBDA];
+  const double rate_m = lam / (double)k; /* the monitor's and the restart's lambda_f / K */
   const double* Gamma = v + PA_C_HEAD;
-  const double* fp = z;
-  const double* fr = z + w;
-  const double* tf = z + 2 * w;
+  const double* fp = z + (k - 1) * w;                         /* W^K[Y_p] */
+  const double* fp_in = k > 1 ? z + (k - 2) * w : in->Yp;     /* W^(K-1)[Y_p] */
+  const double* fr = z + (2 * k - 1) * w;                     /* W^K[Y_r] */
+  const double* tf = z + pa_composite_tau_f(c);              /* W^K[tau] */
   const double* R = pa_composite_R(c, z);
   const double* monitor = z + NZ - 5;
   double *Yf, *prediction, *gradient, *solved, *cov, *weight, *scratch;
@@ -91,7 +105,7 @@ static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* t
   TAKE(weight, n * (n + 1));
   for (i = 0; i < n; ++i)
     for (j = 0; j < p1; ++j)
-      Yf[i * p1 + j] = lam * (in->Yp[i * p1 + j] - fp[i * p1 + j]) + fr[i * p1 + j];
+      Yf[i * p1 + j] = lam * (fp_in[i * p1 + j] - fp[i * p1 + j]) + fr[i * p1 + j];
   for (i = 0; i < n; ++i) {
     double sum = 0.0;
     for (j = 0; j < p; ++j) sum += Yf[i * p1 + j] * theta[j];
@@ -127,14 +141,26 @@ static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* t
     memcpy(solved, scratch, sizeof(double) * (size_t)(p * (n + 1)));
     for (a = 0; a < p; ++a) update[a] = -solved[a * (n + 1)];
   }
-  restart = 50.0 * lam * monitor[2];
-  for (i = 0; i < w; ++i) {
-    zdot[i] = (lam + restart) * (in->Yp[i] - fp[i]);
-    zdot[w + i] = lam * in->Yr[i] - (lam + restart) * fr[i];
+  restart = 50.0 * rate_m * monitor[2];
+  { /* stage j filters stage j - 1 (stage 0: the inputs); the restart pulls W^j[Y_p] to Y_p */
+    const pa_int t0 = 2 * k * w;
+    pa_int stage;
+    for (stage = 0; stage < k; ++stage) {
+      const double* a = z + stage * w;
+      const double* a_in = stage ? a - w : in->Yp;
+      const double* b = z + (k + stage) * w;
+      const double* b_in = stage ? b - w : in->Yr;
+      const double* t = z + t0 + stage * n;
+      const double* t_in = stage ? t - n : in->tau;
+      for (i = 0; i < w; ++i) {
+        zdot[stage * w + i] = lam * (a_in[i] - a[i]) + restart * (in->Yp[i] - a[i]);
+        zdot[(k + stage) * w + i] = lam * b_in[i] - (lam + restart) * b[i];
+      }
+      for (i = 0; i < n; ++i) zdot[t0 + stage * n + i] = lam * t_in[i] - (lam + restart) * t[i];
+    }
   }
-  for (i = 0; i < n; ++i) zdot[2 * w + i] = lam * in->tau[i] - (lam + restart) * tf[i];
   if (ls) { /* R_dot = kappa Y_f^T Y_f - lambda(t) R, the sum by rows of Y_f */
-    double* restrict Rdot = zdot + 2 * w + n;
+    double* restrict Rdot = zdot + pa_composite_tau_f(c) + n;
     const double forgetting = monitor[4];
     for (a = 0; a < p; ++a) { /* Y_f^T Y_f: its upper triangle row by row, then mirrored */
       double* restrict out = Rdot + a * p;
@@ -172,9 +198,9 @@ static int pa_composite_rates(pa_ctx* c, const pa_law_input* in, const double* t
   log_fast = log((0.0 > fast ? 0.0 : fast) + floor);
   {
     double* rate = zdot + NZ - 5;
-    rate[0] = lam * (statistic - fast);
-    rate[1] = 0.2 * lam * (log_fast - monitor[1]);
-    rate[2] = -5.0 * lam * monitor[2];
+    rate[0] = rate_m * (statistic - fast);
+    rate[1] = 0.2 * rate_m * (log_fast - monitor[1]);
+    rate[2] = -5.0 * rate_m * monitor[2];
     rate[3] = monitor[3] > 0.0 ? -1.0 : 0.0;
     rate[4] = 0.0;
   }
@@ -258,10 +284,10 @@ static int pa_composite_restart(pa_ctx* c, double* R, double* monitor, double le
 
 /* After a step: R symmetric again, the change test (a change restarts), lambda(t) updated. */
 static int pa_composite_constrain(pa_ctx* c, double* z) {
-  const pa_int p = NPAR, w = NV * (NPAR + 1);
+  const pa_int p = NPAR;
   const double* v = VAL(PA_OFF_LAW);
   double* monitor = z + NZ - 5;
-  double* R = c->i[PA_LEAST_SQUARES] ? z + 2 * w + NV : 0;
+  double* R = c->i[PA_LEAST_SQUARES] ? z + pa_composite_tau_f(c) + NV : 0;
   double floor, level;
   pa_int a, b;
   int code;
@@ -269,7 +295,7 @@ static int pa_composite_constrain(pa_ctx* c, double* z) {
     for (a = 0; a < p; ++a)
       for (b = 0; b <= a; ++b) R[a * p + b] = R[b * p + a] = 0.5 * (R[a * p + b] + R[b * p + a]);
   }
-  floor = pa_composite_floor(c, z + 2 * w);
+  floor = pa_composite_floor(c, z + pa_composite_tau_f(c));
   level = log((0.0 > monitor[0] ? 0.0 : monitor[0]) + floor);
   if (0.0 > monitor[3]) monitor[3] = 0.0;
   if (monitor[3] > 0.0) {
@@ -282,15 +308,16 @@ static int pa_composite_constrain(pa_ctx* c, double* z) {
   return PA_OK;
 }
 
-/* W[Y_p](0) = Y_p(q0, qdot0), other filters 0, R(0) = Gamma^-1, the monitor at rest. */
+/* W^j[Y_p](0) = Y_p(q0, qdot0), other filters 0, R(0) = Gamma^-1, the monitor at rest. */
 static int pa_composite_initial_state(pa_ctx* c, const double* Yp, double forgetting0, double* z) {
-  const pa_int p = NPAR, w = NV * (NPAR + 1);
+  const pa_int p = NPAR, w = NV * (NPAR + 1), k = pa_composite_order(c);
   const double* v = VAL(PA_OFF_LAW);
   double* monitor = z + NZ - 5;
   pa_int i;
   for (i = 0; i < NZ; ++i) z[i] = 0.0;
-  memcpy(z, Yp, sizeof(double) * (size_t)w);
-  if (c->i[PA_LEAST_SQUARES]) memcpy(z + 2 * w + NV, v + PA_C_HEAD + p * p, sizeof(double) * (size_t)(p * p));
+  for (i = 0; i < k; ++i) memcpy(z + i * w, Yp, sizeof(double) * (size_t)w);
+  if (c->i[PA_LEAST_SQUARES])
+    memcpy(z + pa_composite_tau_f(c) + NV, v + PA_C_HEAD + p * p, sizeof(double) * (size_t)(p * p));
   monitor[0] = 0.0;
   monitor[1] = log(1e-300);
   monitor[2] = 0.0;

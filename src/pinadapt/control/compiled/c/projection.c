@@ -63,17 +63,22 @@ static int pa_bounded_quadratic(pa_ctx* c, pa_int m, const double* H, const doub
       double ratio = INFINITY;
       PA_SOLVE_PASSIVE(trial);
       if (inner == 0 && trial[entering] <= 0.0) { c->used = mark; return PA_OK; }
+      pa_int blocking = -1;
       for (k = 0; k < m; ++k)
         if (passive[k] && !free_[k] && trial[k] <= 0.0) {
           double r = mu[k] / (mu[k] - trial[k]);
           negative = 1;
-          if (r < ratio || r != r) ratio = (ratio != ratio) ? ratio : r; /* min; NaN wins */
+          if (blocking < 0 || (ratio == ratio && (r < ratio || r != r))) { /* np.argmin: */
+            ratio = r;  /* the first minimum, or the first NaN */
+            blocking = k;
+          }
         }
       if (!negative) {
         for (k = 0; k < m; ++k) mu[k] = trial[k];
         break;
       }
       for (k = 0; k < m; ++k) mu[k] = mu[k] + ratio * (trial[k] - mu[k]);
+      mu[blocking] = 0.0; /* the blocking one exactly (not round-off) */
       for (k = 0; k < m; ++k) {
         passive[k] = passive[k] && (free_[k] || mu[k] > 0.0);
         if (!passive[k]) mu[k] = 0.0;
