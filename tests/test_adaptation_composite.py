@@ -433,8 +433,8 @@ def test_physical_replay_beats_gradient_after_the_payload() -> None:
     assert rms is not None
     assert gradient.summary.rms_after is not None
     assert float(np.max(rms)) <= float(np.max(gradient.summary.rms_after)) / 5.0
-    assert error <= 0.1  # today 0.047
-    assert float(np.max(rms)) <= 0.02  # today 0.0107
+    assert error <= 0.1  # today 0.036
+    assert float(np.max(rms)) <= 0.02  # today 0.0125
 
 
 @pytest.mark.slow  # two 4 s Panda runs, the composite one in Python (~20 s)
