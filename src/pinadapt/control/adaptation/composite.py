@@ -33,7 +33,8 @@ identification, whose order is at least the relative degree of the signals it di
 1981). On the Panda at 1 kHz with 1e-4 rad position noise and a 50 Hz
 velocity filter the first order's estimate wanders by about 1.5 (the norm of
 :math:`\hat\theta - \theta`) per second and its after-payload RMS is 4.6 x gradient's; the
-second order's estimate moves about 0.2–0.4 per second (0.1–0.3 without noise) and its RMS is 0.75 x
+second order's estimate moves about as much as without noise (0.2–0.6 per second) and its
+RMS is 0.75 x
 gradient's. The law is
 
 .. math::
