@@ -86,11 +86,7 @@ def _run_both(ex: Experiment, sampling: Sampling, steps: int) -> tuple[Any, Any,
 @pytest.mark.parametrize("law", list(LAWS))
 def test_the_compiled_step_is_the_python_step(planar_2r: Robot, law: str, sampling: str) -> None:
     """Every law with each sampling on the 2R, 2000 periods: torques and estimate to 1e-12."""
-    # The readings are not a closed loop: from 1.4 s the composite estimate with measured
-    # velocities chatters between faces of its box (Python's as the C's), a map under which
-    # the two part at rounding level. The closed loops of test_compiled run it to the end.
-    periods = 1000 if (law, sampling) == ("composite", "measured_velocity") else 2000
-    compiled, python, difference = _run_both(_setup(planar_2r, law), SAMPLINGS[sampling], periods)
+    compiled, python, difference = _run_both(_setup(planar_2r, law), SAMPLINGS[sampling], 2000)
     assert difference <= 1e-12
     scale = float(np.max(np.abs(python.theta_hat)))
     np.testing.assert_allclose(compiled.theta_hat, python.theta_hat, rtol=0, atol=1e-12 * scale)
@@ -112,9 +108,14 @@ def test_ten_thousand_periods_with_filter_delay_and_limits(planar_2r: Robot, law
 
 
 @pytest.mark.slow  # 10⁴ Python composite steps take about 10 s
-def test_ten_thousand_composite_periods(planar_2r: Robot) -> None:
-    """The composite law over 10⁴ periods with a velocity filter: torques to 1e-12."""
-    _, _, difference = _run_both(_setup(planar_2r, "composite"), SAMPLINGS["filter"], 10_000)
+@pytest.mark.parametrize("sampling", ["filter", "measured_velocity"])
+def test_ten_thousand_composite_periods(planar_2r: Robot, sampling: str) -> None:
+    """The composite law over 10⁴ periods, filtered or measured velocity: torques to 1e-12.
+
+    The readings are not a closed loop, and the estimate runs along faces of its box: the
+    active set of the projection must be the same in both (the blocking multiplier exactly 0).
+    """
+    _, _, difference = _run_both(_setup(planar_2r, "composite"), SAMPLINGS[sampling], 10_000)
     assert difference <= 1e-12
 
 
