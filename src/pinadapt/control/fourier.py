@@ -110,7 +110,10 @@ class FourierTrajectory:
         """The compiled form (see :mod:`pinadapt.simulation.compiled`).
 
         The offset, the harmonics' frequencies and the stacked coefficient rows are runtime
-        values; the expressions are :meth:`__call__`'s, term by term.
+        values; the expressions are :meth:`__call__`'s, term by term, except that
+        :math:`\\sin k\\omega t` and :math:`\\cos k\\omega t` come from one sine and cosine of
+        :math:`\\omega t` by the angle-addition recurrence (one ``sincos`` per evaluation instead of
+        :math:`K`; equal to :meth:`__call__` to rounding, about :math:`10^{-15} K`).
         """
         n, K = self.nv, self.harmonics
         values = np.concatenate(
@@ -127,8 +130,13 @@ class FourierTrajectory:
             rows_cos = [P[start + size + r * K : start + size + (r + 1) * K] for r in range(3 * n)]
 
             def desired(t: Any) -> Any:
-                arg = w * t
-                sin, cos = ca.sin(arg), ca.cos(arg)
+                first = w[0] * t  # the harmonics are k w_1 (the constructor's frequencies)
+                sines, cosines = [ca.sin(first)], [ca.cos(first)]
+                for _ in range(1, K):
+                    s, c = sines[-1], cosines[-1]
+                    sines.append(s * cosines[0] + c * sines[0])
+                    cosines.append(c * cosines[0] - s * sines[0])
+                sin, cos = ca.vertcat(*sines), ca.vertcat(*cosines)
                 out = [ca.dot(rows_sin[r], sin) + ca.dot(rows_cos[r], cos) for r in range(3 * n)]
                 q = ca.vertcat(*[P[i] + out[i] for i in range(n)])
                 return q, ca.vertcat(*out[n : 2 * n]), ca.vertcat(*out[2 * n :])

@@ -246,7 +246,9 @@ static int pa_continuous(pa_loop* L, double* x, pa_int k0, pa_int count, pa_int 
     if ((code = pa_move(c, nx, x, h2, k2, xs))) return code;
     if ((code = pa_stage(L, t + h2, xs, &o, k3))) return code;
     if ((code = pa_move(c, nx, x, dt, k3, xs))) return code;
-    if ((code = pa_stage(L, t + dt, xs, &o, k4))) return code;
+    /* at the next step's time as the next step computes it (t + dt may differ in the last
+       bit), so that the desired motion there is evaluated once for both */
+    if ((code = pa_stage(L, (double)(step + 1) * dt, xs, &o, k4))) return code;
     for (j = 0; j < nk; ++j) sum[j] = k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j];
     if ((code = pa_move(c, nx, x, h6, sum, xs))) return code;
     memcpy(x, xs, sizeof(double) * (size_t)nx);
