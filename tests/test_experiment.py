@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pinadapt import InvalidValueError, Robot, UnknownLinkError, UnknownNameError, lesson
+from pinadapt.control.adaptation.options import LawOptions
 from pinadapt.control.fourier import FourierTrajectory
 from pinadapt.lesson.experiment import (
     PHYSICAL_LOWER,
@@ -19,9 +20,9 @@ from pinadapt.lesson.experiment import (
 from pinadapt.lesson.parameterization import LessonParameterization
 from pinadapt.model.payload import PayloadWarning
 from pinadapt.scenario import experiment_options
-from pinadapt.simulation.experiment import Experiment, arm_experiment, safe_posture
+from pinadapt.simulation.experiment import Experiment, arm_experiment, law_for_loop, safe_posture
 from pinadapt.simulation.loop import SimulationResult
-from pinadapt.simulation.options import PayloadOptions, PriorOptions
+from pinadapt.simulation.options import LoopOptions, PayloadOptions, PriorOptions
 
 pytestmark = pytest.mark.slow  # builds and runs whole experiments on the example arms
 
@@ -297,3 +298,18 @@ def test_payload_off_the_axis_does_not_warn(planar_2r: Robot) -> None:
         arm_experiment(
             planar_2r, t_final=1.0, payload=PayloadOptions(mass=1.0, link="link1", com=(0.2, 0, 0))
         )
+
+
+def test_the_composite_law_forgets_nothing_where_the_positions_are_noisy(planar_2r: Robot) -> None:
+    """Noisy positions turn the composite law's forgetting off, unless it is given; else as is."""
+    noisy = LoopOptions(control_rate=1000.0, position_noise=1e-4, velocity_filter=50.0)
+    encoder = LoopOptions(control_rate=1000.0, encoder_counts=4096, velocity_filter=50.0)
+    composite = LawOptions(law="composite")
+    assert law_for_loop(composite, noisy).options == {"forgetting": 0.0}
+    assert law_for_loop(composite, encoder).options == {"forgetting": 0.0}
+    assert law_for_loop(composite, LoopOptions(control_rate=1000.0)) == composite
+    given = LawOptions(law="composite", options={"forgetting": 1.0})
+    assert law_for_loop(given, noisy) == given
+    assert law_for_loop(LawOptions(law="gradient"), noisy) == LawOptions(law="gradient")
+    ex = arm_experiment(planar_2r, law=composite, loop=noisy, t_final=1.0, trajectory="sines")
+    assert ex.controller.law.forgetting == 0.0

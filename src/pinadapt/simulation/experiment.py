@@ -228,6 +228,7 @@ def arm_experiment(
     if plant.engine == "mujoco" and loop.control_rate is None:
         loop = dataclasses.replace(loop, control_rate=1.0 / dt)  # MuJoCo steps, held torque
     identified = _identified(prior, robot, law)
+    law = law_for_loop(law, loop)
     mass, link = _payload_link(robot, payload, law)
     parameterization, arm_base = _parameterization(robot, law, link, identified, loop)
     nominal = parameterization.true_parameters(robot)
@@ -484,6 +485,27 @@ def _payload_event(
             stacklevel=3,
         )
     return event
+
+
+#: The composite law's forgetting rate [1/s] in a loop that measures noisy positions.
+NOISY_FORGETTING = 0.0
+
+
+def law_for_loop(law: LawOptions, loop: LoopOptions) -> LawOptions:
+    """``law``, with the composite law's forgetting off where the loop's positions are noisy.
+
+    Bounded-gain forgetting (2 1/s by default) keeps the least-squares gain open so that the
+    estimate follows a change of the arm; with noise on the measured positions (position
+    noise or an encoder) it follows the noise too. On the scenario matrix (1 kHz, 1e-4 rad,
+    50 Hz velocity filter) it drove a wrist mode unstable on kinova, xArm7 and UR10 and left
+    the parameter error above a third of the gradient law's on the Panda, UR3, UR5 and z1;
+    without it every such cell ran and those four met the third. A payload is still relearnt:
+    the change detection opens the gain. A ``forgetting`` the law's options give is kept.
+    """
+    noisy = loop.position_noise != 0.0 or loop.encoder_counts is not None
+    if law.law != "composite" or not noisy or "forgetting" in law.options:
+        return law
+    return dataclasses.replace(law, options={**law.options, "forgetting": NOISY_FORGETTING})
 
 
 def _controller(  # the pieces of the controller, each built once by arm_experiment

@@ -146,7 +146,9 @@ class Composite(AdaptationLaw):
         filter_rate: :math:`\\lambda_f` [1/s] of each first-order stage, > 0 (default
             :math:`15 K`: :math:`K` stages at :math:`15 K` lag about as one at 15).
         least_squares: Adapt :math:`P` by least squares with bounded-gain forgetting.
-        forgetting: :math:`\\lambda_0` [1/s], >= 0 (only with ``least_squares``).
+        forgetting: :math:`\\lambda_0` [1/s], >= 0 (only with ``least_squares``; the
+            command line's runs use 0 where the measured positions are noisy:
+            :func:`~pinadapt.simulation.experiment.law_for_loop`).
         max_gain: :math:`k_0`, the bound on :math:`\\|P\\|` (spectral norm); default
             1000 x :math:`\\|P(0)\\|` (only with ``least_squares``).
         reset_gain: :math:`\\rho_0` >= 0: a detected change opens the gain to
