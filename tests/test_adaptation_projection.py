@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from pinadapt.control.adaptation.projection import _bounded_quadratic, tangent_cone_projection
+from pinadapt.control.adaptation.projection import tangent_cone_projection
 
 
 def _case(rng: np.random.Generator, p: int) -> tuple[np.ndarray, ...]:
@@ -113,19 +113,23 @@ def test_a_diagonal_metric_zeroes_the_outward_components() -> None:
 
 
 def test_the_blocking_multiplier_leaves_exactly() -> None:
-    """The active set's ratio step drops the multiplier that blocks it to exactly 0.
+    """A component the active set blocks is let go exactly: it moves off its bound.
 
-    Two components at a bound, the first entering multiplier later blocking: the optimum
-    keeps only the first (its KKT condition below). A round-off remainder (the C engine's
-    fused multiply-add left one) kept the blocking one passive and held a component that moves
-    off; tests/test_control_compiled.py's 10⁴ composite periods caught it in C.
+    Two components at a bound (the first at its lower, the second at its upper one), the
+    second's multiplier entering first and later blocking: the optimum holds only the first,
+    and the second moves into the box. A round-off remainder of the blocking multiplier (the
+    C engine's fused multiply-add left one) kept it held; tests/test_control_compiled.py's
+    10⁴ composite periods caught that in C.
     """
     H = np.array(
         [[0.10418969357710321, 0.18944504486359381], [0.1894450448635941, 0.4324339465894178]]
     )
     linear = np.array([-315.9702045642726, -491.4285167625293])
-    mu = _bounded_quadratic(H, linear, np.zeros(2, dtype=bool))
-    assert mu[1] == 0.0
-    np.testing.assert_allclose(mu[0], -linear[0] / H[0, 0], rtol=1e-14)
-    gradient = H @ mu + linear
-    assert gradient[1] > 0.0  # the KKT condition of the component left out
+    sign = np.array([1.0, -1.0])
+    gain = sign[:, None] * H * sign[None, :]  # H = D P D
+    update = sign * linear
+    out = tangent_cone_projection(update, gain, np.array([True, False]), np.array([False, True]))
+    mu = -linear[0] / H[0, 0]  # the first held, its multiplier alone
+    assert out[0] == 0.0
+    np.testing.assert_allclose(out[1], update[1] + gain[1, 0] * mu, rtol=1e-12)
+    assert out[1] < 0.0  # off the upper bound, into the box

@@ -45,7 +45,10 @@ def test_rk4_differs_for_composite_least_squares() -> None:
     ex = lesson_experiment()
     c = ex.controller
     controller = SlotineLi(
-        c.parameterization, Lambda=c.Lambda, K_D=c.K_D, law=Composite(c.Gamma, kappa=5.0)
+        c.parameterization,
+        Lambda=c.Lambda,
+        K_D=c.K_D,
+        law=Composite(c.Gamma, kappa=5.0, change_threshold=0.0),  # no restarts at 50 Hz
     )
     ds = [
         DigitalController(controller, ex.trajectory, theta_hat0=ex.theta_hat0, sampling=s)
@@ -79,11 +82,11 @@ def test_a_period_of_least_squares_never_overshoots_the_prediction_fit(planar_2r
     truth = param.true_parameters(planar_2r)
     theta0 = truth + 0.2 * np.abs(truth) * rng.standard_normal(truth.size)
     state = law.initial_state(theta0, q, qdot, param)
-    filt_p, filt_r, tau_f, _, _ = law._split(state)
-    filt_r[:, :-1] = 20.0 * rng.standard_normal(filt_r[:, :-1].shape)  # filters full
-    Y_p, _ = momentum_form(param, q, qdot)
-    Y_f = law.filter_rate * (Y_p - filt_p) + filt_r
-    tau_f[:] = Y_f[:, :-1] @ truth + Y_f[:, -1]  # the filtered torques of the true arm
+    filt_p, filt_r, tau_f, _, _ = law._split(state)  # K = 2 stages
+    filt_r[..., :-1] = 20.0 * rng.standard_normal(filt_r[..., :-1].shape)  # filters full
+    np.testing.assert_array_equal(filt_p[1], momentum_form(param, q, qdot)[0])
+    Y_f = law.filter_rate * (filt_p[0] - filt_p[1]) + filt_r[1]  # W[Y_p] = W²[Y_p] = Y_p
+    tau_f[1] = Y_f[:, :-1] @ truth + Y_f[:, -1]  # the filtered torques of the true arm
     digital.theta_hat, digital.law_state = theta0.copy(), state
     digital.step(0.3, q, qdot)
     R_after = law._split(digital.law_state)[3]

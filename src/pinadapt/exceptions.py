@@ -47,6 +47,14 @@ class PinadaptWarning(UserWarning):
     """Base class of every warning pinadapt issues (a sweep row's message keeps only these)."""
 
 
+class GainWarning(PinadaptWarning):
+    """Gains leave the loop less stable than required.
+
+    Gains given explicitly that miss the margin (:mod:`pinadapt.control.gains`), or a law's
+    rate too fast for the control period (:meth:`pinadapt.Composite.check_period`).
+    """
+
+
 class URDFError(PinadaptError):
     """A robot file (URDF, or MJCF) is missing, unreadable, unsafe or describes an unusable robot.
 

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import FloatArray, as_positive_float
-from ..exceptions import InvalidValueError, PinadaptWarning
+from ..exceptions import GainWarning, InvalidValueError
 from ..model.robot import Robot
 from ..settings import default
 from .digital import Sampling
@@ -96,10 +96,6 @@ class GainOptions:
     bandwidth: float | None = None
     damping_rate: float | None = None
     adaptation_rate: float | None = None
-
-
-class GainWarning(PinadaptWarning):
-    """Gains given explicitly leave the loop less stable than the required margin."""
 
 
 @dataclass(frozen=True)

@@ -113,7 +113,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..._validation import FloatArray, as_nonnegative_float, as_positive_float, as_spd_matrix
-from ...exceptions import DimensionError, InvalidValueError
+from ...exceptions import DimensionError, GainWarning, InvalidValueError
 from .base import AdaptationLaw, LawInput
 from .projection import tangent_cone_projection
 
@@ -319,10 +319,8 @@ class Composite(AdaptationLaw):
 
         The restart's peak rate :math:`\\lambda_f + 50 \\lambda_m` times the period must stay
         below 2, the bound of the explicit step the control period takes (a run without a
-        restart is not affected, hence a warning: :class:`~pinadapt.control.gains.GainWarning`).
+        restart is not affected, hence a warning: :class:`~pinadapt.exceptions.GainWarning`).
         """
-        from ..gains import GainWarning
-
         peak = self.filter_rate + _RESTART_RATE * self.monitor_rate
         if self.change_threshold and peak * period >= 2.0:
             largest = 2.0 / ((1.0 + _RESTART_RATE / self.filter_order) * period)
