@@ -8,7 +8,8 @@ Cases:
   gradient), the Panda with the gradient law (10 s),
   the composite law (10 s), bregman adapting the payload (10 s), and the sampled loop
   (1 kHz, 1e-4 rad noise, a 50 Hz filter, the URDF's torque limits; 10 s), each with a
-  1 kg payload; and ``replay --physical --law composite`` compiled against the Python loop.
+  1 kg payload, the fastest of :data:`REPEATS` timed runs; and ``replay --physical --law
+  composite`` compiled against the Python loop.
 - ``digital``: the Panda's deployable step at 1 kHz with a 50 Hz filter,
   ``DigitalController(backend="compiled").step`` from Python, and the exported C's
   ``pinadapt_step`` timed inside C (10⁴ calls built with ``cc -O2``; the best of 7 runs).
@@ -64,17 +65,25 @@ RUNS: dict[str, tuple[dict[str, Any], float]] = {
 }
 
 
-def _scenario(settings: dict[str, Any], t_final: float) -> Any:
-    """The summary of one compiled scenario (run once to compile, then timed)."""
+#: Timed runs of each scenario after the one that compiles: the fastest is reported (what the
+#: code costs; a VM's speed drifts by up to 2 x between runs a minute apart).
+REPEATS = 3
+
+
+def _scenario(settings: dict[str, Any], t_final: float, repeats: int) -> Any:
+    """The summaries of one compiled scenario: the compiling run, and the fastest timed one."""
     from pinadapt.scenario import run_scenario
 
     full = {**settings, "t_final": t_final, "backend": "compiled"}
     first = run_scenario(full)
     if first.status != "ok" or first.result is None:
         raise RuntimeError(f"{settings}: {first.status}: {first.message}")
-    timed = run_scenario(full)
-    assert timed.result is not None
-    return first.result.summary, timed.result.summary
+    summaries = []
+    for _ in range(repeats):
+        timed = run_scenario(full)
+        assert timed.result is not None
+        summaries.append(timed.result.summary)
+    return first.result.summary, min(summaries, key=lambda summary: summary.wall_time_s)
 
 
 def runs(quick: bool) -> dict[str, Any]:
@@ -85,7 +94,7 @@ def runs(quick: bool) -> dict[str, Any]:
         for label, (settings, t_final) in RUNS.items():
             t_final = min(t_final, 3.0) if quick else t_final
             before = _size_mb(folder)
-            first, summary = _scenario(settings, t_final)
+            first, summary = _scenario(settings, t_final, 1 if quick else REPEATS)
             out[f"{label}_rt"] = t_final / summary.wall_time_s
             out[f"{label}_compile_s"] = first.compile_time_s
             out[f"{label}_cache_mb"] = _size_mb(folder) - before
