@@ -57,3 +57,22 @@ def test_viscous_friction_too_stiff_for_the_step_is_warned_before_it_diverges() 
         warnings.simplefilter("error", FrictionWarning)
         fine = arm_experiment(kinova, t_final=0.02, dt=4e-4, loop=loop)
     assert np.all(np.isfinite(fine.run(backend="python").q))
+
+
+def test_coulomb_friction_stiff_at_rest_is_warned(ur5: Robot) -> None:
+    """F_v + F_c/v_s on UR10's wrist at dt = 1 ms: a warning naming the step; viscous alone none."""
+    import warnings
+
+    from pinadapt import PinocchioPlant
+    from pinadapt.simulation.friction import FrictionWarning, check_friction_step
+
+    ur10 = Robot.from_example("ur10")
+    q = np.zeros(ur10.nq)
+    with pytest.warns(FrictionWarning, match=r"stiff at rest .* dt <= 4\.1e-05 s"):
+        check_friction_step(ur10, q, FrictionPlant(PinocchioPlant(ur10), 0.5, 0.3), 1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FrictionWarning)
+        check_friction_step(ur10, q, FrictionPlant(PinocchioPlant(ur10), 0.5, 0.0), 1e-3)
+        check_friction_step(
+            ur5, np.zeros(ur5.nq), FrictionPlant(PinocchioPlant(ur5), 0.5, 0.3), 1e-3
+        )

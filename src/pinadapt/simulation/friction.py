@@ -35,9 +35,8 @@ def friction_rate(robot: Any, q: FloatArray, viscous: FloatArray) -> float:
     r"""The fastest decay rate [1/s] viscous friction gives the arm at ``q`` (a bound).
 
     The eigenvalues of :math:`M^{-1} F_v` are at most :math:`\lambda_{max}(M^{-1}) \max_j
-    F_{v,j}` (equal for one coefficient on every joint). The smoothed Coulomb term is steeper
-    at rest (:math:`F_c / v_s`) but saturates: too long a step makes it chatter within
-    :math:`|\dot q| \lesssim v_s`, not diverge.
+    F_{v,j}` (equal for one coefficient on every joint). For the smoothed Coulomb term, whose
+    slope at rest is :math:`F_c / v_s`, pass :math:`F_c / v_s` as ``viscous``.
     """
     import pinocchio as pin
 
@@ -48,18 +47,38 @@ def friction_rate(robot: Any, q: FloatArray, viscous: FloatArray) -> float:
 
 
 def check_friction_step(robot: Any, q: FloatArray, plant: FrictionPlant, dt: float) -> None:
-    """Warn (:class:`FrictionWarning`) where RK4 at ``dt`` [s] cannot integrate the friction."""
+    r"""Warn (:class:`FrictionWarning`) where RK4 at ``dt`` [s] cannot integrate the friction.
+
+    Viscous friction too stiff for the step diverges. With the smoothed Coulomb term the
+    friction is stiffest at rest (slope :math:`F_v + F_c / v_s`) and saturates: too long a
+    step makes a joint chatter within :math:`|\dot q| \lesssim v_s`, which on a light joint
+    the closed loop can turn into a divergence (UR3, UR10 and z1 with 0.5 N·m·s/rad, 0.3 N·m
+    and the default :math:`v_s` at dt = 1 ms, 34 to 60 times RK4's limit, diverge and run at
+    dt = 0.1 ms; the Panda's 4.6 times chatters but runs).
+    """
     rate = friction_rate(robot, q, plant.viscous)
-    if rate * dt <= RK4_LIMIT:
+    if rate * dt > RK4_LIMIT:
+        warnings.warn(
+            f"the plant's viscous friction is too stiff for the RK4 step dt = {dt:g} s: it"
+            f" damps the lightest joint at {rate:.3g} 1/s (dt x rate = {rate * dt:.3g} >"
+            f" {RK4_LIMIT}), so the run will diverge; use dt <= {2.5 / rate:.2g} s, less"
+            " viscous friction, or a model with its joints' armature (rotor inertia, which a"
+            " URDF usually omits)",
+            FrictionWarning,
+            stacklevel=3,
+        )
         return
-    warnings.warn(
-        f"the plant's viscous friction is too stiff for the RK4 step dt = {dt:g} s: it damps"
-        f" the lightest joint at {rate:.3g} 1/s (dt x rate = {rate * dt:.3g} > {RK4_LIMIT}),"
-        f" so the run will diverge; use dt <= {2.5 / rate:.2g} s, less viscous friction, or a"
-        " model with its joints' armature (rotor inertia, which a URDF usually omits)",
-        FrictionWarning,
-        stacklevel=3,
-    )
+    slope = friction_rate(robot, q, plant.viscous + plant.coulomb / plant.smoothing)
+    if slope * dt > RK4_LIMIT:
+        warnings.warn(
+            f"the plant's friction is stiff at rest for the RK4 step dt = {dt:g} s: F_v + F_c /"
+            f" v_s stiffens the lightest joint to {slope:.3g} 1/s (dt x rate = {slope * dt:.3g}"
+            f" > {RK4_LIMIT}), so it chatters where it stops and the run can diverge; use"
+            f" dt <= {2.5 / slope:.2g} s, or a wider smoothing (the setting friction_smoothing,"
+            f" v_s = {plant.smoothing:g} rad/s now)",
+            FrictionWarning,
+            stacklevel=3,
+        )
 
 
 class FrictionPlant:
