@@ -98,3 +98,22 @@ def test_shapes_checked() -> None:
         FourierTrajectory([0.0], [[1.0, 2.0]], [[1.0]], 1.0)
     with pytest.raises(InvalidValueError):
         FourierTrajectory([0.0], [[np.nan]], [[1.0]], 1.0)
+
+
+@pytest.mark.parametrize("harmonics", [0, 1, 6])
+def test_the_compiled_form_is_the_series(harmonics: int) -> None:
+    """The symbolic form (harmonics by recurrence) equals __call__ to rounding, ~1e-16 K ω t."""
+    import casadi as ca
+
+    rng = np.random.default_rng(harmonics)
+    a, b = rng.normal(size=(2, 3, harmonics)) * 0.1
+    trajectory = FourierTrajectory(rng.normal(size=3), a, b, 0.7)
+    _, values, build = trajectory.symbolic()
+    t, P = ca.SX.sym("t"), ca.SX.sym("P", values.size)
+    desired = ca.Function("desired", [t, P], list(build(P)(t)))
+    for time in (0.0, 0.37, 12.5, 250.0):
+        point = trajectory(time)
+        wanted = (point.q, point.qdot, point.qddot)
+        for got, want in zip(desired(time, values), wanted, strict=True):
+            scale = 1e-15 * max(harmonics, 1) * (1.0 + 0.7 * time) * (1.0 + np.abs(want))
+            assert np.all(np.abs(np.array(got).ravel() - want) <= scale)

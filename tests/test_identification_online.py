@@ -8,7 +8,6 @@ import pytest
 from _identification import clean_log
 from pinadapt import Composite, Robot, identify
 from pinadapt.control.adaptation import LawInput
-from pinadapt.exceptions import InvalidValueError
 from pinadapt.identification import online
 from pinadapt.identification.signals import segments
 
@@ -49,9 +48,13 @@ def test_it_ends_at_the_batch_estimate(planar_2r: Robot) -> None:
     assert estimate.t[-1] == pytest.approx(log.t[-1] - log.t[0], abs=0.02)
 
 
-def test_a_second_order_law_is_refused(planar_2r: Robot) -> None:
-    """The log's estimator runs the first-order filter: a law with filter_order 2 is refused."""
+def test_a_law_of_two_stages_runs_as_one_at_half_the_rate(planar_2r: Robot) -> None:
+    """A law with filter_order 2 at λ_f runs as one first-order stage at λ_f / 2."""
     log = clean_log(planar_2r, 0.5, rate=500.0)
     batch = identify(planar_2r, log, cutoff=20.0)
-    with pytest.raises(InvalidValueError, match=r"^'filter_order' must be 1 for a log's"):
-        online(batch, log, law=Composite(1.0))
+    two = online(batch, log, law=Composite(1e-3, filter_rate=30.0), record_step=0.05)
+    one = online(
+        batch, log, law=Composite(1e-3, filter_rate=15.0, filter_order=1), record_step=0.05
+    )
+    np.testing.assert_array_equal(two.theta, one.theta)
+    assert two.settings["filter_rate"] == 15.0

@@ -113,7 +113,8 @@ class FourierTrajectory:
         values; the expressions are :meth:`__call__`'s, term by term, except that
         :math:`\\sin k\\omega t` and :math:`\\cos k\\omega t` come from one sine and cosine of
         :math:`\\omega t` by the angle-addition recurrence (one ``sincos`` per evaluation instead of
-        :math:`K`; equal to :meth:`__call__` to rounding, about :math:`10^{-15} K`).
+        :math:`K`; equal to :meth:`__call__` to rounding, which grows with the argument:
+        about :math:`10^{-16} K \\omega t` relative).
         """
         n, K = self.nv, self.harmonics
         values = np.concatenate(
@@ -130,8 +131,10 @@ class FourierTrajectory:
             rows_cos = [P[start + size + r * K : start + size + (r + 1) * K] for r in range(3 * n)]
 
             def desired(t: Any) -> Any:
-                first = w[0] * t  # the harmonics are k w_1 (the constructor's frequencies)
-                sines, cosines = [ca.sin(first)], [ca.cos(first)]
+                sines: list[Any] = []
+                cosines: list[Any] = []
+                if K:  # the harmonics are k w_1 (the constructor's frequencies)
+                    sines, cosines = [ca.sin(w[0] * t)], [ca.cos(w[0] * t)]
                 for _ in range(1, K):
                     s, c = sines[-1], cosines[-1]
                     sines.append(s * cosines[0] + c * sines[0])

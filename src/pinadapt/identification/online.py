@@ -3,7 +3,8 @@ r"""The composite law's prediction-error estimator, run along a recorded log.
 The adaptation law of :class:`~pinadapt.control.adaptation.Composite` (J.-J. E. Slotine and
 W. Li, "Composite adaptive control of robot manipulators", Automatica 25(4), 1989) without
 its tracking term, which a log has no reference for: with the first-order filter
-:math:`W = \lambda_f/(\mathrm s + \lambda_f)` (the law's ``filter_rate``),
+:math:`W = \lambda_f/(\mathrm s + \lambda_f)` (the law's ``filter_rate`` over its
+``filter_order``),
 
 .. math::
    Y_f = \lambda_f (Y_p - W[Y_p]) + W[Y_r], \qquad \tau_f = W[\tau], \qquad
@@ -39,7 +40,6 @@ import numpy as np
 
 from .._validation import FloatArray
 from ..control.adaptation.composite import Composite
-from ..exceptions import InvalidValueError
 from .log import Log, combine
 from .model import IdentificationModel
 from .result import Identification
@@ -105,21 +105,15 @@ def online(
         identification: A batch identification: its model, filter and sizes.
         logs: The log(s), combined.
         law: The law (its ``kappa``, ``filter_rate``, ``forgetting``, ``max_gain`` and
-            :math:`\\Gamma = P(0)`; ``filter_order`` 1); default :func:`default_law`.
+            :math:`\\Gamma = P(0)`); default :func:`default_law`. The log's velocities are
+            zero-phase filtered already, so the estimator runs one first-order stage: a law
+            of ``filter_order`` :math:`K` runs at its :math:`\\lambda_f / K` (about the lag of
+            its :math:`K` stages: ``Composite(Gamma)`` runs at 15 1/s, as it did at one stage).
         theta0: The starting estimate; default the URDF's.
         record_step: Time between recorded estimates [s].
-
-    Raises:
-        InvalidValueError: The law's ``filter_order`` is not 1.
     """
     model = identification.model
     law = law if law is not None else default_law(identification)
-    if law.filter_order != 1:
-        raise InvalidValueError(
-            "filter_order",
-            f"must be 1 for a log's estimator (its velocities are already zero-phase "
-            f"filtered), got {law.filter_order}",
-        )
     law.bind(model)
     log = combine([logs] if isinstance(logs, Log) else list(logs))
     theta = model.true_parameters(model.robot) if theta0 is None else np.array(theta0, float)
@@ -130,7 +124,8 @@ def online(
     for segment in segments(log, identification.cutoff):
         theta, R = _run_segment(model, law, segment, theta, R, record_step, offset, times, records)
         offset += float(segment.t[-1] - segment.t[0])
-    settings = {k: getattr(law, k) for k in ("kappa", "filter_rate", "forgetting", "max_gain")}
+    settings = {k: getattr(law, k) for k in ("kappa", "forgetting", "max_gain")}
+    settings["filter_rate"] = law.monitor_rate  # the first-order stage's λ_f / K
     return OnlineEstimate(np.array(times), np.array(records), tuple(model.names), settings)
 
 
@@ -145,7 +140,7 @@ def _run_segment(
     times: list[float],
     records: list[FloatArray],
 ) -> tuple[FloatArray, FloatArray]:
-    h, lam, kappa = segment.step, law.filter_rate, law.kappa
+    h, lam, kappa = segment.step, law.monitor_rate, law.kappa  # one stage at λ_f / K
     keep, gain = (
         (1.0 - 0.5 * lam * h) / (1.0 + 0.5 * lam * h),
         0.5 * lam * h / (1.0 + 0.5 * lam * h),

@@ -53,8 +53,8 @@ def check_friction_step(robot: Any, q: FloatArray, plant: FrictionPlant, dt: flo
     friction is stiffest at rest (slope :math:`F_v + F_c / v_s`) and saturates: too long a
     step makes a joint chatter within :math:`|\dot q| \lesssim v_s`, which on a light joint
     the closed loop can turn into a divergence (UR3, UR10 and z1 with 0.5 N·m·s/rad, 0.3 N·m
-    and the default :math:`v_s` at dt = 1 ms, 34 to 60 times RK4's limit, diverge and run at
-    dt = 0.1 ms; the Panda's 4.6 times chatters but runs).
+    and the default :math:`v_s` at dt = 1 ms: dt x rate 34 to 60, 12 to 22 times RK4's limit,
+    diverge and run at dt = 0.1 ms; the Panda's 4.7, 1.7 times the limit, chatters but runs).
     """
     rate = friction_rate(robot, q, plant.viscous)
     if rate * dt > RK4_LIMIT:

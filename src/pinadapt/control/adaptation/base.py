@@ -118,7 +118,10 @@ class AdaptationLaw(ABC):
         return update
 
     def check_period(self, period: float) -> None:
-        """Refuse a control period [s] the law's discrete step cannot take (default: any)."""
+        """Check a control period [s] for the law's discrete step (default: any is fine).
+
+        A law warns or raises where its step cannot take the period.
+        """
         del period
 
     def period_step(

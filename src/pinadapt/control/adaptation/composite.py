@@ -268,7 +268,7 @@ class Composite(AdaptationLaw):
         """:math:`W^j[Y_p](0) = Y_p(q_0, \\dot q_0)`, other filters 0, :math:`R(0) = \\Gamma^{-1}`.
 
         The monitor starts at rest: means 0, no restart under way, detection held for
-        :math:`10/\\lambda_f`.
+        :math:`10/\\lambda_m = 10 K/\\lambda_f`.
         """
         Y_p, _ = momentum_form(parameterization, q0, qdot0)
         k = self.filter_order
@@ -318,8 +318,10 @@ class Composite(AdaptationLaw):
         """Warn of a control period [s] at which a restart's filters are unstable.
 
         The restart's peak rate :math:`\\lambda_f + 50 \\lambda_m` times the period must stay
-        below 2, the bound of the explicit step the control period takes (a run without a
-        restart is not affected, hence a warning: :class:`~pinadapt.exceptions.GainWarning`).
+        below 2, the bound of the explicit Euler update (the ``"rk4"`` update's is 2.785, so
+        the check is conservative there). A run without a restart is not affected, hence a
+        warning (:class:`~pinadapt.exceptions.GainWarning`); the filters' own rate
+        :math:`\\lambda_f` is checked with it, as part of the peak.
         """
         peak = self.filter_rate + _RESTART_RATE * self.monitor_rate
         if self.change_threshold and peak * period >= 2.0:
