@@ -29,32 +29,15 @@ static void pa_pseudo_inertia(const double* basis, const double* pi, double* J) 
   }
 }
 
-static void pa_mul4(const double* A, const double* B, double* out) {
+/* out = op(A) op(B) for 4 x 4 matrices, op the transpose where ta / tb is set (the same
+   summation order for every variant). */
+static void pa_mul4x(const double* A, int ta, const double* B, int tb, double* out) {
+  const int ai = ta ? 1 : 4, ak = ta ? 4 : 1, bk = tb ? 1 : 4, bj = tb ? 4 : 1;
   int i, j, k;
   for (i = 0; i < 4; ++i)
     for (j = 0; j < 4; ++j) {
       double sum = 0.0;
-      for (k = 0; k < 4; ++k) sum += A[i * 4 + k] * B[k * 4 + j];
-      out[i * 4 + j] = sum;
-    }
-}
-
-static void pa_mul4_bt(const double* A, const double* B, double* out) { /* A B^T */
-  int i, j, k;
-  for (i = 0; i < 4; ++i)
-    for (j = 0; j < 4; ++j) {
-      double sum = 0.0;
-      for (k = 0; k < 4; ++k) sum += A[i * 4 + k] * B[j * 4 + k];
-      out[i * 4 + j] = sum;
-    }
-}
-
-static void pa_mul4_at(const double* A, const double* B, double* out) { /* A^T B */
-  int i, j, k;
-  for (i = 0; i < 4; ++i)
-    for (j = 0; j < 4; ++j) {
-      double sum = 0.0;
-      for (k = 0; k < 4; ++k) sum += A[k * 4 + i] * B[k * 4 + j];
+      for (k = 0; k < 4; ++k) sum += A[i * ai + k * ak] * B[k * bk + j * bj];
       out[i * 4 + j] = sum;
     }
 }
@@ -74,11 +57,11 @@ static void pa_bregman_metric(pa_ctx* c, const double* z, double* metric, double
     double* Lib = Linv + 16 * body;
     pa_bregman_factor(z + 10 * body, Lb);
     pa_lower_inverse(4, Lb, Lib);
-    pa_mul4_at(Lib, Lib, K); /* J^-1 = L^-T L^-1 */
+    pa_mul4x(Lib, 1, Lib, 0, K); /* J^-1 = L^-T L^-1 */
     for (b = 0; b < 10; ++b) {
       memcpy(E, basis + 16 * b, sizeof(E));
-      pa_mul4(K, E, T);
-      pa_mul4(T, K, M); /* K E_b K */
+      pa_mul4x(K, 0, E, 0, T);
+      pa_mul4x(T, 0, K, 0, M); /* K E_b K */
       for (a = 0; a < 10; ++a) {
         double h = 0.0;
         int k;
@@ -105,11 +88,11 @@ static void pa_bregman_state_rate(pa_ctx* c, const double* L, const double* Linv
     double* out = zdot + 10 * body;
     for (a = 0; a < 10; ++a) pi[a] = update[(pa_int)index[10 * body + a]];
     pa_pseudo_inertia(basis, pi, J);
-    pa_mul4(Lib, J, T);
-    pa_mul4_bt(T, Lib, S); /* L^-1 J L^-T */
+    pa_mul4x(Lib, 0, J, 0, T);
+    pa_mul4x(T, 0, Lib, 1, S); /* L^-1 J L^-T */
     for (i = 0; i < 4; ++i)
       for (j = 0; j < 4; ++j) S[i * 4 + j] *= (i > j ? 1.0 : (i == j ? 0.5 : 0.0));
-    pa_mul4(Lb, S, Ldot);
+    pa_mul4x(Lb, 0, S, 0, Ldot);
     for (i = 0; i < 4; ++i) out[i] = S[i * 4 + i];
     for (a = 0; a < 6; ++a) out[4 + a] = Ldot[rows[a] * 4 + cols[a]];
   }
@@ -170,7 +153,7 @@ static void pa_bregman_estimate(pa_ctx* c, const double* z, double* theta) {
   double L[16], J[16];
   for (body = 0; body < nb; ++body) {
     pa_bregman_factor(z + 10 * body, L);
-    pa_mul4_bt(L, L, J);
+    pa_mul4x(L, 0, L, 1, J);
     for (a = 0; a < 10; ++a) {
       double sum = 0.0;
       for (k = 0; k < 16; ++k) sum += J[k] * inverse[k * 10 + a];
@@ -216,7 +199,7 @@ static double pa_bregman_lyapunov(pa_ctx* c, const double* theta, const double* 
     int i, j;
     pa_bregman_factor(z + 10 * body, L);
     pa_lower_inverse(4, L, Linv);
-    pa_mul4_at(Linv, Linv, K);
+    pa_mul4x(Linv, 1, Linv, 0, K);
     for (i = 0; i < 4; ++i) log_det_hat += log(L[i * 4 + i]);
     log_det_hat = 2.0 * log_det_hat;
     for (i = 0; i < 4; ++i)
