@@ -101,6 +101,13 @@ LOOPS = {
     "saturation_aware_sampled": LoopOptions(
         control_rate=1000.0, torque_limits=2.0, saturation_aware=True
     ),
+    "desired_acceleration": LoopOptions(adaptation_acceleration="desired"),
+    "desired_acceleration_aware": LoopOptions(
+        control_rate=1000.0,
+        torque_limits=2.0,
+        saturation_aware=True,
+        adaptation_acceleration="desired",
+    ),
 }
 #: The laws of the scenario matrix (and the robust modifications).
 LAWS = {
@@ -118,6 +125,7 @@ CELLS += [("composite", loop) for loop in ("limits", "adapt_friction", "rk4_dela
 CELLS += [("composite", "saturation_aware"), ("composite_leakage", "rk4_delay_encoder")]
 CELLS += [("bregman_payload", loop) for loop in ("limits", "rk4_delay_encoder", "friction")]
 CELLS += [("leakage_dead_zone", "rk4_delay_encoder"), ("none", "saturation_aware_sampled")]
+CELLS += [("composite", "desired_acceleration"), ("composite", "desired_acceleration_aware")]
 
 
 @pytest.mark.parametrize(("law", "loop"), CELLS, ids=[f"{a}-{b}" for a, b in CELLS])

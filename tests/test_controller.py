@@ -123,6 +123,24 @@ def test_control_law_matches_the_formulas() -> None:
         np.testing.assert_allclose(out.theta_hat_dot, -Gamma @ Y.T @ s, rtol=1e-13, atol=1e-12)
 
 
+def test_the_law_can_take_the_desired_acceleration() -> None:
+    """``adaptation_acceleration="desired"``: τ unchanged, θ̂' = −Γ Y(q, q̇, q̇_r, q̈_d)ᵀ s."""
+    rng = np.random.default_rng(6)
+    q, qdot = rng.normal(size=2), rng.normal(size=2)
+    desired = TrajectoryPoint(rng.normal(size=2), rng.normal(size=2), rng.normal(size=2))
+    theta = lesson.THETA_HAT_0 + rng.uniform(0.0, 0.1, size=5)
+    gains = {"Lambda": lesson.LAMBDA, "K_D": lesson.K_D, "Gamma": lesson.GAMMA}
+    reference = SlotineLi(LessonParameterization(), **gains)(q, qdot, desired, theta)
+    controller = SlotineLi(LessonParameterization(), **gains, adaptation_acceleration="desired")
+    out = controller(q, qdot, desired, theta)
+    Y_d = lesson.regressor(q, qdot, out.qdot_r, desired.qddot)
+    np.testing.assert_array_equal(out.tau, reference.tau)
+    np.testing.assert_allclose(out.theta_hat_dot, -lesson.GAMMA @ Y_d.T @ out.s, rtol=1e-13)
+    assert not np.allclose(out.theta_hat_dot, reference.theta_hat_dot)
+    with pytest.raises(InvalidValueError, match="did you mean 'desired'"):
+        SlotineLi(LessonParameterization(), **gains, adaptation_acceleration="desire")
+
+
 def test_perfect_tracking_gives_inverse_dynamics() -> None:
     """On the trajectory with θ̂ = θ, τ is the inverse dynamics of q_d and θ̂ does not move."""
     controller = _lesson_controller()

@@ -95,3 +95,25 @@ def test_composite_in_the_noisy_filtered_loop_tracks_as_well_as_gradient() -> No
     rolls it off (0.86 x here).
     """
     _passes("panda/composite/filtered", "composite_rms", compared=("panda/gradient/filtered",))
+
+
+def test_the_noisy_loop_does_not_drift_kinova_s_wrist_unstable() -> None:
+    """kinova, gradient, 1 kHz with noise and a 50 Hz filter, 5 s: bounded, within 3 x ideal.
+
+    The law's regressor takes the desired acceleration where positions are noisy: with the
+    reference one, its noisy :math:`-\\Lambda \\dot e` and :math:`s` share the filter's noise,
+    the mean of their product drives the inertia estimates of the weakly excited wrist (the
+    largest gains), and the run diverges at 3.8 s.
+    """
+    spec = matrix.sweep_spec({"kinova"}, 5.0)
+    keys = ("kinova/gradient/filtered", "kinova/gradient/ideal")
+    rows = [
+        run_task(settings, scenario_id(settings), spec.swept, None)
+        for names, settings in spec.labelled()
+        if f"{names['arm']}/{names['law']}/{names['loop']}" in keys
+    ]
+    cells = matrix.cells_of(spec, rows)
+    verdict = matrix.verdict(keys[0], cells, BOUNDS, [])
+    checks = {check[0]: check for check in verdict["checks"]}
+    assert checks["runs"][4] == "pass", cells[keys[0]]["message"]
+    assert checks["loop_rms"][4] == "pass", checks["loop_rms"]

@@ -32,7 +32,7 @@ TINY = {"robot": "planar_2r", "t_final": 0.3}
             {"zzz": 1},
             [
                 "unknown key 'zzz'",
-                "keys are: adapt, adapt_armature, adapt_friction, adaptation_rate",
+                "keys are: adapt, adapt_armature, adapt_friction, adaptation_acceleration,",
             ],
         ),
         ({"t_final": "long"}, ["'t_final' must be a number"]),

@@ -242,6 +242,11 @@ _ROWS: tuple[Setting, ...] = (
             Flag(str, choices=("urdf", "none")), _limits_word),
     Setting("saturation_aware", bool, "loop", False, "freeze adaptation on saturated joints' rows"
             " of s", label="saturation aware", commands=_LAW, flag=_SWITCH),
+    Setting("adaptation_acceleration", str, "loop", None, "the acceleration in the law's"
+            " regressor: the torque's reference q̈_r, or the desired q̈_d, free of the measured"
+            " velocity's noise (default: desired where positions are noisy, else reference)",
+            label="adaptation acceleration", commands=_LAW,
+            flag=Flag(str, choices=("reference", "desired"))),
     Setting("friction", (list, dict), "loop", None, "friction at every joint of the plant"
             " [N·m·s/rad, N·m]", label="friction", commands=_LAW,
             flag=Flag(nargs=2, metavar=("VISCOUS", "COULOMB")), check=_friction_pairs),

@@ -28,12 +28,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import FloatArray, as_spd_matrix
-from ..exceptions import DimensionError, InvalidValueError
+from ..exceptions import DimensionError, InvalidValueError, did_you_mean
 from .actuators import as_torque_limits, saturated_joints
 from .adaptation import AdaptationLaw, Gradient, LawInput
 from .adaptation.base import NO_STATE
 from .parameterization import Parameterization, check_parameterization
 from .trajectory import TrajectoryPoint
+
+#: Where the law's regressor takes its acceleration (``SlotineLi(adaptation_acceleration=)``):
+#: the reference :math:`\ddot q_r` of the torque, or the desired :math:`\ddot q_d`.
+ADAPTATION_ACCELERATIONS = ("reference", "desired")
 
 
 class ControlOutput(NamedTuple):
@@ -80,6 +84,22 @@ class SlotineLi:
             (:mod:`pinadapt.control.actuators`).
         saturation_aware: Freeze adaptation on the saturated joints' contribution (zero
             their rows of :math:`s` in the law's input); only with ``torque_limits``.
+        adaptation_acceleration: The acceleration in the law's regressor (one of
+            :data:`ADAPTATION_ACCELERATIONS`): ``"reference"`` (default) hands the law the
+            torque's own :math:`Y(q, \\dot q, \\dot q_r, \\ddot q_r)`; ``"desired"`` hands it
+            :math:`Y(q, \\dot q, \\dot q_r, \\ddot q_d)`, without the :math:`-\\Lambda \\dot e`
+            of :math:`\\ddot q_r`. With a measured velocity's noise :math:`\\dot e_n`, that term
+            and :math:`s` carry the same noise, so :math:`Y^T s` has a mean
+            :math:`\\propto -\\Lambda\\,\\mathrm{E}[\\dot e_n \\dot e_n^T]` in the inertia
+            parameters' rows and the estimate drifts at :math:`\\Gamma \\Lambda \\sigma^2`,
+            fastest where :math:`\\Gamma` is largest (the weakly excited directions). The
+            desired acceleration's regressor is free of it, as in N. Sadegh and R. Horowitz,
+            "Stability and robustness analysis of a class of adaptive controllers for robotic
+            manipulators", IJRR 9(3), 1990, where the regressor is evaluated on the desired
+            trajectory; the price is the cross term :math:`-s^T \\tilde M \\Lambda \\dot e`
+            in :math:`\\dot V` (:math:`\\tilde M` the inertia estimate's error), which
+            :math:`K_D` must dominate, so stability holds for estimates in a neighbourhood of
+            the truth (the box bounds :math:`\\tilde M`) rather than for every one.
 
     Raises:
         InvalidValueError: A gain is not symmetric positive definite or not finite, a lower
@@ -100,6 +120,7 @@ class SlotineLi:
         upper: ArrayLike | None = None,
         torque_limits: ArrayLike | None = None,
         saturation_aware: bool = False,
+        adaptation_acceleration: str = "reference",
     ) -> None:
         check_parameterization(parameterization)
         n, p = parameterization.nv, len(parameterization.names)
@@ -145,6 +166,14 @@ class SlotineLi:
         if saturation_aware and self.torque_limits is None:
             raise InvalidValueError("saturation_aware", "needs torque_limits")
         self.saturation_aware = saturation_aware
+        if adaptation_acceleration not in ADAPTATION_ACCELERATIONS:
+            raise InvalidValueError(
+                "adaptation_acceleration",
+                f"must be one of {', '.join(ADAPTATION_ACCELERATIONS)}, got "
+                f"{adaptation_acceleration!r}"
+                + did_you_mean(str(adaptation_acceleration), ADAPTATION_ACCELERATIONS),
+            )
+        self.adaptation_acceleration = adaptation_acceleration
         # Optional fast entry of a parameterisation: the regressor from (q̇ ± v)/2.
         self._split = getattr(parameterization, "split", None)
         # Optional known part of an affine parameterisation (Y θ + b).
@@ -231,6 +260,10 @@ class SlotineLi:
             saturated = saturated_joints(tau_law, limits)  # type: ignore[arg-type]
             if saturated.any():
                 s_law = np.where(saturated, 0.0, s)
+        if self.adaptation_acceleration == "desired":
+            Y = split(q, qdot - y, y, qddot_d) if split is not None else (
+                self.parameterization(q, qdot, qdot_r, qddot_d)
+            )  # fmt: skip
         inputs = LawInput(t, q, qdot, s_law, Y, tau_law, self.parameterization)
         update, state_dot = self.law.rates(inputs, theta_hat, state)
         if self._bounded:  # inline: this is the hot path (same as law_projection)
@@ -308,6 +341,7 @@ class SlotineLi:
             "BOUNDED": int(self._bounded),
             "LIMITED": int(self.torque_limits is not None),
             "SAT_AWARE": int(self.saturation_aware),
+            "DESIRED_ACCELERATION": int(self.adaptation_acceleration == "desired"),
         }
         blocks = {name: (d if d is not None else full) for name, (d, full) in gains.items()}
         blocks |= {"lower": self.lower, "upper": self.upper, "limits": limits}

@@ -11,6 +11,9 @@ r"""A loop like the robot's: the options that turn an experiment into a hardware
 - **actuators** (``torque_limits``: ``"urdf"`` for the URDF's ``effort`` limits, a number, one
   per joint, or a joint-name mapping; ``saturation_aware``;
   :mod:`pinadapt.control.actuators`),
+- **the law's regressor** (``adaptation_acceleration``: the desired acceleration instead of
+  the reference one, by default where the measured positions are noisy:
+  :meth:`LoopOptions.law_acceleration`),
 - **friction** in the plant (``friction``: ``(viscous, coulomb)`` for all joints or a mapping
   joint name → ``(viscous, coulomb)``; ``friction_smoothing``) and, with ``adapt_friction``,
   in the controller (:class:`~pinadapt.control.friction.FrictionParameterization`; the
@@ -69,7 +72,8 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
     limits = _limits(options.torque_limits, experiment, names)
     controller, theta0, lesson_map = experiment.controller, experiment.theta_hat0, None
     extended = _extended(experiment, options)
-    if limits is not None or extended is not None:
+    acceleration = options.law_acceleration()
+    if limits is not None or extended is not None or acceleration != "reference":
         parameterization, law, theta0, lower, upper = extended or (
             controller.parameterization, controller.law, theta0, controller.lower,
             controller.upper,
@@ -77,7 +81,7 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
         controller = SlotineLi(
             parameterization, Lambda=controller.Lambda, K_D=controller.K_D, law=law,
             lower=lower, upper=upper, torque_limits=limits,
-            saturation_aware=options.saturation_aware,
+            saturation_aware=options.saturation_aware, adaptation_acceleration=acceleration,
         )  # fmt: skip
     if experiment.lesson_map is not None:  # friction and armature are not in the lesson's θ
         added = theta0.size - experiment.theta_hat0.size

@@ -23,6 +23,7 @@ INTS = (
     "OFF_TRAJ", "OFF_PARAM", "OFF_PLANT", "OFF_LAMBDA", "OFF_KD", "OFF_LOWER",
     "OFF_UPPER", "OFF_LIMITS", "OFF_LAW",
     "FILTER_ORDER", "OFF_FILTER", "UPDATE_RK4", "DELAY", "OFF_PERIOD",
+    "DESIRED_ACCELERATION",
 )  # fmt: skip
 #: The generated functions' roles, in the order of ``c/engine.h``.
 FUNCTIONS = (

@@ -138,6 +138,7 @@ def stage_functions(
     sizes = (np.asarray(param_values).size, np.asarray(plant_values).size)
     full = (switches["LAMBDA_FULL"], switches["KD_FULL"])
     limited, aware = switches["LIMITED"], switches["SAT_AWARE"]
+    desired_acceleration = switches["DESIRED_ACCELERATION"]
     known = getattr(param, "known_torque", None) is not None
 
     def make() -> list[Any]:
@@ -176,7 +177,9 @@ def stage_functions(
         s_law = s
         if aware:
             s_law = ca.if_else(ca.fabs(tau) >= limits, 0.0, s)
-            gradient = regressor_products(form, q, qdot, qdot_r, qddot_r, theta, s_law)[2]
+        if aware or desired_acceleration:  # the law's regressor: Y^T s_law
+            law_acceleration = qddot_d if desired_acceleration else qddot_r
+            gradient = regressor_products(form, q, qdot, qdot_r, law_acceleration, theta, s_law)[2]
         qddot = plant_form.acceleration(t, q, qdot, tau)
         inputs = [t, q, qdot, desired, theta, P_param, P_plant, *gains, limits]
         outputs = [tau, e, s, s_law, gradient, qddot]
@@ -185,7 +188,10 @@ def stage_functions(
     files = (Path(__file__), Path(__file__).parents[2] / "model" / "symbolic.py")
     classes = [type(plant), type(param), type(controller), *_inner_classes(plant)]
     digest = sources_digest(classes, files)
-    key = (param_key, plant_key, sizes, nq, n, p, full, limited, aware, known, digest)
+    key = (
+        param_key, plant_key, sizes, nq, n, p, full, limited, aware, desired_acceleration,
+        known, digest,
+    )  # fmt: skip
     robot = getattr(plant, "robot", None)
     what = f"the closed loop of {robot.name}" if robot is not None else "the closed loop"
     return FunctionGroup("stage", key, ("stage",), make, what)

@@ -1,7 +1,8 @@
 /* The Slotine-Li controller (controller.py, SlotineLi.__call__), step for step:
 
      e = q (-) q_d, qdot_r = qdot_d - Lambda e, qddot_r = qddot_d - Lambda edot, s = qdot - qdot_r,
-     tau = sat(Y theta - K_D s + b), theta_hat_dot = Proj(f(Y^T s_law, theta, z)),
+     tau = sat(Y theta - K_D s + b), theta_hat_dot = Proj(f(Y^T s_law, theta, z)) (the law's
+     Y at qddot_d instead of qddot_r with DESIRED_ACCELERATION),
 
    with the regressor products Y theta, b and Y^T g from the parameterisation's generated
    function, the law of laws.c and the box's projection. Values: Lambda and K_D (diagonals
@@ -115,7 +116,13 @@ static int pa_control(pa_ctx* c, double t, const double* q, const double* qdot,
     o->s_law[i] = o->s[i];
     o->tau_law[i] = applied ? applied[i] : o->tau[i];
   }
-  if (c->i[PA_SAT_AWARE]) {
+  if (c->i[PA_DESIRED_ACCELERATION]) { /* the law's regressor at qddot_d */
+    if (c->i[PA_SAT_AWARE])
+      for (i = 0; i < n; ++i)
+        if (fabs(o->tau_law[i]) >= limits[i]) o->s_law[i] = 0.0;
+    code = pa_products(c, q, qdot, o->qdot_r, qddot_d, theta, o->s_law, term, known, o->g);
+    if (code) return code;
+  } else if (c->i[PA_SAT_AWARE]) {
     int any = 0;
     for (i = 0; i < n; ++i)
       if (fabs(o->tau_law[i]) >= limits[i]) { o->s_law[i] = 0.0; any = 1; }
