@@ -165,3 +165,18 @@ def test_saturation_aware_adaptation_winds_up_less() -> None:
         assert np.all(np.abs(result.tau) <= [25.0, 8.0])
         worst.append(np.max(np.linalg.norm(result.theta_hat - result.theta_true, axis=1)))
     assert worst[1] < 0.85 * worst[0]
+
+
+def test_the_law_s_acceleration_follows_the_noise_and_the_law() -> None:
+    """Desired where positions are noisy (not for composite), reference elsewhere, or as given."""
+    noisy = LoopOptions(control_rate=1000.0, position_noise=1e-4)
+    encoder = LoopOptions(control_rate=1000.0, encoder_counts=4096)
+    assert noisy.law_acceleration("gradient") == encoder.law_acceleration("bregman") == "desired"
+    assert noisy.law_acceleration("composite") == "reference"
+    assert LoopOptions(control_rate=1000.0).law_acceleration("gradient") == "reference"
+    given = LoopOptions(
+        control_rate=1000.0, position_noise=1e-4, adaptation_acceleration="reference"
+    )
+    assert given.law_acceleration("gradient") == "reference"
+    with pytest.raises(InvalidValueError, match="did you mean 'desired'"):
+        LoopOptions(adaptation_acceleration="desird")

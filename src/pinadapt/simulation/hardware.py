@@ -12,8 +12,8 @@ r"""A loop like the robot's: the options that turn an experiment into a hardware
   per joint, or a joint-name mapping; ``saturation_aware``;
   :mod:`pinadapt.control.actuators`),
 - **the law's regressor** (``adaptation_acceleration``: the desired acceleration instead of
-  the reference one, by default where the measured positions are noisy:
-  :meth:`LoopOptions.law_acceleration`),
+  the reference one, by default where the measured positions are noisy, except for the
+  composite law: :meth:`LoopOptions.law_acceleration`),
 - **friction** in the plant (``friction``: ``(viscous, coulomb)`` for all joints or a mapping
   joint name → ``(viscous, coulomb)``; ``friction_smoothing``) and, with ``adapt_friction``,
   in the controller (:class:`~pinadapt.control.friction.FrictionParameterization`; the
@@ -72,7 +72,7 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
     limits = _limits(options.torque_limits, experiment, names)
     controller, theta0, lesson_map = experiment.controller, experiment.theta_hat0, None
     extended = _extended(experiment, options)
-    acceleration = options.law_acceleration()
+    acceleration = options.law_acceleration(experiment.controller.law.name)
     if limits is not None or extended is not None or acceleration != "reference":
         parameterization, law, theta0, lower, upper = extended or (
             controller.parameterization, controller.law, theta0, controller.lower,

@@ -154,23 +154,27 @@ class LoopOptions:
         self.sensors()  # checks noise and counts
         self.sampling()  # checks rate, update, filter
 
-    def law_acceleration(self) -> str:
-        """The acceleration of the law's regressor (``adaptation_acceleration``, resolved).
+    def law_acceleration(self, law: str = "gradient") -> str:
+        """The acceleration of ``law``'s regressor (``adaptation_acceleration``, resolved).
 
         As given, else ``"desired"`` where the measured positions are noisy (position noise
-        or an encoder), else ``"reference"``. With noise, :math:`\\ddot q_r`'s
+        or an encoder) and ``"reference"`` elsewhere. With noise, :math:`\\ddot q_r`'s
         :math:`-\\Lambda \\dot e` and :math:`s` share the measured velocity's noise, and the
         mean of their product drives the inertia estimates (:class:`~pinadapt.SlotineLi`'s
-        ``adaptation_acceleration``, fastest where :math:`\\Gamma` is largest: on the
+        ``adaptation_acceleration``), fastest where :math:`\\Gamma` is largest: on the
         scenario matrix (1 kHz, 1e-4 rad, 50 Hz filter, 1 kg payload) the gradient law
         diverged on kinova (at 3.8 s) and UR10 (8.6 s), whose weakly excited wrist directions
         get the largest gains; with the desired acceleration both track at 2.2 x their
-        continuous loop's error, as the other arms do (whose errors it leaves within 1 %).
+        continuous loop's error, as the other arms do (within 5 % of their errors before).
+        The composite law keeps the reference acceleration: its estimate follows mostly the
+        prediction error, whose filtered regressor holds no acceleration, and there the
+        cross term the desired one brings (:class:`~pinadapt.SlotineLi`) made xArm7's and
+        kinova's after-payload errors 1.5 and 1.3 x larger (the other arms within 1 %).
         """
         if self.adaptation_acceleration is not None:
             return self.adaptation_acceleration
         noisy = self.position_noise != 0.0 or self.encoder_counts is not None
-        return "desired" if noisy else "reference"
+        return "desired" if noisy and law != "composite" else "reference"
 
     def is_default(self) -> bool:
         """Whether every option is at its default (the continuous loop)."""
