@@ -211,13 +211,21 @@ def law_keys(setup: Any) -> dict[str, Any]:
 
 
 def loop_keys(setup: Any, result: Any) -> dict[str, Any]:
-    """``loop`` (every loop setting), ``saturated_fraction`` and ``torque_noise_rms``."""
+    """``loop``, ``adaptation_acceleration``, ``saturated_fraction`` and ``torque_noise_rms``.
+
+    ``loop`` holds every loop setting as given, ``adaptation_acceleration`` the acceleration
+    the law's regressor used (the default resolved:
+    :meth:`~pinadapt.simulation.options.LoopOptions.law_acceleration`).
+    """
     from ..simulation.options import LoopOptions
 
     options = setup.loop if setup.loop is not None else LoopOptions()
     s = result.summary
     return {
         "loop": options.settings(),
+        "adaptation_acceleration": getattr(
+            setup.controller, "adaptation_acceleration", "reference"
+        ),
         "saturated_fraction": s.saturated_fraction,
         "torque_noise_rms": s.torque_noise_rms,
     }
