@@ -180,3 +180,35 @@ def test_the_law_s_acceleration_follows_the_noise_and_the_law() -> None:
     assert given.law_acceleration("gradient") == "reference"
     with pytest.raises(InvalidValueError, match="did you mean 'desired'"):
         LoopOptions(adaptation_acceleration="desird")
+
+
+def test_a_loop_keeps_what_the_controller_had(planar_2r: Robot) -> None:
+    """A noisy loop hands the law q̈_d and keeps the controller's limits and anti-windup."""
+    import dataclasses
+
+    from pinadapt.control.controller import SlotineLi
+
+    ex = arm_experiment(planar_2r, t_final=0.2, trajectory="sines")
+    c = ex.controller
+    own = SlotineLi(
+        c.parameterization, Lambda=c.Lambda, K_D=c.K_D, law=c.law, lower=c.lower,
+        upper=c.upper, torque_limits=[5.0, 5.0], saturation_aware=True,
+    )  # fmt: skip
+    noisy = with_loop(
+        dataclasses.replace(ex, controller=own),
+        LoopOptions(control_rate=1000.0, position_noise=1e-4),
+    ).controller
+    assert noisy.adaptation_acceleration == "desired"
+    assert noisy.saturation_aware
+    np.testing.assert_array_equal(noisy.torque_limits, [5.0, 5.0])
+    mine = SlotineLi(
+        c.parameterization, Lambda=c.Lambda, K_D=c.K_D, law=c.law,
+        adaptation_acceleration="desired",
+    )  # fmt: skip
+    quiet = with_loop(dataclasses.replace(ex, controller=mine), LoopOptions(control_rate=1e3))
+    assert quiet.controller.adaptation_acceleration == "desired"
+    told = LoopOptions(control_rate=1000.0, adaptation_acceleration="reference")
+    assert (
+        with_loop(dataclasses.replace(ex, controller=mine), told).controller.adaptation_acceleration
+        == "reference"
+    )

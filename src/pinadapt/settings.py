@@ -245,7 +245,7 @@ _ROWS: tuple[Setting, ...] = (
     Setting("adaptation_acceleration", str, "loop", None, "the acceleration in the law's"
             " regressor: the torque's reference q̈_r, or the desired q̈_d, free of the measured"
             " velocity's noise (default: desired where positions are noisy, except for the"
-            " composite law; else reference)",
+            " composite law and none; else reference)",
             label="adaptation acceleration", commands=_LAW,
             flag=Flag(str, choices=("reference", "desired"))),
     Setting("friction", (list, dict), "loop", None, "friction at every joint of the plant"

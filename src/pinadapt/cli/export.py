@@ -3,8 +3,11 @@
 The controller is the one ``pinadapt run`` would simulate with the same flags or TOML config
 (gains, law, loop: the control rate, its update, delay, velocity filter, torque limits), its
 desired motion and initial estimate included (:func:`~pinadapt.control.export.export_controller`);
-without ``--control-rate`` it runs at 1 kHz. Settings of the simulated plant alone (noise,
-encoder counts, friction in the plant) shape nothing exported.
+without ``--control-rate`` it runs at 1 kHz. Settings of the simulated plant (noise, encoder
+counts, friction in the plant) are not exported themselves, but noise and encoder counts choose
+defaults the controller carries: the composite law's forgetting (off with them) and the
+acceleration in the law's regressor (``desired`` with them; give
+``--adaptation-acceleration`` to choose it for a real arm's noisy measurements).
 """
 
 from __future__ import annotations

@@ -93,13 +93,16 @@ class SlotineLi:
             :math:`\\propto -\\Lambda\\,\\mathrm{E}[\\dot e_n \\dot e_n^T]` in the inertia
             parameters' rows and the estimate drifts at :math:`\\Gamma \\Lambda \\sigma^2`,
             fastest where :math:`\\Gamma` is largest (the weakly excited directions). The
-            desired acceleration's regressor is free of it, as in N. Sadegh and R. Horowitz,
-            "Stability and robustness analysis of a class of adaptive controllers for robotic
-            manipulators", IJRR 9(3), 1990, where the regressor is evaluated on the desired
-            trajectory; the price is the cross term :math:`-s^T \\tilde M \\Lambda \\dot e`
-            in :math:`\\dot V` (:math:`\\tilde M` the inertia estimate's error), which
-            :math:`K_D` must dominate, so stability holds for estimates in a neighbourhood of
-            the truth (the box bounds :math:`\\tilde M`) rather than for every one.
+            desired acceleration's regressor is free of that term (its Coriolis columns still
+            pair :math:`\\dot q`'s noise with :math:`s`, a smaller mean of order
+            :math:`\\sigma^2 |\\dot q_r|`); N. Sadegh and R. Horowitz, "Stability and
+            robustness analysis of a class of adaptive controllers for robotic manipulators",
+            IJRR 9(3), 1990, evaluate the whole regressor on the desired trajectory (there to
+            compute it ahead) and bound the same kind of cross term. The price is the cross
+            term :math:`-s^T \\tilde M \\Lambda \\dot e` in :math:`\\dot V` (:math:`\\tilde M`
+            the inertia estimate's error), which :math:`K_D` must dominate, so stability holds
+            for estimates in a neighbourhood of the truth (the box bounds :math:`\\tilde M`)
+            rather than for every one.
 
     Raises:
         InvalidValueError: A gain is not symmetric positive definite or not finite, a lower

@@ -214,7 +214,7 @@ def loop_keys(setup: Any, result: Any) -> dict[str, Any]:
     """``loop``, ``adaptation_acceleration``, ``saturated_fraction`` and ``torque_noise_rms``.
 
     ``loop`` holds every loop setting as given, ``adaptation_acceleration`` the acceleration
-    the law's regressor used (the default resolved:
+    the run's controller handed its law (``SlotineLi.adaptation_acceleration``; by default
     :meth:`~pinadapt.simulation.options.LoopOptions.law_acceleration`).
     """
     from ..simulation.options import LoopOptions

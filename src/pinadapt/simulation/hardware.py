@@ -72,16 +72,19 @@ def with_loop(experiment: Experiment, options: LoopOptions) -> Experiment:
     limits = _limits(options.torque_limits, experiment, names)
     controller, theta0, lesson_map = experiment.controller, experiment.theta_hat0, None
     extended = _extended(experiment, options)
-    acceleration = options.law_acceleration(experiment.controller.law.name)
-    if limits is not None or extended is not None or acceleration != "reference":
+    acceleration = _acceleration(controller, options)
+    rebuild = acceleration != controller.adaptation_acceleration
+    if limits is not None or extended is not None or rebuild:
         parameterization, law, theta0, lower, upper = extended or (
             controller.parameterization, controller.law, theta0, controller.lower,
             controller.upper,
         )  # fmt: skip
+        aware = options.saturation_aware if limits is not None else controller.saturation_aware
         controller = SlotineLi(
             parameterization, Lambda=controller.Lambda, K_D=controller.K_D, law=law,
-            lower=lower, upper=upper, torque_limits=limits,
-            saturation_aware=options.saturation_aware, adaptation_acceleration=acceleration,
+            lower=lower, upper=upper,
+            torque_limits=limits if limits is not None else controller.torque_limits,
+            saturation_aware=aware, adaptation_acceleration=acceleration,
         )  # fmt: skip
     if experiment.lesson_map is not None:  # friction and armature are not in the lesson's θ
         added = theta0.size - experiment.theta_hat0.size
@@ -193,6 +196,17 @@ def _joint_names(experiment: Experiment) -> tuple[str, ...]:
     if robot is not None:
         return tuple(robot.joint_names)
     return tuple(f"joint{i + 1}" for i in range(experiment.plant.nv))
+
+
+def _acceleration(controller: SlotineLi, options: LoopOptions) -> str:
+    """The law's acceleration in the loop: the options' choice, else the controller's own.
+
+    The options choose where they give one or their noise asks for ``"desired"``.
+    """
+    resolved = options.law_acceleration(controller.law.name)
+    if options.adaptation_acceleration is None and resolved == "reference":
+        return str(controller.adaptation_acceleration)
+    return resolved
 
 
 def _limits(spec: Any, experiment: Experiment, names: tuple[str, ...]) -> FloatArray | None:

@@ -154,7 +154,7 @@ class LoopOptions:
         self.sensors()  # checks noise and counts
         self.sampling()  # checks rate, update, filter
 
-    def law_acceleration(self, law: str = "gradient") -> str:
+    def law_acceleration(self, law: str) -> str:
         """The acceleration of ``law``'s regressor (``adaptation_acceleration``, resolved).
 
         As given, else ``"desired"`` where the measured positions are noisy (position noise
@@ -169,12 +169,19 @@ class LoopOptions:
         The composite law keeps the reference acceleration: its estimate follows mostly the
         prediction error, whose filtered regressor holds no acceleration, and there the
         cross term the desired one brings (:class:`~pinadapt.SlotineLi`) made xArm7's and
-        kinova's after-payload errors 1.5 and 1.3 x larger (the other arms within 1 %).
+        kinova's after-payload errors 1.5 and 1.3 x larger (the other arms within 1 %). The
+        law ``none`` adapts nothing and keeps the reference one (no second regressor).
+
+        Args:
+            law: The adaptation law's name (``AdaptationLaw.name``).
+
+        Returns:
+            ``"reference"`` or ``"desired"``.
         """
         if self.adaptation_acceleration is not None:
             return self.adaptation_acceleration
         noisy = self.position_noise != 0.0 or self.encoder_counts is not None
-        return "desired" if noisy and law != "composite" else "reference"
+        return "desired" if noisy and law not in ("composite", "none") else "reference"
 
     def is_default(self) -> bool:
         """Whether every option is at its default (the continuous loop)."""

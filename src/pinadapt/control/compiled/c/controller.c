@@ -116,7 +116,7 @@ static int pa_control(pa_ctx* c, double t, const double* q, const double* qdot,
     o->s_law[i] = o->s[i];
     o->tau_law[i] = applied ? applied[i] : o->tau[i];
   }
-  if (c->i[PA_DESIRED_ACCELERATION]) { /* the law's regressor at qddot_d */
+  if (rates && c->i[PA_DESIRED_ACCELERATION]) { /* the law's regressor at qddot_d */
     if (c->i[PA_SAT_AWARE])
       for (i = 0; i < n; ++i)
         if (fabs(o->tau_law[i]) >= limits[i]) o->s_law[i] = 0.0;

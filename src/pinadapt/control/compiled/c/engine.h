@@ -19,7 +19,8 @@ enum {
   PA_ANGLES,        /* (q) -> joint coordinates (continuous joints only) */
   PA_CONFIGURATION, /* (angles) -> q (continuous joints only) */
   PA_STAGE,         /* (t, q, qdot, desired, theta, P_param, P_plant, Lambda, K_D, limits)
-                       -> (tau, e, s, s_law, Y^T s_law, qddot): the continuous loop's stage */
+                       -> (tau, e, s, s_law, Y^T s_law, qddot): the continuous loop's stage
+                       (Y at qddot_d with DESIRED_ACCELERATION) */
   PA_NFN
 };
 
