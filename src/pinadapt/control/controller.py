@@ -40,6 +40,21 @@ from .trajectory import TrajectoryPoint
 ADAPTATION_ACCELERATIONS = ("reference", "desired")
 
 
+def check_adaptation_acceleration(value: object) -> str:
+    """``value`` if it is one of :data:`ADAPTATION_ACCELERATIONS`.
+
+    Raises:
+        InvalidValueError: It is not (the message lists them and suggests the closest).
+    """
+    if value not in ADAPTATION_ACCELERATIONS:
+        raise InvalidValueError(
+            "adaptation_acceleration",
+            f"must be one of {', '.join(ADAPTATION_ACCELERATIONS)}, got {value!r}"
+            + did_you_mean(str(value), ADAPTATION_ACCELERATIONS),
+        )
+    return str(value)
+
+
 class ControlOutput(NamedTuple):
     """Everything the controller computes at one instant.
 
@@ -169,14 +184,7 @@ class SlotineLi:
         if saturation_aware and self.torque_limits is None:
             raise InvalidValueError("saturation_aware", "needs torque_limits")
         self.saturation_aware = saturation_aware
-        if adaptation_acceleration not in ADAPTATION_ACCELERATIONS:
-            raise InvalidValueError(
-                "adaptation_acceleration",
-                f"must be one of {', '.join(ADAPTATION_ACCELERATIONS)}, got "
-                f"{adaptation_acceleration!r}"
-                + did_you_mean(str(adaptation_acceleration), ADAPTATION_ACCELERATIONS),
-            )
-        self.adaptation_acceleration = adaptation_acceleration
+        self.adaptation_acceleration = check_adaptation_acceleration(adaptation_acceleration)
         # Optional fast entry of a parameterisation: the regressor from (q̇ ± v)/2.
         self._split = getattr(parameterization, "split", None)
         # Optional known part of an affine parameterisation (Y θ + b).

@@ -502,8 +502,7 @@ def law_for_loop(law: LawOptions, loop: LoopOptions) -> LawOptions:
     without it every such cell ran and those four met the third. A payload is still relearnt:
     the change detection opens the gain. A ``forgetting`` the law's options give is kept.
     """
-    noisy = loop.position_noise != 0.0 or loop.encoder_counts is not None
-    if law.law != "composite" or not noisy or "forgetting" in law.options:
+    if law.law != "composite" or not loop.measures_noise() or "forgetting" in law.options:
         return law
     return dataclasses.replace(law, options={**law.options, "forgetting": NOISY_FORGETTING})
 

@@ -13,7 +13,7 @@ r"""A loop like the robot's: the options that turn an experiment into a hardware
   :mod:`pinadapt.control.actuators`),
 - **the law's regressor** (``adaptation_acceleration``: the desired acceleration instead of
   the reference one, by default where the measured positions are noisy, except for the
-  composite law: :meth:`LoopOptions.law_acceleration`),
+  composite law and ``none``: :meth:`LoopOptions.law_acceleration`),
 - **friction** in the plant (``friction``: ``(viscous, coulomb)`` for all joints or a mapping
   joint name → ``(viscous, coulomb)``; ``friction_smoothing``) and, with ``adapt_friction``,
   in the controller (:class:`~pinadapt.control.friction.FrictionParameterization`; the

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from ..control.controller import ADAPTATION_ACCELERATIONS
+from ..control.controller import check_adaptation_acceleration
 from ..control.digital import Sampling
-from ..exceptions import InvalidValueError, did_you_mean
+from ..exceptions import InvalidValueError
 from ..settings import default
 from .sensors import Sensors
 
@@ -144,13 +144,8 @@ class LoopOptions:
         )
         if self.saturation_aware and no_limits:
             raise InvalidValueError("saturation_aware", "needs torque limits (torque_limits)")
-        given = self.adaptation_acceleration
-        if given is not None and given not in ADAPTATION_ACCELERATIONS:
-            raise InvalidValueError(
-                "adaptation_acceleration",
-                f"must be one of {', '.join(ADAPTATION_ACCELERATIONS)}, got {given!r}"
-                + did_you_mean(str(given), ADAPTATION_ACCELERATIONS),
-            )
+        if self.adaptation_acceleration is not None:
+            check_adaptation_acceleration(self.adaptation_acceleration)
         self.sensors()  # checks noise and counts
         self.sampling()  # checks rate, update, filter
 
@@ -180,8 +175,12 @@ class LoopOptions:
         """
         if self.adaptation_acceleration is not None:
             return self.adaptation_acceleration
-        noisy = self.position_noise != 0.0 or self.encoder_counts is not None
+        noisy = self.measures_noise()
         return "desired" if noisy and law not in ("composite", "none") else "reference"
+
+    def measures_noise(self) -> bool:
+        """Whether the controller's positions are noisy: position noise or an encoder."""
+        return self.position_noise != 0.0 or self.encoder_counts is not None
 
     def is_default(self) -> bool:
         """Whether every option is at its default (the continuous loop)."""

@@ -116,18 +116,16 @@ static int pa_control(pa_ctx* c, double t, const double* q, const double* qdot,
     o->s_law[i] = o->s[i];
     o->tau_law[i] = applied ? applied[i] : o->tau[i];
   }
-  if (rates && c->i[PA_DESIRED_ACCELERATION]) { /* the law's regressor at qddot_d */
+  { /* Y^T s_law again where it is not the torque's Y^T s: a saturated joint's row of s zeroed,
+       or the law's regressor at qddot_d (needed for the rates only) */
+    const int desired = rates && c->i[PA_DESIRED_ACCELERATION];
+    int again = desired;
     if (c->i[PA_SAT_AWARE])
       for (i = 0; i < n; ++i)
-        if (fabs(o->tau_law[i]) >= limits[i]) o->s_law[i] = 0.0;
-    code = pa_products(c, q, qdot, o->qdot_r, qddot_d, theta, o->s_law, term, known, o->g);
-    if (code) return code;
-  } else if (c->i[PA_SAT_AWARE]) {
-    int any = 0;
-    for (i = 0; i < n; ++i)
-      if (fabs(o->tau_law[i]) >= limits[i]) { o->s_law[i] = 0.0; any = 1; }
-    if (any) {
-      code = pa_products(c, q, qdot, o->qdot_r, o->qddot_r, theta, o->s_law, term, known, o->g);
+        if (fabs(o->tau_law[i]) >= limits[i]) { o->s_law[i] = 0.0; again = 1; }
+    if (again) {
+      const double* a = desired ? qddot_d : o->qddot_r;
+      code = pa_products(c, q, qdot, o->qdot_r, a, theta, o->s_law, term, known, o->g);
       if (code) return code;
     }
   }
