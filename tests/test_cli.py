@@ -667,3 +667,14 @@ def test_consistency_is_reported_where_bodies_adapt(tmp_path: Path) -> None:
     )  # fmt: skip
     assert code == 1
     assert "bregman needs --adapt standard or payload" in stderr
+
+
+def test_the_command_line_imports_light() -> None:
+    """The command line imports neither Pinocchio nor matplotlib: its plot worker starts first."""
+    code = (
+        "import sys, pinadapt.cli.main as m; "
+        "print(sorted(k for k in ('pinocchio', 'matplotlib', 'casadi') if k in sys.modules), "
+        "list(m.COMMANDS)[:2], m.COMMANDS['run'].__name__)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["[]", "['replay',", "'run']", "pinadapt.cli.run"]

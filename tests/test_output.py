@@ -200,3 +200,56 @@ def test_plot_thinning() -> None:
         assert index[-1] == size - 1
         assert index.size <= out.PLOT_POINTS + 1
         assert np.all(np.diff(index) > 0)
+
+
+def test_a_run_log_unpickles_without_pinocchio(short_run: SimulationResult) -> None:
+    """What the plot worker receives loads where neither Pinocchio nor the simulation is."""
+    import pickle
+    import subprocess
+    import sys
+
+    from pinadapt.plots.run import RunLog
+
+    log = RunLog.of(short_run)
+    np.testing.assert_array_equal(log.e, short_run.e)
+    assert log.nv == short_run.nv
+    assert RunLog.of(log) is log
+    code = (
+        "import pickle, sys; log = pickle.loads(sys.stdin.buffer.read()); "
+        "print(log.theta_hat.shape, 'pinocchio' in sys.modules, "
+        "'pinadapt.simulation.loop' in sys.modules)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], input=pickle.dumps(log), capture_output=True, check=True
+    )
+    assert done.stdout.decode().split() == ["(501,", "5)", "False", "False"]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
+def test_the_worker_draws_what_this_process_draws(
+    tmp_path: Path, short_run: SimulationResult
+) -> None:
+    """The worker's figures, drawn side by side, are this process's; its failure raises here."""
+    from pinadapt.plots.run import plot_run
+
+    here, there = tmp_path / "here", tmp_path / "there"
+    here.mkdir()
+    there.mkdir()
+    plot_run(here, short_run, "lesson", out.PlotInfo())
+    with out.PlotWorker() as worker:
+        worker.plot(there, short_run, "lesson")()
+        missing = tmp_path / "missing"
+        with pytest.raises(OutputError):
+            worker.plot(missing, short_run, "lesson")()
+    for name in ("tracking.png", "parameters.png"):
+        assert (there / name).read_bytes() == (here / name).read_bytes()
+
+
+def test_plots_start_before_the_commands_that_draw_them() -> None:
+    """The command line starts the plot worker for replay and run only, and hands it over."""
+    started = out.plots_started(["--debug", "replay", "--quiet"])
+    with started, out.plot_worker() as first, out.plot_worker() as second:
+        assert first is second  # the started worker, not a new one
+        assert first._pool is not None or not hasattr(os, "fork")
+    with out.plots_started(["info", "panda"]), out.plot_worker() as worker:
+        assert worker is not first

@@ -6,32 +6,54 @@ Exit codes: 0 success, 1 error (one line on stderr), 2 usage error, 130 interrup
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any
 
 from .._interrupts import interrupted, watch_sigint
 from ..exceptions import DivergenceError, PinadaptError, SimulationInterrupted
 from ..settings import LOG_RATE
-from . import compare, excite, export, identify, info, replay, run, sweep, view
+from .output import plots_started
 
 __all__ = ["COMMANDS", "LOG_RATE", "build_parser", "main"]
 
-#: The commands, in the order of ``pinadapt --help``: each module has ``add_parser(commands)``
-#: (registering its subcommand and flags) and ``execute(args)`` (running it; the exit code).
-COMMANDS: dict[str, Any] = {
-    "replay": replay,
-    "run": run,
-    "compare": compare,
-    "info": info,
-    "excite": excite,
-    "identify": identify,
-    "view": view,
-    "sweep": sweep,
-    "export": export,
-}
+#: The commands' modules, in the order of ``pinadapt --help``. Each has
+#: ``add_parser(commands)`` (registering its subcommand and flags) and ``execute(args)``
+#: (running it; the exit code). They are imported when the parser is built, after
+#: :func:`main` has started the plot worker (:func:`~pinadapt.cli.output.plots_started`).
+_COMMAND_MODULES = (
+    "replay",
+    "run",
+    "compare",
+    "info",
+    "excite",
+    "identify",
+    "view",
+    "sweep",
+    "export",
+)
+
+
+class _Commands(Mapping[str, Any]):
+    """The commands by name: their modules, each imported when first looked up."""
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in _COMMAND_MODULES:
+            raise KeyError(name)
+        return importlib.import_module(f".{name}", __package__)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_COMMAND_MODULES)
+
+    def __len__(self) -> int:
+        return len(_COMMAND_MODULES)
+
+
+#: The commands by name (their modules, imported on first use).
+COMMANDS: Mapping[str, Any] = _Commands()
 
 
 class _UsageError(Exception):
@@ -75,7 +97,8 @@ def _show_warning(
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code."""
     with watch_sigint():  # Ctrl-C always ends the command, even if some library swallowed it
-        code = _main(argv)
+        with plots_started(sys.argv[1:] if argv is None else argv):
+            code = _main(argv)
         if code == 0 and interrupted():
             print("pinadapt: interrupted", file=sys.stderr)
             return 130

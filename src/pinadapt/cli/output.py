@@ -6,8 +6,10 @@ are :mod:`pinadapt.plots`. The names are re-exported here for the commands.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -19,16 +21,19 @@ from .._files import (
     write_json,
     write_result_csv,
 )
-from ..plots.run import PlotInfo, plot_parameters, plot_run, plot_tracking
+from ..plots.run import PlotInfo, RunLog, plot_parameters, plot_run, plot_tracking, run_plots
 from ..plots.style import PLOT_POINTS
 
 __all__ = [
+    "PLOTTING_COMMANDS",
     "PLOT_POINTS",
     "PlotInfo",
     "PlotWorker",
     "atomic_open",
     "plot_parameters",
     "plot_tracking",
+    "plot_worker",
+    "plots_started",
     "prepare_directory",
     "read_result_csv",
     "write_csv",
@@ -41,12 +46,15 @@ if TYPE_CHECKING:  # not at run time: output must import without Pinocchio (see 
 
 
 class PlotWorker:
-    """Draws the two plots of a run in a forked process.
+    """Draws the plots of a run in a forked process, each figure in a process of its own.
 
-    Importing matplotlib takes about as long as simulating the lesson, so a command starts
-    the worker first: it imports matplotlib on the second core while the first simulates,
-    then draws. Where ``fork`` is not available, or the worker fails, plots are drawn in this
-    process instead. Use it as a context manager.
+    Importing matplotlib takes longer than simulating the lesson, so a command starts the
+    worker first (the command line before its own imports: :func:`plots_started`): it imports
+    matplotlib on the second core while the first imports Pinocchio and simulates. It receives
+    a :class:`~pinadapt.plots.run.RunLog`, which unpickles without those imports, and forks
+    once per figure beyond the first, so the figures are drawn side by side. Where ``fork``
+    is not available, or the worker fails, plots are drawn in this process instead. Use it as
+    a context manager.
     """
 
     def __init__(self) -> None:
@@ -75,7 +83,8 @@ class PlotWorker:
         """
         info = info or PlotInfo()
         if self._pool is not None:
-            future = self._pool.submit(_plot_run, directory, result, name, info)
+            log = RunLog.of(result)
+            future = self._pool.submit(_plot_side_by_side, directory, log, name, info)
 
             def wait() -> None:
                 from concurrent.futures.process import BrokenProcessPool
@@ -83,10 +92,10 @@ class PlotWorker:
                 try:
                     future.result()
                 except BrokenProcessPool:  # the worker died: draw here instead
-                    _plot_run(directory, result, name, info)
+                    plot_run(directory, log, name, info)
 
             return wait
-        _plot_run(directory, result, name, info)
+        plot_run(directory, result, name, info)
         return lambda: None
 
     def close(self) -> None:
@@ -102,6 +111,39 @@ class PlotWorker:
         self.close()
 
 
+#: The commands that draw a run's plots: the command line starts their worker first.
+PLOTTING_COMMANDS = ("replay", "run")
+_started: list[PlotWorker] = []
+
+
+@contextlib.contextmanager
+def plots_started(argv: Sequence[str]) -> Iterator[None]:
+    """Start the plot worker now if ``argv`` names a command that plots; stop it at the end.
+
+    The command line calls this before it imports the commands (Pinocchio among them), so the
+    worker's matplotlib import runs beside them; :func:`plot_worker` then hands the command
+    this worker.
+    """
+    command = next((word for word in argv if not word.startswith("-")), None)
+    if command not in PLOTTING_COMMANDS:
+        yield
+        return
+    worker = PlotWorker()
+    _started.append(worker)
+    try:
+        yield
+    finally:
+        _started.remove(worker)
+        worker.close()
+
+
+def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
+    """The worker :func:`plots_started` started (left running), or a new one to use in ``with``."""
+    if _started:
+        return contextlib.nullcontext(_started[-1])
+    return PlotWorker()
+
+
 def _worker_start() -> None:
     import signal
 
@@ -110,5 +152,23 @@ def _worker_start() -> None:
     import matplotlib.figure  # noqa: F401
 
 
-def _plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
-    plot_run(directory, result, name, info)
+def _plot_side_by_side(directory: Path, log: RunLog, name: str, info: PlotInfo) -> None:
+    """Draw the first figure here and each other one in a forked child; raise what failed."""
+    first, *others = run_plots(directory, log, name, info)
+    children = []
+    for draw in others:
+        pid = os.fork()
+        if pid == 0:  # the child draws one figure and exits without Python's clean-up
+            code = 1
+            try:
+                draw()
+                code = 0
+            finally:
+                os._exit(code)
+        children.append((pid, draw))
+    try:
+        first()
+    finally:
+        failed = [draw for pid, draw in children if os.waitpid(pid, 0)[1] != 0]
+    for draw in failed:  # draw it here, to raise its error
+        draw()

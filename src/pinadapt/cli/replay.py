@@ -66,9 +66,9 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
 
 def execute(args: argparse.Namespace) -> int:
     """Run ``pinadapt replay``: the lesson's experiment, its files and plots; the exit code."""
-    from .output import PlotWorker
+    from .output import plot_worker
 
-    with PlotWorker() as plotter:
+    with plot_worker() as plotter:
         return _replay_with(args, plotter)
 
 

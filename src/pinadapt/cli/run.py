@@ -98,9 +98,9 @@ def run_settings(args: argparse.Namespace, config: dict[str, Any]) -> dict[str, 
 
 def execute(args: argparse.Namespace) -> int:
     """Run ``pinadapt run``: one scenario, its files and plots; the exit code."""
-    from .output import PlotWorker
+    from .output import plot_worker
 
-    with PlotWorker() as plotter:
+    with plot_worker() as plotter:
         return _run_with(args, plotter)
 
 

@@ -3,21 +3,13 @@
 Every figure names its joints as the URDF does, gives units, explains each line in its
 legend and marks the payload event (:mod:`~pinadapt.plots.run`); log axes start where the data
 are (:func:`~pinadapt.plots.style.log_floor`). matplotlib is imported on use.
+
+The names are listed in ``__init__.pyi`` and imported on first use, so that a plot worker can
+import :mod:`~pinadapt.plots.run` without Pinocchio (see :class:`~pinadapt.cli.output.PlotWorker`).
 """
 
 from __future__ import annotations
 
-from ..excitation.plot import plot_excitation
-from .run import PlotInfo, plot_parameters, plot_payload, plot_run, plot_tracking
-from .style import log_floor, save
+from .._lazy import attach
 
-__all__ = [
-    "PlotInfo",
-    "log_floor",
-    "plot_excitation",
-    "plot_parameters",
-    "plot_payload",
-    "plot_run",
-    "plot_tracking",
-    "save",
-]
+__getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -16,8 +16,9 @@ edge (:func:`save` widens the margin where tick labels need it). A log axis star
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -88,6 +89,63 @@ class PlotInfo:
         )
 
 
+@dataclass(frozen=True)
+class RunLog:
+    """The part of a run its plots draw: what a plot worker receives.
+
+    Its arrays and tuples unpickle without importing Pinocchio or the simulation, so a worker
+    started before those imports can draw it (see :class:`~pinadapt.cli.output.PlotWorker`).
+    The plot functions take a :class:`~pinadapt.simulation.loop.SimulationResult` or this.
+
+    Attributes:
+        t: Logged times [s].
+        q: Joint coordinates [rad or m], one row per time.
+        q_d: Desired joint coordinates [rad or m].
+        e: Tracking error :math:`q - q_d` [rad or m].
+        theta_hat: Parameter estimates, one row per time.
+        theta_true: True parameters (NaN where unknown).
+        parameter_names: One name per parameter (empty: unnamed).
+        event_times: Payload event times [s].
+        q_measured: Measured joint coordinates [rad or m], ``None`` for exact sensors.
+        payload_estimate: Estimated payload mass [kg] per time, ``None`` if not estimated.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    q_d: np.ndarray
+    e: np.ndarray
+    theta_hat: np.ndarray
+    theta_true: np.ndarray
+    parameter_names: tuple[str, ...] = ()
+    event_times: tuple[float, ...] = ()
+    q_measured: np.ndarray | None = None
+    payload_estimate: np.ndarray | None = None
+
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+        return int(self.q.shape[1])
+
+    @classmethod
+    def of(cls, result: SimulationResult | RunLog) -> RunLog:
+        """The plotted part of ``result`` (the arrays are shared, not copied)."""
+        if isinstance(result, RunLog):
+            return result
+        series = payload_mass_series(result)
+        return cls(
+            t=result.t,
+            q=result.q,
+            q_d=result.q_d,
+            e=result.e,
+            theta_hat=result.theta_hat,
+            theta_true=result.theta_true,
+            parameter_names=tuple(result.parameter_names or ()),
+            event_times=tuple(float(t) for t in result.event_times),
+            q_measured=getattr(result, "q_measured", None),
+            payload_estimate=None if series is None else series[1],
+        )
+
+
 def parameter_unit(name: str) -> str:
     """The unit of a standard or base parameter from its name (``""`` when unknown).
 
@@ -105,7 +163,7 @@ def parameter_unit(name: str) -> str:
 
 def plot_tracking(
     path: str | Path,
-    result: SimulationResult,
+    result: SimulationResult | RunLog,
     *,
     title: str | None = None,
     info: PlotInfo | None = None,
@@ -165,7 +223,7 @@ def plot_tracking(
 
 def plot_parameters(
     path: str | Path,
-    result: SimulationResult,
+    result: SimulationResult | RunLog,
     *,
     title: str | None = None,
     info: PlotInfo | None = None,
@@ -278,23 +336,49 @@ def plot_payload(
     return save(figure, path)
 
 
-def plot_run(directory: Path, result: SimulationResult, name: str, info: PlotInfo) -> None:
-    """All the plots of a run in ``directory``."""
-    plot_tracking(directory / "tracking.png", result, title=f"Joint tracking ({name})", info=info)
-    plot_parameters(
-        directory / "parameters.png", result, title=f"Parameter estimates ({name})", info=info
-    )
+def run_plots(
+    directory: Path, result: SimulationResult | RunLog, name: str, info: PlotInfo
+) -> list[Callable[[], Path]]:
+    """The plots of a run in ``directory``, one function per file, each drawing it when called.
+
+    ``tracking.png`` and ``parameters.png``, and ``payload.png`` when the run estimates a
+    payload mass. They share no state, so a caller may draw them in separate processes.
+    """
+    plots: list[Callable[[], Path]] = [
+        functools.partial(
+            plot_tracking,
+            directory / "tracking.png",
+            result,
+            title=f"Joint tracking ({name})",
+            info=info,
+        ),
+        functools.partial(
+            plot_parameters,
+            directory / "parameters.png",
+            result,
+            title=f"Parameter estimates ({name})",
+            info=info,
+        ),
+    ]
     series = payload_mass_series(result)
     if series is not None:
-        event = result.event_times[0] if result.event_times else None
-        true_mass = _mass_of(info.payload)
-        plot_payload(
-            directory / "payload.png",
-            *series,
-            true_mass=true_mass,
-            event_time=event,
-            title=f"Payload mass estimate ({name})",
+        plots.append(
+            functools.partial(
+                plot_payload,
+                directory / "payload.png",
+                *series,
+                true_mass=_mass_of(info.payload),
+                event_time=result.event_times[0] if result.event_times else None,
+                title=f"Payload mass estimate ({name})",
+            )
         )
+    return plots
+
+
+def plot_run(directory: Path, result: SimulationResult | RunLog, name: str, info: PlotInfo) -> None:
+    """All the plots of a run in ``directory`` (see :func:`run_plots`)."""
+    for draw in run_plots(directory, result, name, info):
+        draw()
 
 
 # --------------------------------------------------------------------------- helpers
@@ -373,6 +457,7 @@ __all__: Sequence[str] = (
     "PLOT_POINTS",
     "SMALL_MULTIPLES",
     "PlotInfo",
+    "RunLog",
     "log_floor",
     "parameter_unit",
     "payload_mass_series",
@@ -380,4 +465,5 @@ __all__: Sequence[str] = (
     "plot_payload",
     "plot_run",
     "plot_tracking",
+    "run_plots",
 )
