@@ -10,12 +10,13 @@ case is ``n/a``. Cases:
   folder (simulation, its CSV, its two plots), both with ``MPLBACKEND=Agg``, interpreter
   start-up and imports included; one warm-up each, then alternated; ``ratio`` is the median of
   the per-pair ratios lesson / ours (CPU: the children's user + system time).
-- ``simulation``: the lesson module's ``simulate()`` (imported from its folder) against ours
-  on the θ-space setup and on the 2R through Pinocchio, alternated in one process;
-  ``max_abs_diff`` compares our θ-space log with the lesson's array (both do the same
-  arithmetic: about 1e-14).
+- ``simulation``: the lesson module's ``simulate()`` (imported from its folder) against our
+  ``simulate()`` on the θ-space setup and on the 2R through Pinocchio, alternated in one
+  process, with the default backend (compiled where a C compiler exists: the targets) and
+  with the Python loop (``*_python_*`` keys: the fallback, reported); ``max_abs_diff`` compares
+  our θ-space log with the lesson's array (the same arithmetic: about 1e-14).
 - ``cpp``: the lesson's C++ program compiled once with ``g++ -std=c++17 -O2``, its whole run
-  as a subprocess (simulation and CSV), against our θ-space simulation alone.
+  as a subprocess (simulation and CSV), against our θ-space simulation alone (both backends).
 
 Three rounds (``--quick``: one; five for the C++ program).
 
@@ -40,6 +41,9 @@ import numpy as np
 from _harness import NotAvailable, Target, main, run_process, table, timed
 from _setups import lesson_setup, pin2r_setup
 
+#: Our backends in the simulation case, and the suffix of their keys: the default (what
+#: ``simulate()`` runs: compiled where a C compiler exists), then the Python loop.
+BACKENDS = {"auto": "", "python": "_python"}
 PROGRAM = "Chapter25_Lesson1.py"
 CPP = "Chapter25_Lesson1.cpp"
 TARGETS = (
@@ -51,21 +55,21 @@ TARGETS = (
         "× faster",
     ),
     Target(
-        "θ-space simulation vs the lesson's `simulate()`",
+        "θ-space simulation (default backend) vs the lesson's `simulate()`",
         "simulation.theta_ratio",
         ">=",
         8.0,
         "× faster",
     ),
     Target(
-        "2R through Pinocchio simulation vs the lesson's `simulate()`",
+        "2R through Pinocchio simulation (default backend) vs the lesson's `simulate()`",
         "simulation.pin2r_ratio",
         ">=",
         3.0,
         "× faster",
     ),
     Target(
-        "θ-space simulation vs the lesson's C++ whole run",
+        "θ-space simulation (default backend) vs the lesson's C++ whole run",
         "cpp.ours_over_cpp",
         "<=",
         5.0,
@@ -141,20 +145,32 @@ def _load_lesson() -> Any:
 def simulation(quick: bool) -> dict[str, Any]:
     lesson, theta, pin2r = _load_lesson(), lesson_setup(), pin2r_setup()
     t_final = float(lesson.T_FINAL)
-    lesson.T_FINAL = 0.05  # warm-up of both
+    lesson.T_FINAL = 0.05  # warm-up of both (and the compiled loops' build)
     lesson.simulate()
     lesson.T_FINAL = t_final
-    theta.run(0.05), pin2r.run(0.05)
-    runs = []
+    for backend in BACKENDS:
+        theta.run(0.05, backend=backend), pin2r.run(0.05, backend=backend)
+    runs: dict[str, list[tuple[float, float]]] = {"lesson": []}
     for _ in range(1 if quick else 3):
         *lesson_run, reference = timed(lesson.simulate)
-        *theta_run, ours = timed(lambda: theta.run(t_final))
-        runs.append((lesson_run, theta_run, timed(lambda: pin2r.run(t_final))[:2]))
-    out = {f"theta_{k}": v for k, v in _pairs([r[0] for r in runs], [r[1] for r in runs]).items()}
-    out |= {f"pin2r_{k}": v for k, v in _pairs([r[0] for r in runs], [r[2] for r in runs]).items()}
-    log = ours.table(lyapunov=False)[1]
-    same = log.shape == reference.shape
-    out["max_abs_diff"] = float(np.max(np.abs(log - reference))) if same else None
+        runs["lesson"].append(tuple(lesson_run))  # type: ignore[arg-type]
+        for setup, key in ((theta, "theta"), (pin2r, "pin2r")):
+            for backend, suffix in BACKENDS.items():
+                *run, result = timed(lambda s=setup, b=backend: s.run(t_final, backend=b))
+                runs.setdefault(key + suffix, []).append(tuple(run))  # type: ignore[arg-type]
+                if key == "theta":
+                    log = result.table(lyapunov=False)[1]
+                    same = log.shape == reference.shape
+                    diff = float(np.max(np.abs(log - reference))) if same else None
+                    runs.setdefault("diff" + suffix, []).append((diff, 0.0))  # type: ignore[arg-type]
+    out: dict[str, Any] = {}
+    for key in ("theta", "pin2r"):
+        for suffix in BACKENDS.values():
+            pairs = _pairs(runs["lesson"], runs[key + suffix])
+            out |= {f"{key}{suffix}_{k}": v for k, v in pairs.items()}
+    for suffix in BACKENDS.values():
+        diffs = [d for d, _ in runs["diff" + suffix]]
+        out["max_abs_diff" + suffix] = None if None in diffs else max(diffs)
     return out
 
 
@@ -171,10 +187,13 @@ def cpp(quick: bool) -> dict[str, Any]:
         )
         _once([str(binary)])
         whole = statistics.median(_once([str(binary)])[0] for _ in range(5))
-    theta = lesson_setup()
-    theta.run(0.05)
-    ours = statistics.median(timed(lambda: theta.run(8.0))[0] for _ in range(1 if quick else 3))
-    return {"cpp_whole_s": whole, "ours_s": ours, "ours_over_cpp": ours / whole}
+    theta, out, rounds = lesson_setup(), {"cpp_whole_s": whole}, 1 if quick else 3
+    for backend, suffix in BACKENDS.items():
+        theta.run(0.05, backend=backend)
+        runs = [timed(lambda b=backend: theta.run(8.0, backend=b))[0] for _ in range(rounds)]
+        ours = statistics.median(runs)
+        out |= {f"ours{suffix}_s": ours, f"ours{suffix}_over_cpp": ours / whole}
+    return out
 
 
 CASES = {"process": process, "simulation": simulation, "cpp": cpp}
@@ -195,11 +214,16 @@ def render(cases: dict[str, Any]) -> str:
             ]
         )
     for key, label in (("theta", "θ-space"), ("pin2r", "2R through Pinocchio")):
-        if "simulation" in cases:
-            c = {k.split("_", 1)[1]: v for k, v in cases["simulation"].items() if k.startswith(key)}
+        for backend, suffix in BACKENDS.items() if "simulation" in cases else ():
+            c = cases["simulation"]
+            c = {
+                k[len(key + suffix) + 1 :]: v
+                for k, v in c.items()
+                if k.startswith(key + suffix + "_")
+            }
             rows.append(
                 [
-                    f"simulation alone: lesson `simulate()` vs ours, {label}",
+                    f"simulation alone: lesson `simulate()` vs ours ({backend} backend), {label}",
                     c["lesson_s"],
                     c["ours_s"],
                     c["ratio"],
@@ -207,23 +231,24 @@ def render(cases: dict[str, Any]) -> str:
                     c["ratio_cpu"],
                 ]
             )
-    if "cpp" in cases:
+    for backend, suffix in BACKENDS.items() if "cpp" in cases else ():
         c = cases["cpp"]
         rows.append(
             [
-                "the lesson's C++ whole run (-O2) vs our θ-space simulation",
+                f"the lesson's C++ whole run (-O2) vs our θ-space simulation ({backend} backend)",
                 c["cpp_whole_s"],
-                c["ours_s"],
-                c["cpp_whole_s"] / c["ours_s"],
+                c[f"ours{suffix}_s"],
+                c["cpp_whole_s"] / c[f"ours{suffix}_s"],
                 "",
                 "",
             ]
         )
     header = ["comparison", "lesson [s]", "ours [s]", "lesson / ours", "CPU [s] lesson / ours"]
     text = table([*header, "lesson / ours (CPU)"], rows)
-    if cases.get("simulation", {}).get("max_abs_diff") is not None:
-        diff = cases["simulation"]["max_abs_diff"]
-        text += f"\n\nSame work: max |ours − lesson| over the θ-space log = {diff:.2g}."
+    simulated = cases.get("simulation", {})
+    if simulated.get("max_abs_diff") is not None:
+        diffs = [f"{simulated['max_abs_diff' + s]:.2g} ({b})" for b, s in BACKENDS.items()]
+        text += f"\n\nSame work: max |ours − lesson| over the θ-space log = {', '.join(diffs)}."
     return text
 
 
