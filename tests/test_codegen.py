@@ -200,3 +200,16 @@ def test_the_smallest_eigenvalue_is_numpys(rng: np.random.Generator) -> None:
             found = function(n, A.ctypes.data, work.ctypes.data)
             expected = np.linalg.eigvalsh(A)[0]
             assert found == pytest.approx(expected, rel=1e-12, abs=1e-12 * np.abs(A).max())
+
+
+def test_a_source_is_read_again_when_it_changes(tmp_path: Path) -> None:
+    """codegen.source remembers a C file's text until the file changes."""
+    from pinadapt import codegen
+
+    (tmp_path / "c").mkdir()
+    file = tmp_path / "c" / "part.c"
+    file.write_text("int a;\n")
+    module = str(tmp_path / "module.py")
+    assert codegen.source(module, "part.c") == "int a;\n"
+    file.write_text("int a, b;\n")
+    assert codegen.source(module, "part.c") == "int a, b;\n"

@@ -12,6 +12,7 @@ and by the deployable controller's compiled form and its C export, :mod:`pinadap
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from .cache import cache_dir, load_library, private_folder, untrusted
@@ -32,5 +33,18 @@ __all__ = [
 
 
 def source(package_file: str, name: str) -> str:
-    """The text of the C file ``c/<name>`` next to the module ``package_file``."""
-    return (Path(package_file).parent / "c" / name).read_text(encoding="utf-8")
+    """The text of the C file ``c/<name>`` next to the module ``package_file``.
+
+    Read once per process and again only when the file changes (its modification time or
+    size), so that building a run's libraries' keys does not read the engine each time.
+    """
+    path = os.path.join(os.path.dirname(package_file), "c", name)
+    info = os.stat(path)
+    stamp = (path, info.st_mtime_ns, info.st_size)
+    text = _SOURCES.get(stamp)
+    if text is None:
+        text = _SOURCES[stamp] = Path(path).read_text(encoding="utf-8")
+    return text
+
+
+_SOURCES: dict[tuple[str, int, int], str] = {}

@@ -7,8 +7,10 @@ work sizes in ``name_work``; dense matrices are column-major.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -167,23 +169,31 @@ def sources_digest(classes: Sequence[type], files: Sequence[Path] = ()) -> str:
     Remembered per (path, mtime, size) in this process. Part of a library's key, so that an
     edited component compiles anew.
     """
-    found = set(files)
+    found = {str(file) for file in files}
     for cls in classes:
-        for klass in cls.__mro__:
-            try:
-                path = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
-            except TypeError:
-                path = None
-            if path and "pinadapt" in path:
-                found.add(Path(path))
+        found.update(_class_files(cls))
     stamps = []
     for file in sorted(found):
-        info = file.stat()
-        stamps.append((str(file), info.st_mtime_ns, info.st_size))
+        info = os.stat(file)
+        stamps.append((file, info.st_mtime_ns, info.st_size))
     stamp = tuple(stamps)
     if stamp not in _DIGESTS:
         digest = hashlib.sha256()
         for file in sorted(found):
-            digest.update(file.read_bytes())
+            digest.update(Path(file).read_bytes())
         _DIGESTS[stamp] = digest.hexdigest()[:32]
     return _DIGESTS[stamp]
+
+
+@functools.cache
+def _class_files(cls: type) -> frozenset[str]:
+    """The pinadapt source files of ``cls`` and its bases (a class's file does not move)."""
+    found = set()
+    for klass in cls.__mro__:
+        try:
+            path = inspect.getsourcefile(klass) if klass.__module__ != "builtins" else None
+        except TypeError:
+            path = None
+        if path and "pinadapt" in path:
+            found.add(path)
+    return frozenset(found)
