@@ -53,3 +53,20 @@ def _physical_replay(law: str, gamma: float | None) -> tuple[SimulationResult, t
         result, restarts = run_watching_restarts(experiment)
         return result, tuple(restarts)
     return experiment.run(lyapunov=False), ()
+
+
+def physical_replay_run(law: str = "gradient", gamma: float | None = None) -> SimulationResult:
+    """The run of ``pinadapt replay --physical`` under ``law``, as the command runs it.
+
+    On the default backend (``auto``: the compiled loop where a compiler exists, which equals
+    the Python loop to 1e-10, see test_compiled.py), not the tests' Python default; the
+    restarts of the composite law are :func:`physical_replay`'s (Python's) to watch.
+    """
+    return _default_run(law, gamma)
+
+
+@cache
+def _default_run(law: str, gamma: float | None) -> SimulationResult:
+    options = None if gamma is None else {"Gamma": gamma}
+    experiment = physical_lesson_experiment(law=law, law_options=options)
+    return experiment.run(lyapunov=False, backend="auto")

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from _replays import physical_replay
+from _replays import physical_replay_run
 from pinadapt.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +86,7 @@ def test_results_table_is_what_the_runs_give() -> None:
     text = README.read_text(encoding="utf-8")
     stated = readme_results.read(text)
     computed = {
-        label: readme_results.figures(physical_replay(law, gamma)[0])
+        label: readme_results.figures(physical_replay_run(law, gamma))
         for label, (_, law, gamma) in readme_results.CASES.items()
     }
     assert readme_results.differences(stated, computed) == []
