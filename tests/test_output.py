@@ -253,3 +253,18 @@ def test_plots_start_before_the_commands_that_draw_them() -> None:
         assert first._pool is not None or not hasattr(os, "fork")
     with out.plots_started(["info", "panda"]), out.plot_worker() as worker:
         assert worker is not first
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
+def test_extra_drawings_and_a_worker_that_did_not_start(
+    tmp_path: Path, short_run: SimulationResult
+) -> None:
+    """Extra drawings are drawn beside the run's; a worker that failed to start draws here."""
+    import functools
+
+    note = tmp_path / "note.txt"
+    extra = [functools.partial(Path.write_text, note, "drawn")]
+    with out.PlotWorker(preload=("pinadapt.no_such_module",)) as broken:
+        broken.plot(tmp_path, short_run, "lesson", extra=extra)()
+    assert note.read_text() == "drawn"
+    _only(tmp_path, "tracking.png", "parameters.png", "note.txt")

@@ -6,7 +6,7 @@ import argparse
 import signal
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -132,15 +132,19 @@ def finish_run(
     lesson_columns: bool,
     plotter: Any = None,
     log_error: bool = False,
+    extra_plots: Sequence[Callable[[], object]] = (),
 ) -> None:
-    """Write results.csv, the plots (unless ``plotter`` is ``None``) and summary.json."""
+    """Write results.csv, the plots (unless ``plotter`` is ``None``) and summary.json.
+
+    ``extra_plots``: further drawings the plotter draws beside the run's (picklable).
+    """
     from .output import PlotInfo, write_json, write_result_csv
 
     # The plots are drawn by the worker process while this one writes the table.
     wait = None
     if plotter is not None:
         info = PlotInfo.of(setup, log_error=log_error)
-        wait = plotter.plot(out, result, setup.name, info)
+        wait = plotter.plot(out, result, setup.name, info, extra=extra_plots)
     write_result_csv(out / "results.csv", result, lyapunov=not lesson_columns)
     if wait is not None:
         wait()

@@ -27,6 +27,7 @@ from ..plots.style import PLOT_POINTS
 __all__ = [
     "PLOTTING_COMMANDS",
     "PLOT_POINTS",
+    "PRELOAD",
     "PlotInfo",
     "PlotWorker",
     "atomic_open",
@@ -57,7 +58,7 @@ class PlotWorker:
     a context manager.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, preload: Sequence[str] = ()) -> None:
         self._pool: Any = None
         if "fork" in multiprocessing.get_all_start_methods():
             from concurrent.futures import ProcessPoolExecutor
@@ -66,6 +67,7 @@ class PlotWorker:
                 max_workers=1,
                 mp_context=multiprocessing.get_context("fork"),
                 initializer=_worker_start,
+                initargs=(tuple(preload),),
             )
             self._pool.submit(int)  # start the worker (and its matplotlib import) now
 
@@ -75,27 +77,39 @@ class PlotWorker:
         result: SimulationResult,
         name: str,
         info: PlotInfo | None = None,
+        extra: Sequence[Callable[[], object]] = (),
     ) -> Callable[[], None]:
         """Start writing the plots of ``result`` in ``directory`` (see :mod:`.plots`).
+
+        ``extra``: further drawings (picklable callables, e.g. a ``functools.partial`` of
+        :func:`~pinadapt.excitation.plot.plot_excitation`), drawn beside the run's.
 
         Returns a function that waits until all are written (and raises what went wrong),
         so the caller can write its other files meanwhile.
         """
+        from concurrent.futures.process import BrokenProcessPool
+
         info = info or PlotInfo()
         if self._pool is not None:
             log = RunLog.of(result)
-            future = self._pool.submit(_plot_side_by_side, directory, log, name, info)
+            drawings = (*run_plots(directory, log, name, info), *extra)
+            try:
+                future = self._pool.submit(_side_by_side, drawings)
+            except BrokenProcessPool:  # the worker did not start: draw here instead
+                self.close()
+            else:
 
-            def wait() -> None:
-                from concurrent.futures.process import BrokenProcessPool
+                def wait() -> None:
+                    try:
+                        future.result()
+                    except BrokenProcessPool:  # the worker died: draw here instead
+                        for draw in drawings:
+                            draw()
 
-                try:
-                    future.result()
-                except BrokenProcessPool:  # the worker died: draw here instead
-                    plot_run(directory, log, name, info)
-
-            return wait
+                return wait
         plot_run(directory, result, name, info)
+        for draw in extra:
+            draw()
         return lambda: None
 
     def close(self) -> None:
@@ -113,6 +127,8 @@ class PlotWorker:
 
 #: The commands that draw a run's plots: the command line starts their worker first.
 PLOTTING_COMMANDS = ("replay", "run")
+#: What the worker of a command imports while it waits (``run`` also draws the excitation).
+PRELOAD = {"run": ("pinadapt.excitation.plot",)}
 _started: list[PlotWorker] = []
 
 
@@ -128,7 +144,7 @@ def plots_started(argv: Sequence[str]) -> Iterator[None]:
     if command not in PLOTTING_COMMANDS:
         yield
         return
-    worker = PlotWorker()
+    worker = PlotWorker(preload=PRELOAD.get(command, ()))
     _started.append(worker)
     try:
         yield
@@ -144,17 +160,21 @@ def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
     return PlotWorker()
 
 
-def _worker_start() -> None:
+def _worker_start(preload: tuple[str, ...] = ()) -> None:
+    import importlib
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     import matplotlib.backends.backend_agg
     import matplotlib.figure  # noqa: F401
 
+    for module in preload:  # what the drawings it will receive unpickle into
+        importlib.import_module(module)
 
-def _plot_side_by_side(directory: Path, log: RunLog, name: str, info: PlotInfo) -> None:
-    """Draw the first figure here and each other one in a forked child; raise what failed."""
-    first, *others = run_plots(directory, log, name, info)
+
+def _side_by_side(drawings: Sequence[Callable[[], object]]) -> None:
+    """Call the first drawing here and each other one in a forked child; raise what failed."""
+    first, *others = drawings
     children = []
     for draw in others:
         pid = os.fork()

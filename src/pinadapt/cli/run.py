@@ -142,9 +142,9 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     )
     summary = summarize(result)
     finish_run(
-        out, setup, result, summary, lesson_columns=False, plotter=plotter, log_error=args.log_error
-    )
-    _report_excitation(excitation, robot, out)
+        out, setup, result, summary, lesson_columns=False, plotter=plotter,
+        log_error=args.log_error, extra_plots=_excitation_plot(excitation, robot, out),
+    )  # fmt: skip
     print_summary(result, quiet=args.quiet, summary=summary)
     print_files(out, args.quiet)
     _warn_unexcited(excitation)
@@ -152,11 +152,16 @@ def _run_with(args: argparse.Namespace, plotter: Any) -> int:
     return 0
 
 
-def _report_excitation(excitation: list[Any], robot: Any, out: Path) -> None:
-    if excitation:
-        from ..excitation.plot import plot_excitation
+def _excitation_plot(excitation: list[Any], robot: Any, out: Path) -> list[Any]:
+    """``excitation.png``'s drawing, for the plot worker (none without a measured motion)."""
+    if not excitation:
+        return []
+    import functools
 
-        plot_excitation(excitation[0], out / "excitation.png", title=f"{robot.name}: actual motion")
+    from ..excitation.plot import plot_excitation
+
+    title = f"{robot.name}: actual motion"
+    return [functools.partial(plot_excitation, excitation[0], out / "excitation.png", title=title)]
 
 
 def _warn_unexcited(excitation: list[Any]) -> None:

@@ -18,17 +18,15 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
     that dominates it; red below the threshold. Right: the smallest eigenvalue in each
     sliding window over time (persistent excitation holds where it stays above the line).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure  # no pyplot: no global state, a lighter import
     from matplotlib.patches import Patch
 
     ex = excitation
     n = len(ex.directions)
-    fig, (left, right) = plt.subplots(
-        1, 2, figsize=(max(9.0, 4.0 + 0.22 * n), 4.8), gridspec_kw={"width_ratios": [2.2, 1]}
-    )
+    fig = Figure(figsize=(max(9.0, 4.0 + 0.22 * n), 4.8))
+    FigureCanvasAgg(fig)
+    left, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [2.2, 1]})
     positive = ex.eigenvalues[ex.eigenvalues > 0]
     floor = max(ex.threshold * 1e-4, float(np.min(positive, initial=1.0)) / 10)
     values = np.maximum(ex.eigenvalues, floor)
@@ -72,7 +70,6 @@ def plot_excitation(excitation: Excitation, path: str | Path, *, title: str = ""
         fig.suptitle(title)
     fig.tight_layout()
     target = Path(path)
-    with atomic_open(target, "wb") as file:
-        fig.savefig(file, format="png", dpi=110)
-    plt.close(fig)
+    with atomic_open(target, "wb") as file:  # zlib level 1: fast, about 10 % larger
+        fig.savefig(file, format="png", dpi=110, pil_kwargs={"compress_level": 1})
     return target
