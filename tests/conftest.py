@@ -4,12 +4,20 @@ Robots are shared between tests, so tests must not modify them (``Robot`` method
 ``with_payload`` returns a new robot).
 """
 
+# ruff: noqa: E402 (the BLAS threads are set before NumPy is imported)
 from __future__ import annotations
 
 import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+
+# One BLAS thread per process (set before NumPy loads OpenBLAS; pytest-xdist's workers and the
+# tests' subprocesses inherit it). pinadapt's matrices are small: extra BLAS threads only spin
+# between calls, and with two workers on two cores each one's spinning threads take the other
+# worker's core (measured: 10-20 % of a test's CPU time). Dask's workers do the same by default.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
 import numpy as np
 import pytest
