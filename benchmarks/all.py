@@ -29,6 +29,7 @@ SUITE = (
     "hardware_loop",
     "matrix",
     "laws",
+    "composite_kappa",
     "bregman",
     "excitation",
     "sweep",
