@@ -246,8 +246,9 @@ def render(cases: dict[str, Any]) -> str:
     header = ["comparison", "lesson [s]", "ours [s]", "lesson / ours", "CPU [s] lesson / ours"]
     text = table([*header, "lesson / ours (CPU)"], rows)
     simulated = cases.get("simulation", {})
-    if simulated.get("max_abs_diff") is not None:
-        diffs = [f"{simulated['max_abs_diff' + s]:.2g} ({b})" for b, s in BACKENDS.items()]
+    found = {b: simulated.get("max_abs_diff" + s) for b, s in BACKENDS.items()}
+    if any(diff is not None for diff in found.values()):
+        diffs = [f"{'n/a' if d is None else f'{d:.2g}'} ({b})" for b, d in found.items()]
         text += f"\n\nSame work: max |ours − lesson| over the θ-space log = {', '.join(diffs)}."
     return text
 

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from _processes import alive, children
 from pinadapt.cli.output import read_result_csv
 
 #: The CLI in a child process that prints one line when its simulation reports progress.
@@ -96,3 +101,31 @@ def test_physical_side_by_side_columns_line_up(tmp_path: Path) -> None:
     for row in rows:
         assert row[left - 1] == " " != row[left], row
         assert row[right - 1] == " " != row[right], row
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+def test_sigterm_ends_replay_and_its_plot_worker(tmp_path: Path) -> None:
+    """SIGTERM ends `pinadapt replay` with 143 and takes its plot worker along."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pinadapt", "replay", "--t-final", "60", "--out", str(tmp_path)],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 30
+        while not workers and time.monotonic() < deadline:
+            workers = children(process.pid)
+            time.sleep(0.05)
+        assert workers, "no plot worker started"
+        time.sleep(1.0)  # the command is simulating now
+        process.send_signal(signal.SIGTERM)
+        assert process.wait(timeout=30) == 143
+        deadline = time.monotonic() + 10
+        while any(map(alive, workers)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(map(alive, workers)), "the plot worker outlived `pinadapt replay`"
+    finally:
+        for pid in [process.pid, *workers]:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+        process.communicate()

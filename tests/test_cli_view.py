@@ -21,6 +21,7 @@ import pytest
 import pinadapt
 from _browser import changed_fraction, line_points, needs_chromium, scene_commands, screenshot
 from _chains import load_example
+from _processes import alive, children
 from pinadapt.cli.main import main
 from pinadapt.cli.output import read_result_csv
 from pinadapt.cli.view import result_from_columns
@@ -147,26 +148,6 @@ def test_view_html_renders_the_arm_in_chromium(viewed_run: dict[str, Any], tmp_p
     assert changed_fraction(blank, rendered) > 0.005
 
 
-def _children(pid: int) -> list[int]:
-    """The processes whose parent is ``pid`` (from /proc)."""
-    found = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        with contextlib.suppress(OSError):
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-            if int(fields[1]) == pid:
-                found.append(int(stat.parent.name))
-    return found
-
-
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie waiting to be reaped does not)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 def _wait_for_line(process: subprocess.Popen[str], prefix: str, timeout: float) -> str:
     """The first stdout line of ``process`` starting with ``prefix``."""
     assert process.stdout is not None
@@ -203,14 +184,14 @@ def test_a_stopped_view_leaves_no_meshcat_server(
     try:
         line = _wait_for_line(process, "meshcat viewer at http://127.0.0.1:", timeout=120)
         assert line.rstrip().endswith("(Ctrl-C to stop)")
-        servers = _children(process.pid)
+        servers = children(process.pid)
         assert servers, "no meshcat server child"
         process.send_signal(signum)
         assert process.wait(timeout=30) == code
         deadline = time.monotonic() + 10
-        while any(map(_alive, servers)) and time.monotonic() < deadline:
+        while any(map(alive, servers)) and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert not any(map(_alive, servers)), "a meshcat server outlived `pinadapt view`"
+        assert not any(map(alive, servers)), "a meshcat server outlived `pinadapt view`"
     finally:
         for pid in [process.pid, *servers]:
             with contextlib.suppress(OSError):

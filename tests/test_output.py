@@ -268,3 +268,40 @@ def test_extra_drawings_and_a_worker_that_did_not_start(
         broken.plot(tmp_path, short_run, "lesson", extra=extra)()
     assert note.read_text() == "drawn"
     _only(tmp_path, "tracking.png", "parameters.png", "note.txt")
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
+def test_closing_stops_a_busy_worker(tmp_path: Path, short_run: SimulationResult) -> None:
+    """close() ends a worker that is still drawing (an interrupted command does not wait)."""
+    import functools
+    import time
+
+    worker = out.PlotWorker()
+    worker.plot(tmp_path, short_run, "lesson", extra=[functools.partial(time.sleep, 60.0)])
+    processes = list(worker._pool._processes.values())
+    worker.close()
+    deadline = time.monotonic() + 10.0
+    while any(p.is_alive() for p in processes) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(p.is_alive() for p in processes)
+
+
+def test_drawings_without_a_fork_are_drawn_here(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Where no process can be forked, every drawing is drawn in the calling process."""
+    import functools
+
+    def no_fork() -> int:
+        raise BlockingIOError("no processes left")
+
+    monkeypatch.setattr(os, "fork", no_fork)
+    files = [tmp_path / f"{k}.txt" for k in range(3)]
+    out._side_by_side([functools.partial(Path.write_text, f, "drawn") for f in files])
+    assert [f.read_text() for f in files] == ["drawn"] * 3
+
+
+def test_help_starts_no_worker() -> None:
+    """``replay --help`` starts no plot worker (it plots nothing)."""
+    with out.plots_started(["replay", "--help"]):
+        assert not out._started

@@ -106,9 +106,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str] | None) -> int:
-    parser = build_parser()
     debug = "--debug" in (sys.argv[1:] if argv is None else argv)
     try:
+        parser = build_parser()  # imports the commands: Ctrl-C here is an interruption too
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help(sys.stderr)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -21,6 +22,7 @@ from .._files import (
     write_json,
     write_result_csv,
 )
+from .._interrupts import sigterm_exits
 from ..plots.run import PlotInfo, RunLog, plot_parameters, plot_run, plot_tracking, run_plots
 from ..plots.style import PLOT_POINTS
 
@@ -63,13 +65,16 @@ class PlotWorker:
         if "fork" in multiprocessing.get_all_start_methods():
             from concurrent.futures import ProcessPoolExecutor
 
-            self._pool = ProcessPoolExecutor(
-                max_workers=1,
-                mp_context=multiprocessing.get_context("fork"),
-                initializer=_worker_start,
-                initargs=(tuple(preload),),
-            )
-            self._pool.submit(int)  # start the worker (and its matplotlib import) now
+            try:
+                self._pool = ProcessPoolExecutor(
+                    max_workers=1,
+                    mp_context=multiprocessing.get_context("fork"),
+                    initializer=_worker_start,
+                    initargs=(tuple(preload),),
+                )
+                self._pool.submit(int)  # start the worker (and its matplotlib import) now
+            except OSError:  # no process to be had (EAGAIN): draw in this process
+                self.close()
 
     def plot(
         self,
@@ -113,10 +118,20 @@ class PlotWorker:
         return lambda: None
 
     def close(self) -> None:
-        """Stop the worker."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+        """Stop the worker, also if it is busy (an interrupted command does not wait for it).
+
+        A finished command has waited for its plots, so the worker is idle here. Python has no
+        public way to stop a busy pool's worker before 3.14 (``terminate_workers``), so its
+        processes are read from the pool; a worker left running would keep the interpreter's
+        exit waiting for it (a second Ctrl-C hung there).
+        """
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            if process.is_alive():
+                process.terminate()  # first: a second Ctrl-C may cut this method short
+        pool.shutdown(wait=False, cancel_futures=True)
 
     def __enter__(self) -> PlotWorker:
         return self
@@ -130,6 +145,8 @@ PLOTTING_COMMANDS = ("replay", "run")
 #: What the worker of a command imports while it waits (``run`` also draws the excitation).
 PRELOAD = {"run": ("pinadapt.excitation.plot",)}
 _started: list[PlotWorker] = []
+#: prctl's option that sends a process a signal when its parent ends (Linux).
+_PR_SET_PDEATHSIG = 1
 
 
 @contextlib.contextmanager
@@ -141,16 +158,17 @@ def plots_started(argv: Sequence[str]) -> Iterator[None]:
     this worker.
     """
     command = next((word for word in argv if not word.startswith("-")), None)
-    if command not in PLOTTING_COMMANDS:
+    if command not in PLOTTING_COMMANDS or {"-h", "--help"} & set(argv):
         yield
         return
-    worker = PlotWorker(preload=PRELOAD.get(command, ()))
-    _started.append(worker)
-    try:
-        yield
-    finally:
-        _started.remove(worker)
-        worker.close()
+    with sigterm_exits():  # SIGTERM ends the command through the exit below, worker and all
+        worker = PlotWorker(preload=PRELOAD.get(command, ()))
+        _started.append(worker)
+        try:
+            yield
+        finally:
+            _started.remove(worker)
+            worker.close()
 
 
 def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
@@ -160,11 +178,25 @@ def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
     return PlotWorker()
 
 
+def _end_with_parent() -> None:
+    """SIGTERM this process when its parent ends, even by SIGKILL (Linux; elsewhere nothing)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
 def _worker_start(preload: tuple[str, ...] = ()) -> None:
     import importlib
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    # SIGTERM ends the worker (the parent's handler, inherited by the fork, raises SystemExit,
+    # which the pool's loop would catch and outlive): close() and the parent's end send it.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _end_with_parent()
     import matplotlib.backends.backend_agg
     import matplotlib.figure  # noqa: F401
 
@@ -175,19 +207,25 @@ def _worker_start(preload: tuple[str, ...] = ()) -> None:
 def _side_by_side(drawings: Sequence[Callable[[], object]]) -> None:
     """Call the first drawing here and each other one in a forked child; raise what failed."""
     first, *others = drawings
-    children = []
-    for draw in others:
-        pid = os.fork()
-        if pid == 0:  # the child draws one figure and exits without Python's clean-up
-            code = 1
-            try:
-                draw()
-                code = 0
-            finally:
-                os._exit(code)
-        children.append((pid, draw))
+    children, here = [], [first]
     try:
-        first()
+        for draw in others:
+            try:
+                pid = os.fork()
+            except OSError:  # no process to be had: draw it here
+                here.append(draw)
+                continue
+            if pid == 0:  # the child draws one figure and exits without Python's clean-up
+                code = 1
+                try:
+                    _end_with_parent()  # a stopped worker stops its drawings
+                    draw()
+                    code = 0
+                finally:
+                    os._exit(code)
+            children.append((pid, draw))
+        for draw in here:
+            draw()
     finally:
         failed = [draw for pid, draw in children if os.waitpid(pid, 0)[1] != 0]
     for draw in failed:  # draw it here, to raise its error

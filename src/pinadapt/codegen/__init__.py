@@ -40,11 +40,12 @@ def source(package_file: str, name: str) -> str:
     """
     path = os.path.join(os.path.dirname(package_file), "c", name)
     info = os.stat(path)
-    stamp = (path, info.st_mtime_ns, info.st_size)
-    text = _SOURCES.get(stamp)
-    if text is None:
-        text = _SOURCES[stamp] = Path(path).read_text(encoding="utf-8")
-    return text
+    stamp = (info.st_mtime_ns, info.st_ctime_ns, info.st_size)  # ctime: also a kept mtime
+    known = _SOURCES.get(path)
+    if known is None or known[0] != stamp:
+        known = _SOURCES[path] = (stamp, Path(path).read_text(encoding="utf-8"))
+    return known[1]
 
 
-_SOURCES: dict[tuple[str, int, int], str] = {}
+#: The text of each C file read, with the stamp it was read at.
+_SOURCES: dict[str, tuple[tuple[int, int, int], str]] = {}

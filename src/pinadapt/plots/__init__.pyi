@@ -1,5 +1,7 @@
 # The public names of pinadapt.plots, read by type checkers and by pinadapt._lazy.
 from ..excitation.plot import plot_excitation as plot_excitation
+from . import run as run
+from . import style as style
 from .run import PlotInfo as PlotInfo
 from .run import RunLog as RunLog
 from .run import plot_parameters as plot_parameters
