@@ -225,24 +225,52 @@ def test_a_run_log_unpickles_without_pinocchio(short_run: SimulationResult) -> N
     assert done.stdout.decode().split() == ["(501,", "5)", "False", "False"]
 
 
+#: A single-threaded process for the worker's tests: pytest-xdist's workers run threads, in
+#: which the plot worker does not fork (see PlotWorker).
+FRESH = """
+import functools, pickle, sys, time
+from pathlib import Path
+from pinadapt.cli import output as out
+run, folder = pickle.loads(Path(sys.argv[1]).read_bytes()), Path(sys.argv[2])
+"""
+
+
+def _in_a_fresh_process(tmp_path: Path, run: SimulationResult, code: str) -> list[str]:
+    """``code`` run after :data:`FRESH` in a new interpreter (``run``, ``folder`` given)."""
+    import pickle
+    import subprocess
+    import sys
+
+    data = tmp_path / "run.pickle"
+    data.write_bytes(pickle.dumps(run))
+    command = [sys.executable, "-c", FRESH + code, str(data), str(tmp_path)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
+
+
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
 def test_the_worker_draws_what_this_process_draws(
     tmp_path: Path, short_run: SimulationResult
 ) -> None:
     """The worker's figures, drawn side by side, are this process's; its failure raises here."""
-    from pinadapt.plots.run import plot_run
-
-    here, there = tmp_path / "here", tmp_path / "there"
-    here.mkdir()
-    there.mkdir()
-    plot_run(here, short_run, "lesson", out.PlotInfo())
-    with out.PlotWorker() as worker:
-        worker.plot(there, short_run, "lesson")()
-        missing = tmp_path / "missing"
-        with pytest.raises(OutputError):
-            worker.plot(missing, short_run, "lesson")()
-    for name in ("tracking.png", "parameters.png"):
-        assert (there / name).read_bytes() == (here / name).read_bytes()
+    code = """
+from pinadapt.plots.run import plot_run
+from pinadapt import OutputError
+here, there = folder / "here", folder / "there"
+here.mkdir(); there.mkdir()
+plot_run(here, run, "lesson", out.PlotInfo())
+with out.PlotWorker() as worker:
+    print(worker._pool is not None)
+    worker.plot(there, run, "lesson")()
+    try:
+        worker.plot(folder / "missing", run, "lesson")()
+    except OutputError:
+        print("raised")
+for name in ("tracking.png", "parameters.png"):
+    print((there / name).read_bytes() == (here / name).read_bytes())
+"""
+    assert _in_a_fresh_process(tmp_path, short_run, code) == ["True", "raised", "True", "True"]
 
 
 def test_plots_start_before_the_commands_that_draw_them() -> None:
@@ -250,7 +278,6 @@ def test_plots_start_before_the_commands_that_draw_them() -> None:
     started = out.plots_started(["--debug", "replay", "--quiet"])
     with started, out.plot_worker() as first, out.plot_worker() as second:
         assert first is second  # the started worker, not a new one
-        assert first._pool is not None or not hasattr(os, "fork")
     with out.plots_started(["info", "panda"]), out.plot_worker() as worker:
         assert worker is not first
 
@@ -260,30 +287,48 @@ def test_extra_drawings_and_a_worker_that_did_not_start(
     tmp_path: Path, short_run: SimulationResult
 ) -> None:
     """Extra drawings are drawn beside the run's; a worker that failed to start draws here."""
-    import functools
-
-    note = tmp_path / "note.txt"
-    extra = [functools.partial(Path.write_text, note, "drawn")]
-    with out.PlotWorker(preload=("pinadapt.no_such_module",)) as broken:
-        broken.plot(tmp_path, short_run, "lesson", extra=extra)()
-    assert note.read_text() == "drawn"
-    _only(tmp_path, "tracking.png", "parameters.png", "note.txt")
+    code = """
+note = folder / "note.txt"
+extra = [functools.partial(Path.write_text, note, "drawn")]
+with out.PlotWorker(preload=("pinadapt.no_such_module",)) as broken:
+    broken.plot(folder, run, "lesson", extra=extra)()
+print(note.read_text(), sorted(p.name for p in folder.glob("*.png")))
+"""
+    found = _in_a_fresh_process(tmp_path, short_run, code)
+    assert found == ["drawn", "['parameters.png',", "'tracking.png']"]
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
 def test_closing_stops_a_busy_worker(tmp_path: Path, short_run: SimulationResult) -> None:
     """close() ends a worker that is still drawing (an interrupted command does not wait)."""
-    import functools
-    import time
+    code = """
+worker = out.PlotWorker()
+worker.plot(folder, run, "lesson", extra=[functools.partial(time.sleep, 60.0)])
+processes = list(worker._pool._processes.values())
+worker.close()
+deadline = time.monotonic() + 10.0
+while any(p.is_alive() for p in processes) and time.monotonic() < deadline:
+    time.sleep(0.05)
+print(len(processes), any(p.is_alive() for p in processes))
+"""
+    assert _in_a_fresh_process(tmp_path, short_run, code) == ["1", "False"]
 
-    worker = out.PlotWorker()
-    worker.plot(tmp_path, short_run, "lesson", extra=[functools.partial(time.sleep, 60.0)])
-    processes = list(worker._pool._processes.values())
-    worker.close()
-    deadline = time.monotonic() + 10.0
-    while any(p.is_alive() for p in processes) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not any(p.is_alive() for p in processes)
+
+def test_no_fork_beside_other_threads(tmp_path: Path, short_run: SimulationResult) -> None:
+    """A process that runs another thread draws the plots itself (a fork could deadlock)."""
+    import threading
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        with out.PlotWorker() as worker:
+            assert worker._pool is None
+            worker.plot(tmp_path, short_run, "lesson")()
+    finally:
+        stop.set()
+        other.join()
+    _only(tmp_path, "tracking.png", "parameters.png")
 
 
 def test_drawings_without_a_fork_are_drawn_here(

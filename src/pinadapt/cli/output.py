@@ -56,13 +56,14 @@ class PlotWorker:
     matplotlib on the second core while the first imports Pinocchio and simulates. It receives
     a :class:`~pinadapt.plots.run.RunLog`, which unpickles without those imports, and forks
     once per figure beyond the first, so the figures are drawn side by side. Where ``fork``
-    is not available, or the worker fails, plots are drawn in this process instead. Use it as
-    a context manager.
+    is not available, where this process runs other threads (a fork copies the locks they
+    hold, and the child can wait on one forever), or where the worker fails, plots are drawn
+    in this process instead. Use it as a context manager.
     """
 
     def __init__(self, preload: Sequence[str] = ()) -> None:
         self._pool: Any = None
-        if "fork" in multiprocessing.get_all_start_methods():
+        if _can_fork():
             from concurrent.futures import ProcessPoolExecutor
 
             try:
@@ -178,6 +179,13 @@ def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
     return PlotWorker()
 
 
+def _can_fork() -> bool:
+    """Whether this process may fork: ``fork`` exists and no other Python thread runs."""
+    import threading
+
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+
+
 def _end_with_parent() -> None:
     """SIGTERM this process when its parent ends, even by SIGKILL (Linux; elsewhere nothing)."""
     if sys.platform.startswith("linux"):
@@ -211,6 +219,8 @@ def _side_by_side(drawings: Sequence[Callable[[], object]]) -> None:
     try:
         for draw in others:
             try:
+                if not _can_fork():
+                    raise OSError("not forking a process that runs threads")
                 pid = os.fork()
             except OSError:  # no process to be had: draw it here
                 here.append(draw)
