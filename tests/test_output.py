@@ -350,3 +350,23 @@ def test_help_starts_no_worker() -> None:
     """``replay --help`` starts no plot worker (it plots nothing)."""
     with out.plots_started(["replay", "--help"]):
         assert not out._started
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the plot worker needs fork")
+def test_a_worker_stopped_at_once_does_not_run_this_process_code(
+    tmp_path: Path, short_run: SimulationResult
+) -> None:
+    """A worker stopped at once dies, not raising SystemExit in its copy of the command."""
+    # A command catching SystemExit as pytest does: a copy that caught it would run on and print
+    # (seen once in the suite, a copied xdist worker that outlived it; the race is narrow).
+    code = """
+from pinadapt._interrupts import sigterm_exits
+with sigterm_exits():
+    for _ in range(20):
+        try:
+            out.PlotWorker().close()
+        except SystemExit:
+            print("caught")
+print("done")
+"""
+    assert _in_a_fresh_process(tmp_path, short_run, code) == ["done"]

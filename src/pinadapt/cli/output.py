@@ -73,7 +73,8 @@ class PlotWorker:
                     initializer=_worker_start,
                     initargs=(tuple(preload),),
                 )
-                self._pool.submit(int)  # start the worker (and its matplotlib import) now
+                with _default_sigterm():
+                    self._pool.submit(int)  # start the worker (and its matplotlib import) now
             except OSError:  # no process to be had (EAGAIN): draw in this process
                 self.close()
 
@@ -162,14 +163,14 @@ def plots_started(argv: Sequence[str]) -> Iterator[None]:
     if command not in PLOTTING_COMMANDS or {"-h", "--help"} & set(argv):
         yield
         return
-    with sigterm_exits():  # SIGTERM ends the command through the exit below, worker and all
-        worker = PlotWorker(preload=PRELOAD.get(command, ()))
-        _started.append(worker)
-        try:
+    worker = PlotWorker(preload=PRELOAD.get(command, ()))
+    _started.append(worker)
+    try:
+        with sigterm_exits():  # SIGTERM ends the command through the exit below, worker and all
             yield
-        finally:
-            _started.remove(worker)
-            worker.close()
+    finally:
+        _started.remove(worker)
+        worker.close()
 
 
 def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
@@ -177,6 +178,27 @@ def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
     if _started:
         return contextlib.nullcontext(_started[-1])
     return PlotWorker()
+
+
+@contextlib.contextmanager
+def _default_sigterm() -> Iterator[None]:
+    """SIGTERM's default action while the worker is forked (the main thread only).
+
+    A Python handler of this process would run in the child too until the child's initializer
+    resets it: a SIGTERM there (from :meth:`PlotWorker.close`) would raise ``SystemExit`` into
+    the child's copy of this process's stack, and the copy would go on running the command.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _can_fork() -> bool:
