@@ -669,12 +669,10 @@ def test_consistency_is_reported_where_bodies_adapt(tmp_path: Path) -> None:
     assert "bregman needs --adapt standard or payload" in stderr
 
 
-def test_the_command_line_imports_light() -> None:
-    """The command line imports neither Pinocchio nor matplotlib: its plot worker starts first."""
-    code = (
-        "import sys, pinadapt.cli.main as m; "
-        "print(sorted(k for k in ('pinocchio', 'matplotlib', 'casadi') if k in sys.modules), "
-        "list(m.COMMANDS)[:2], m.COMMANDS['run'].__name__)"
-    )
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert done.stdout.split() == ["[]", "['replay',", "'run']", "pinadapt.cli.run"]
+def test_the_commands_load_on_first_use() -> None:
+    """COMMANDS lists the commands in --help's order and imports a command's module on lookup."""
+    from pinadapt.cli.main import COMMANDS
+
+    assert list(COMMANDS)[:3] == ["replay", "run", "compare"]
+    assert COMMANDS["run"].__name__ == "pinadapt.cli.run"
+    assert "nosuchcommand" not in COMMANDS

@@ -88,9 +88,13 @@ def test_an_unknown_name_suggests_the_closest() -> None:
 
 
 def test_import_loads_no_heavy_dependency() -> None:
-    """``import pinadapt`` and its subpackages import neither Pinocchio nor NumPy's users."""
+    """``import pinadapt``, its subpackages and the command line import no heavy dependency.
+
+    The command line's plot worker starts before the commands import Pinocchio.
+    """
     code = (
-        "import sys, pinadapt, pinadapt.model, pinadapt.control, pinadapt.simulation; "
+        "import sys, pinadapt, pinadapt.model, pinadapt.control, pinadapt.simulation, "
+        "pinadapt.cli.main; "
         "print(sorted(m for m in ('pinocchio', 'scipy', 'matplotlib', 'casadi', 'dask') "
         "if m in sys.modules))"
     )

@@ -127,3 +127,23 @@ def sigterm_exits() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def default_sigterm() -> Iterator[None]:
+    """SIGTERM's default action during the block (a process forked in it ends on SIGTERM).
+
+    A fork copies this process's Python handlers, which run in the child until it sets its
+    own: under :func:`sigterm_exits` a SIGTERM there raises ``SystemExit`` into the child's copy
+    of this process's stack, and the copy goes on running its code. Outside the main thread,
+    or when SIGTERM is ignored, the block runs unchanged.
+    """
+    previous = _replaceable(signal.SIGTERM)
+    if previous is None:
+        yield
+        return
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -22,8 +22,8 @@ from .._files import (
     write_json,
     write_result_csv,
 )
-from .._interrupts import sigterm_exits
-from ..plots.run import PlotInfo, RunLog, plot_parameters, plot_run, plot_tracking, run_plots
+from .._interrupts import default_sigterm, sigterm_exits
+from ..plots.run import PlotInfo, RunLog, plot_parameters, plot_tracking, run_plots
 from ..plots.style import PLOT_POINTS
 
 __all__ = [
@@ -73,7 +73,7 @@ class PlotWorker:
                     initializer=_worker_start,
                     initargs=(tuple(preload),),
                 )
-                with _default_sigterm():
+                with default_sigterm():  # the fork must not run this process's handler
                     self._pool.submit(int)  # start the worker (and its matplotlib import) now
             except OSError:  # no process to be had (EAGAIN): draw in this process
                 self.close()
@@ -97,9 +97,8 @@ class PlotWorker:
         from concurrent.futures.process import BrokenProcessPool
 
         info = info or PlotInfo()
+        drawings = (*run_plots(directory, RunLog.of(result), name, info), *extra)
         if self._pool is not None:
-            log = RunLog.of(result)
-            drawings = (*run_plots(directory, log, name, info), *extra)
             try:
                 future = self._pool.submit(_side_by_side, drawings)
             except BrokenProcessPool:  # the worker did not start: draw here instead
@@ -110,13 +109,10 @@ class PlotWorker:
                     try:
                         future.result()
                     except BrokenProcessPool:  # the worker died: draw here instead
-                        for draw in drawings:
-                            draw()
+                        _draw_all(drawings)
 
                 return wait
-        plot_run(directory, result, name, info)
-        for draw in extra:
-            draw()
+        _draw_all(drawings)
         return lambda: None
 
     def close(self) -> None:
@@ -180,27 +176,6 @@ def plot_worker() -> contextlib.AbstractContextManager[PlotWorker]:
     return PlotWorker()
 
 
-@contextlib.contextmanager
-def _default_sigterm() -> Iterator[None]:
-    """SIGTERM's default action while the worker is forked (the main thread only).
-
-    A Python handler of this process would run in the child too until the child's initializer
-    resets it: a SIGTERM there (from :meth:`PlotWorker.close`) would raise ``SystemExit`` into
-    the child's copy of this process's stack, and the copy would go on running the command.
-    """
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def _can_fork() -> bool:
     """Whether this process may fork: ``fork`` exists and no other Python thread runs."""
     import threading
@@ -240,11 +215,8 @@ def _side_by_side(drawings: Sequence[Callable[[], object]]) -> None:
     children, here = [], [first]
     try:
         for draw in others:
-            try:
-                if not _can_fork():
-                    raise OSError("not forking a process that runs threads")
-                pid = os.fork()
-            except OSError:  # no process to be had: draw it here
+            pid = _fork()
+            if pid is None:  # no process to be had: draw it here
                 here.append(draw)
                 continue
             if pid == 0:  # the child draws one figure and exits without Python's clean-up
@@ -256,9 +228,22 @@ def _side_by_side(drawings: Sequence[Callable[[], object]]) -> None:
                 finally:
                     os._exit(code)
             children.append((pid, draw))
-        for draw in here:
-            draw()
+        _draw_all(here)
     finally:
         failed = [draw for pid, draw in children if os.waitpid(pid, 0)[1] != 0]
-    for draw in failed:  # draw it here, to raise its error
+    _draw_all(failed)  # here, to raise the error a child met
+
+
+def _draw_all(drawings: Sequence[Callable[[], object]]) -> None:
+    for draw in drawings:
         draw()
+
+
+def _fork() -> int | None:
+    """``os.fork()``, or ``None`` where this process must not fork or cannot (EAGAIN)."""
+    if not _can_fork():
+        return None
+    try:
+        return os.fork()
+    except OSError:
+        return None

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .cache import cache_dir, load_library, private_folder, untrusted
+from .cache import cache_dir, file_stamp, load_library, private_folder, untrusted
 from .compiler import CompileError, CompilerMissingError, compiler
 from .names import c_comment
 
@@ -35,12 +35,11 @@ __all__ = [
 def source(package_file: str, name: str) -> str:
     """The text of the C file ``c/<name>`` next to the module ``package_file``.
 
-    Read once per process and again only when the file changes (its modification time or
-    size), so that building a run's libraries' keys does not read the engine each time.
+    Read once per process and again only when the file changes (:func:`.cache.file_stamp`),
+    so that building a run's libraries' keys does not read the engine each time.
     """
     path = os.path.join(os.path.dirname(package_file), "c", name)
-    info = os.stat(path)
-    stamp = (info.st_mtime_ns, info.st_ctime_ns, info.st_size)  # ctime: also a kept mtime
+    stamp = file_stamp(path)
     known = _SOURCES.get(path)
     if known is None or known[0] != stamp:
         known = _SOURCES[path] = (stamp, Path(path).read_text(encoding="utf-8"))

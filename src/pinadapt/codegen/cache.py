@@ -25,6 +25,15 @@ from .compiler import CompileError, compile_library, compiler, flags_key
 __all__ = ["Request", "cache_dir", "load_libraries", "load_library", "private_folder", "untrusted"]
 
 
+def file_stamp(path: str) -> tuple[int, int, int]:
+    """What tells a file's change without reading it: modification time, change time, size.
+
+    The change time also moves when a copy keeps the modification time (``rsync -t``).
+    """
+    info = os.stat(path)
+    return info.st_mtime_ns, info.st_ctime_ns, info.st_size
+
+
 def cache_dir() -> Path:
     """Where compiled libraries are kept (not created here)."""
     override = os.environ.get("PINADAPT_CACHE_DIR")

@@ -10,11 +10,12 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
+
+from .cache import file_stamp
 
 __all__ = [
     "CODE_VERSION",
@@ -160,23 +161,19 @@ def group_functions(group: FunctionGroup, library: Any) -> dict[str, LoadedFunct
     return out
 
 
-_DIGESTS: dict[tuple[tuple[str, int, int], ...], str] = {}
+_DIGESTS: dict[tuple[tuple[str, int, int, int], ...], str] = {}
 
 
 def sources_digest(classes: Sequence[type], files: Sequence[Path] = ()) -> str:
     """SHA-256 of the pinadapt source files of ``classes`` (their MROs) and ``files``.
 
-    Remembered per (path, mtime, size) in this process. Part of a library's key, so that an
-    edited component compiles anew.
+    Remembered per file stamp (:func:`.cache.file_stamp`) in this process. Part of a
+    library's key, so that an edited component compiles anew.
     """
     found = {str(file) for file in files}
     for cls in classes:
         found.update(_class_files(cls))
-    stamps = []
-    for file in sorted(found):
-        info = os.stat(file)
-        stamps.append((file, info.st_mtime_ns, info.st_size))
-    stamp = tuple(stamps)
+    stamp = tuple((file, *file_stamp(file)) for file in sorted(found))
     if stamp not in _DIGESTS:
         digest = hashlib.sha256()
         for file in sorted(found):
